@@ -1,0 +1,3 @@
+"""Cross-checks of the lattice automaton against the continuum, and the CLI."""
+
+__all__ = []

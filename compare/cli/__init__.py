@@ -1,0 +1,44 @@
+"""The ``sandpile`` command line: ``main(argv=None)`` dispatching to one module per subcommand."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from meshes.errors import InputError
+
+__all__ = ["main"]
+
+#: Subcommand modules of this package; each defines ``register(subparsers)``, which adds its
+#: parser and sets ``func`` to a callable ``func(args) -> int``. Heavy imports live inside ``func``.
+COMMANDS = ()
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str):  # noqa: D102 - argparse API
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="sandpile", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMANDS:
+        importlib.import_module(f"compare.cli.{name}").register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0 success, 2 bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except InputError as exc:
+        print(f"sandpile {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"sandpile {args.command}: interrupted", file=sys.stderr)
+        return 130

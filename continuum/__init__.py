@@ -1,0 +1,3 @@
+"""The continuum critical-slope pile: exact references and scikit-fem solvers."""
+
+__all__ = []

@@ -1,0 +1,60 @@
+"""Set up and run fractal-sandpiles on a fresh machine with nothing but Python >= 3.11 and pip.
+
+    python3 run.py reproduce [--quick] [--out DIR]   # the main job (sandpile reproduce)
+    python3 run.py test [PYTEST ARGS]                 # the whole test suite
+    python3 run.py sandpile ARGS...                   # any CLI command
+
+The first call creates ``.venv`` beside this file and installs the project with its
+test extra into it; later calls reinstall only when ``pyproject.toml`` changed.
+"""
+
+import hashlib
+import os
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+VENV = ROOT / ".venv"
+BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
+PYTHON = BIN / ("python.exe" if os.name == "nt" else "python")
+STAMP = VENV / ".installed"
+
+
+def _fingerprint() -> str:
+    return hashlib.sha256((ROOT / "pyproject.toml").read_bytes()).hexdigest()
+
+
+def ensure_env() -> None:
+    """Create the virtual environment and install the project if needed."""
+    if sys.version_info < (3, 11):
+        sys.exit("fractal-sandpiles needs Python >= 3.11, this is " + sys.version.split()[0])
+    if not PYTHON.exists():
+        print(f"[run.py] creating virtual environment in {VENV.name}/", flush=True)
+        venv.EnvBuilder(with_pip=True).create(VENV)
+    if STAMP.exists() and STAMP.read_text() == _fingerprint():
+        return
+    print("[run.py] installing fractal-sandpiles and its dependencies (once)", flush=True)
+    pip = [str(PYTHON), "-m", "pip", "--disable-pip-version-check", "-q"]
+    subprocess.run(pip + ["install", "-e", f"{ROOT}[test]"], check=True)
+    STAMP.write_text(_fingerprint())
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0] not in {"reproduce", "test", "sandpile"}:
+        print(__doc__)
+        return 2
+    ensure_env()
+    cmd, rest = argv[0], argv[1:]
+    if cmd == "test":
+        args = [str(PYTHON), "-m", "pytest", *rest]
+    elif cmd == "reproduce":
+        args = [str(BIN / "sandpile"), "reproduce", *rest]
+    else:
+        args = [str(BIN / "sandpile"), *rest]
+    return subprocess.run(args, cwd=ROOT).returncode
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
