@@ -19,7 +19,7 @@ def test_distribution_is_installed():
 @pytest.mark.parametrize("name", PACKAGES)
 def test_package_comes_from_this_distribution(name):
     owners = importlib.metadata.packages_distributions().get(name, [])
-    assert owners == ["fractal-sandpiles"], f"{name} is provided by {owners}"
+    assert set(owners) == {"fractal-sandpiles"}, f"{name} is provided by {owners}"
     module = importlib.import_module(name)
     assert Path(module.__file__).resolve().is_relative_to(ROOT), module.__file__
 
