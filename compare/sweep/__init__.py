@@ -1,0 +1,3 @@
+"""Ensembles and parameter sweeps of independent tasks on dask.distributed."""
+
+__all__ = []
