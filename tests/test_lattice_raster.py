@@ -1,0 +1,80 @@
+"""Rasterisation and the exact full pile against their naive twins and closed forms."""
+
+import numpy as np
+import pytest
+
+import lattice
+import meshes
+import naive_lattice as nl
+
+BASES = [nl.square, nl.lshape, nl.annulus, nl.diamond, nl.triangle, lambda: nl.vicsek(2)]
+
+
+@pytest.mark.parametrize("make", BASES)
+@pytest.mark.parametrize("L", [9, 18, 27])
+def test_rasterise_matches_exact_twin(make, L):
+    base = make()
+    got = lattice.rasterise(base, L, check=False)
+    assert got.shape == (L, L) and got.dtype == bool
+    np.testing.assert_array_equal(got, nl.naive_rasterise(base, L))
+
+
+@pytest.mark.parametrize("make", BASES)
+def test_float_path_agrees_off_the_boundary(make):
+    # Without the integer form the float scanline must agree with shapely's strict
+    # containment on every centre (none of these centres is within 1e-9 of an edge).
+    base = make()
+    fbase = meshes.Base(base.name, base.shell, base.holes)
+    L = 31
+    got = lattice.rasterise(fbase, L, check=False)
+    c = (np.arange(L) + 0.5) / L
+    X, Y = np.meshgrid(c, c, indexing="ij")
+    np.testing.assert_array_equal(got, fbase.contains(np.stack([X, Y], -1)))
+
+
+def test_boundary_centres_are_off_the_base():
+    # Square [0,1/2]^2 at L = 3: centres with x = 1/2 or y = 1/2 ((2i+1)/6 for i = 1) lie on
+    # the boundary, so they are sinks; only site (0, 0) is on the base.
+    base = nl.integer_base("half", [[0, 0], [1, 0], [1, 1], [0, 1]], 2)
+    m = lattice.rasterise(base, 3, check=False)
+    assert m.sum() == 1 and m[0, 0]
+
+
+def test_neck_narrower_than_a_site_is_reported():
+    # Two squares joined by a corridor 1/20 wide: whole at L = 20, split at L = 10.
+    base = nl.dumbbell()
+    assert lattice.rasterise(base, 20).sum() > 0
+    with pytest.raises(meshes.InputError, match=r"neck narrower than a site near \(0\.5, 0\.1"):
+        lattice.rasterise(base, 10)
+    with pytest.raises(meshes.InputError, match="no site centre"):
+        lattice.rasterise(nl.integer_base("tiny", [[0, 0], [9, 0], [9, 1], [0, 1]], 9), 4)
+
+
+@pytest.mark.parametrize("make", BASES)
+@pytest.mark.parametrize("neighbours", [4, 8])
+@pytest.mark.parametrize("z_c", [1, 2, 3, 5])
+def test_full_pile_matches_dijkstra(make, neighbours, z_c):
+    mask = lattice.rasterise(make(), 27, check=False)
+    got = lattice.full_pile(mask, z_c, neighbours)
+    assert got.dtype == np.int32
+    np.testing.assert_array_equal(got, nl.naive_full_pile(mask, z_c, neighbours))
+
+
+def test_full_pile_square_closed_form():
+    # Square of L sites: F = z_c * (1 + min(i, j, L-1-i, L-1-j)).
+    L, z = 12, 3
+    i, j = np.meshgrid(np.arange(L), np.arange(L), indexing="ij")
+    expect = z * (1 + np.minimum.reduce([i, j, L - 1 - i, L - 1 - j]))
+    np.testing.assert_array_equal(lattice.full_pile(np.ones((L, L), bool), z), expect)
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, "2", True])
+def test_full_pile_rejects_bad_zc(bad):
+    with pytest.raises(meshes.InputError, match="z_c"):
+        lattice.full_pile(np.ones((3, 3), bool), bad)
+
+
+def test_diagonal_threshold_is_floor_zc_sqrt2():
+    for z in range(1, 200):
+        d = lattice.diagonal_threshold(z)
+        assert d * d <= 2 * z * z < (d + 1) * (d + 1)
