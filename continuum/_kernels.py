@@ -1,0 +1,204 @@
+"""Numba kernels of the exact references: point-segment distances and the bucket grid.
+
+Arrays and scalars in, no validation (the public wrappers in ``exact_distance.py`` do that).
+Segments are rows ``(ax, ay, bx, by)``. Norm codes: 0 = l2, 1 = l1, 2 = linf.
+"""
+
+import numba
+import numpy as np
+
+from meshes._jit import njit
+
+NORM_CODES = {"l2": 0, "l1": 1, "linf": 2}
+
+
+@njit
+def seg_dist_l2(px, py, ax, ay, bx, by):
+    # GEOS's formula (projection parameter, then endpoint or perpendicular distance), so
+    # that results agree with shapely to round-off.
+    ux = bx - ax
+    uy = by - ay
+    len2 = ux * ux + uy * uy
+    if len2 == 0.0:
+        return np.hypot(px - ax, py - ay)
+    r = ((px - ax) * ux + (py - ay) * uy) / len2
+    if r <= 0.0:
+        return np.hypot(px - ax, py - ay)
+    if r >= 1.0:
+        return np.hypot(px - bx, py - by)
+    s = ((ay - py) * ux - (ax - px) * uy) / len2
+    return abs(s) * np.sqrt(len2)
+
+
+@njit
+def seg_dist_l1(px, py, ax, ay, bx, by):
+    # |x(t)-px| + |y(t)-py| is convex and piecewise linear in t; its breakpoints are the
+    # crossings of the horizontal and vertical lines through p, so the minimum is there or
+    # at an endpoint.
+    best = min(abs(ax - px) + abs(ay - py), abs(bx - px) + abs(by - py))
+    if (ay - py) * (by - py) <= 0.0 and ay != by:
+        t = (py - ay) / (by - ay)
+        best = min(best, abs(ax + t * (bx - ax) - px))
+    if (ax - px) * (bx - px) <= 0.0 and ax != bx:
+        t = (px - ax) / (bx - ax)
+        best = min(best, abs(ay + t * (by - ay) - py))
+    return best
+
+
+@njit
+def seg_dist_linf(px, py, ax, ay, bx, by):
+    # max(|wx + t ux|, |wy + t uy|) is convex and piecewise linear in t; it can only bend
+    # where the two components have equal magnitude (the diagonals through p).
+    wx = ax - px
+    wy = ay - py
+    ux = bx - ax
+    uy = by - ay
+    best = min(max(abs(wx), abs(wy)), max(abs(wx + ux), abs(wy + uy)))
+    den = ux - uy
+    if den != 0.0:
+        t = (wy - wx) / den
+        if 0.0 < t < 1.0:
+            best = min(best, max(abs(wx + t * ux), abs(wy + t * uy)))
+    den = ux + uy
+    if den != 0.0:
+        t = -(wx + wy) / den
+        if 0.0 < t < 1.0:
+            best = min(best, max(abs(wx + t * ux), abs(wy + t * uy)))
+    return best
+
+
+@njit
+def seg_dist(norm, px, py, ax, ay, bx, by):
+    if norm == 0:
+        return seg_dist_l2(px, py, ax, ay, bx, by)
+    if norm == 1:
+        return seg_dist_l1(px, py, ax, ay, bx, by)
+    return seg_dist_linf(px, py, ax, ay, bx, by)
+
+
+@njit
+def _seg_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
+    # Separating-axis test of a segment against an axis-aligned box: the bounding boxes
+    # overlap (checked by the caller) and the box's corners are not all on one side of
+    # the segment's line.
+    ux = bx - ax
+    uy = by - ay
+    s1 = ux * (y0 - ay) - uy * (x0 - ax)
+    s2 = ux * (y0 - ay) - uy * (x1 - ax)
+    s3 = ux * (y1 - ay) - uy * (x0 - ax)
+    s4 = ux * (y1 - ay) - uy * (x1 - ax)
+    if s1 > 0.0 and s2 > 0.0 and s3 > 0.0 and s4 > 0.0:
+        return False
+    if s1 < 0.0 and s2 < 0.0 and s3 < 0.0 and s4 < 0.0:
+        return False
+    return True
+
+
+@njit
+def _cell_range(lo, hi, origin, cell, n, pad):
+    i0 = int(np.floor((lo - pad - origin) / cell))
+    i1 = int(np.floor((hi + pad - origin) / cell))
+    return max(i0, 0), min(i1, n - 1)
+
+
+@njit
+def bucket_segments(segs, x0, y0, cell, nx, ny, pad):
+    """CSR lists of the segments touching each cell (cells padded by ``pad``)."""
+    m = segs.shape[0]
+    counts = np.zeros(nx * ny + 1, dtype=np.int64)
+    for pass_ in range(2):
+        if pass_ == 1:
+            for k in range(nx * ny):
+                counts[k + 1] += counts[k]
+            items = np.empty(counts[nx * ny], dtype=np.int64)
+            fill = counts[:-1].copy()
+        for s in range(m):
+            ax, ay, bx, by = segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3]
+            i0, i1 = _cell_range(min(ax, bx), max(ax, bx), x0, cell, nx, pad)
+            j0, j1 = _cell_range(min(ay, by), max(ay, by), y0, cell, ny, pad)
+            for i in range(i0, i1 + 1):
+                for j in range(j0, j1 + 1):
+                    cx0 = x0 + i * cell - pad
+                    cy0 = y0 + j * cell - pad
+                    if _seg_hits_box(ax, ay, bx, by, cx0, cy0, cx0 + cell + 2 * pad, cy0 + cell + 2 * pad):
+                        k = i * ny + j
+                        if pass_ == 0:
+                            counts[k + 1] += 1
+                        else:
+                            items[fill[k]] = s
+                            fill[k] += 1
+    return counts, items
+
+
+@njit
+def _scan_cell(norm, px, py, segs, start, items, k, best, arg):
+    for q in range(start[k], start[k + 1]):
+        s = items[q]
+        d = seg_dist(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+        if d < best or (d == best and s < arg):
+            best = d
+            arg = s
+    return best, arg
+
+
+@njit(parallel=True)
+def query(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, out, arg):
+    """Distance from each point to the nearest segment, searching rings of cells outward.
+
+    After the rings ``0..r`` around the point's cell, every segment not yet seen lies outside
+    that block of cells, hence at l-infinity distance (a lower bound of all three norms) at
+    least the point's distance to the block's border; the search stops once the best
+    distance found is within that bound. ``skip[cell]`` is the chessboard distance to the
+    nearest non-empty cell, so the empty rings in between are not visited.
+    """
+    npts = pts.shape[0]
+    for p in numba.prange(npts):
+        px = pts[p, 0]
+        py = pts[p, 1]
+        ci = int(np.floor((px - x0) / cell))
+        cj = int(np.floor((py - y0) / cell))
+        inside = 0 <= ci < nx and 0 <= cj < ny
+        if inside:
+            r = skip[ci * ny + cj]
+        else:
+            r = max(max(-ci, ci - (nx - 1)), max(-cj, cj - (ny - 1)))
+        best = np.inf
+        a = -1
+        while True:
+            if r == 0:
+                best, a = _scan_cell(norm, px, py, segs, start, items, ci * ny + cj, best, a)
+            else:
+                for jj in (cj - r, cj + r):
+                    if 0 <= jj < ny:
+                        for ii in range(max(ci - r, 0), min(ci + r, nx - 1) + 1):
+                            best, a = _scan_cell(norm, px, py, segs, start, items, ii * ny + jj, best, a)
+                for ii in (ci - r, ci + r):
+                    if 0 <= ii < nx:
+                        for jj in range(max(cj - r + 1, 0), min(cj + r - 1, ny - 1) + 1):
+                            best, a = _scan_cell(norm, px, py, segs, start, items, ii * ny + jj, best, a)
+            lb = min(
+                min(px - (x0 + (ci - r) * cell), x0 + (ci + r + 1) * cell - px),
+                min(py - (y0 + (cj - r) * cell), y0 + (cj + r + 1) * cell - py),
+            )
+            if best <= lb:
+                break
+            if ci - r <= 0 and ci + r >= nx - 1 and cj - r <= 0 and cj + r >= ny - 1:
+                break
+            r += 1
+        out[p] = best
+        arg[p] = a
+
+
+@njit(parallel=True)
+def brute_force(norm, pts, segs, out, arg):
+    """Every point against every segment (the reference of the bucket search, and small cases)."""
+    for p in numba.prange(pts.shape[0]):
+        best = np.inf
+        a = -1
+        for s in range(segs.shape[0]):
+            d = seg_dist(norm, pts[p, 0], pts[p, 1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+            if d < best:
+                best = d
+                a = s
+        out[p] = best
+        arg[p] = a

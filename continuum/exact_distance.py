@@ -1,0 +1,157 @@
+"""Exact distance to the boundary of a base, in the l2, l1 or l-infinity norm (no mesh).
+
+The critical-slope pile is :math:`h = k\\,d(x, \\partial\\Omega)`; this module evaluates
+:math:`d` in closed form per boundary segment and takes the minimum, with a uniform grid of
+buckets over the segments so that only the segments near each point are visited.
+"""
+
+from __future__ import annotations
+
+import weakref
+
+import numpy as np
+from scipy import ndimage
+
+from continuum import _kernels
+from meshes.base import Base
+from meshes.errors import InputError
+
+__all__ = ["NORMS", "SegmentIndex", "exact_distance", "nearest_segment"]
+
+#: Norms understood by :func:`exact_distance`: Euclidean, taxicab (4-neighbour lattice),
+#: and maximum (8-neighbour lattice with unit diagonal steps).
+NORMS = ("l1", "l2", "linf")
+
+# Cells per segment of the bucket grid: measured on minkowski:3 (2,048 segments, 1e6 uniform
+# points), the query time is flat between 0.5 and 4 cells per segment and grows beyond.
+_CELLS_PER_SEGMENT = 1.0
+_MAX_CELLS_PER_SIDE = 4096
+
+_INDEX_CACHE: "weakref.WeakKeyDictionary[Base, SegmentIndex]" = weakref.WeakKeyDictionary()
+
+
+class SegmentIndex:
+    """A uniform grid of buckets over a set of segments, for nearest-segment queries.
+
+    Parameters
+    ----------
+    segments : array_like, shape (m, 2, 2)
+        ``segments[k] = (start, end)``.
+    """
+
+    def __init__(self, segments):
+        seg = np.asarray(segments, dtype=np.float64)
+        if seg.ndim != 3 or seg.shape[1:] != (2, 2) or len(seg) == 0:
+            raise InputError(f"segments must have shape (m, 2, 2) with m >= 1, got {seg.shape}")
+        if not np.isfinite(seg).all():
+            raise InputError("segments contain NaN or infinite coordinates")
+        self.segs = np.ascontiguousarray(seg.reshape(-1, 4))
+        lo = seg.reshape(-1, 2).min(axis=0)
+        hi = seg.reshape(-1, 2).max(axis=0)
+        span = np.maximum(hi - lo, 1e-300)
+        m = len(seg)
+        # Square cells, about _CELLS_PER_SEGMENT cells per segment over the bounding box.
+        area = max(span[0] * span[1], (max(span) / m) ** 2)
+        cell = float(np.sqrt(area / (_CELLS_PER_SEGMENT * m)))
+        cell = max(cell, float(max(span)) / _MAX_CELLS_PER_SIDE)
+        self.nx = max(1, int(np.ceil(span[0] / cell)))
+        self.ny = max(1, int(np.ceil(span[1] / cell)))
+        self.cell = cell
+        self.x0, self.y0 = float(lo[0]), float(lo[1])
+        # Pad the cells by a few ulps of the coordinates so a segment lying on a cell border
+        # is listed in both cells whatever the rounding of the box test.
+        pad = 64 * np.finfo(float).eps * max(1.0, float(np.abs(seg).max()))
+        self.start, self.items = _kernels.bucket_segments(self.segs, self.x0, self.y0, cell, self.nx, self.ny, pad)
+        empty = (np.diff(self.start) == 0).reshape(self.nx, self.ny)
+        if empty.all():  # pragma: no cover - every segment touches at least one cell
+            raise AssertionError("bucket grid lost every segment")
+        skip = ndimage.distance_transform_cdt(empty, metric="chessboard") if empty.any() else np.zeros_like(empty, int)
+        self.skip = np.ascontiguousarray(skip.ravel(), dtype=np.int64)
+
+    def query(self, points, norm: str = "l2") -> tuple[np.ndarray, np.ndarray]:
+        """Distances and nearest-segment indices (lowest index on ties) for points (..., 2)."""
+        pts, shape = _as_points(points)
+        code = _norm_code(norm)
+        out = np.empty(len(pts))
+        arg = np.empty(len(pts), dtype=np.int64)
+        if len(pts):
+            _kernels.query(code, pts, self.segs, self.x0, self.y0, self.cell, self.nx, self.ny,
+                           self.start, self.items, self.skip, out, arg)
+        return out.reshape(shape), arg.reshape(shape)
+
+
+def _norm_code(norm: str) -> int:
+    try:
+        return _kernels.NORM_CODES[norm]
+    except (KeyError, TypeError):
+        raise InputError(f"norm must be one of {', '.join(NORMS)}; got {norm!r}") from None
+
+
+def _as_points(points) -> tuple[np.ndarray, tuple[int, ...]]:
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim == 0 or p.shape[-1] != 2:
+        raise InputError(f"points must have shape (..., 2), got {p.shape}")
+    if not np.isfinite(p).all():
+        raise InputError("points contain NaN or infinite coordinates")
+    return np.ascontiguousarray(p.reshape(-1, 2)), p.shape[:-1]
+
+
+def _index(base: Base) -> SegmentIndex:
+    if not isinstance(base, Base):
+        raise InputError(f"expected a meshes.Base, got {type(base).__name__}")
+    idx = _INDEX_CACHE.get(base)
+    if idx is None:
+        idx = SegmentIndex(base.segments)
+        _INDEX_CACHE[base] = idx
+    return idx
+
+
+def nearest_segment(base: Base, points, norm: str = "l2") -> tuple[np.ndarray, np.ndarray]:
+    """Distance to the boundary and the index of the nearest segment of ``base.segments``.
+
+    Returns
+    -------
+    distance : ndarray, shape points.shape[:-1]
+    segment : ndarray of int64, same shape
+        The lowest index among the segments at the minimum distance.
+    """
+    return _index(base).query(points, norm)
+
+
+def exact_distance(base: Base, points, norm: str = "l2") -> np.ndarray:
+    """Exact distance from points to the boundary of ``base`` (all rings, holes included).
+
+    Per segment :math:`[a, b]` the distance is closed form:
+
+    .. math::
+
+        d_2(p) = \\min_{t\\in[0,1]} \\lVert a + t(b-a) - p \\rVert_2, \\qquad
+        d_1(p) = \\min_{t\\in[0,1]} \\lVert a + t(b-a) - p \\rVert_1,
+
+    the l2 one by projection, the l1 one (the continuum limit of the 4-neighbour lattice's
+    taxicab distance, solution of :math:`\\max(|h_x|, |h_y|) = 1`) at an endpoint or where
+    the segment crosses the horizontal or vertical line through :math:`p`; ``linf`` (the
+    8-neighbour lattice, :math:`|h_x| + |h_y| = 1`) at an endpoint or a crossing of the
+    diagonals through :math:`p`. The boundary distance is the minimum over segments.
+
+    Parameters
+    ----------
+    base : meshes.Base
+    points : array_like, shape (..., 2)
+    norm : {"l2", "l1", "linf"}
+
+    Returns
+    -------
+    ndarray, shape points.shape[:-1]
+        Unsigned distance (points outside the base get their distance too; mask them with
+        ``base.contains`` if needed).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from meshes import Base
+    >>> sq = Base("square", np.array([[0., 0.], [1., 0.], [1., 1.], [0., 1.]]))
+    >>> float(exact_distance(sq, [0.25, 0.5]))
+    0.25
+    """
+    return _index(base).query(points, norm)[0]

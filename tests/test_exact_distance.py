@@ -1,0 +1,160 @@
+"""Exact boundary distance: kernels against slow twins, the bucket search against brute force,
+l2 against shapely, and all norms against closed forms."""
+
+import numpy as np
+import pytest
+import shapely
+from numpy.testing import assert_allclose, assert_array_equal
+
+import naive_continuum as nc
+from continuum import _kernels
+from continuum.exact_distance import SegmentIndex, exact_distance, nearest_segment
+from meshes import Base, InputError
+from tolerances import EXACT_VS_SHAPELY, ROUNDOFF
+
+NORMS = ("l2", "l1", "linf")
+
+
+def _brute(base, pts, norm):
+    pts = np.ascontiguousarray(pts, dtype=float)
+    out = np.empty(len(pts))
+    arg = np.empty(len(pts), dtype=np.int64)
+    segs = np.ascontiguousarray(base.segments.reshape(-1, 4))
+    _kernels.brute_force(_kernels.NORM_CODES[norm], pts, segs, out, arg)
+    return out, arg
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_segment_kernel_matches_naive(rng, norm):
+    # Random segments, with axis-aligned, diagonal and zero-length ones mixed in, since those
+    # are the degenerate branches of the breakpoint formulas.
+    segs = rng.uniform(-1, 2, size=(300, 2, 2))
+    segs[::5, 1, 1] = segs[::5, 0, 1]  # horizontal
+    segs[1::5, 1, 0] = segs[1::5, 0, 0]  # vertical
+    segs[2::5, 1] = segs[2::5, 0] + rng.uniform(-1, 1, size=(60, 1))  # slope +1
+    segs[3::7, 1] = segs[3::7, 0]  # a point
+    pts = rng.uniform(-1, 2, size=(300, 2))
+    code = _kernels.NORM_CODES[norm]
+    got = [_kernels.seg_dist(code, *p, *s.ravel()) for p, s in zip(pts, segs)]
+    want = [nc.seg_dist(p, s[0], s[1], norm) for p, s in zip(pts, segs)]
+    assert_allclose(got, want, rtol=0, atol=ROUNDOFF)
+
+
+@pytest.mark.parametrize("norm", NORMS)
+@pytest.mark.parametrize("make", [lambda: nc.minkowski(2), nc.lshape, nc.square_with_hole, lambda: nc.regular_polygon(7)])
+def test_bucket_search_equals_brute_force(rng, norm, make):
+    base = make()
+    # Inside, outside, far outside, and on the cell grid's own lines (x = 0, y = 1/2).
+    pts = np.concatenate([
+        rng.random((4000, 2)),
+        rng.uniform(-3, 4, size=(500, 2)),
+        rng.uniform(-1e3, 1e3, size=(50, 2)),
+        np.column_stack([np.zeros(50), rng.random(50)]),
+        np.column_stack([rng.random(50), np.full(50, 0.5)]),
+    ])
+    d, arg = nearest_segment(base, pts, norm)
+    d0, arg0 = _brute(base, pts, norm)
+    # Same closed form, same minimum: bit-identical, and the same (lowest) segment on ties.
+    assert_array_equal(d, d0)
+    assert_array_equal(arg, arg0)
+    assert_allclose(d[:200], nc.distance(base, pts[:200], norm), rtol=0, atol=ROUNDOFF)
+
+
+@pytest.mark.parametrize("make", [lambda: nc.minkowski(2), nc.lshape, nc.square_with_hole, lambda: nc.regular_polygon(11)])
+def test_l2_agrees_with_shapely(rng, make):
+    base = make()
+    pts = rng.uniform(-0.2, 1.2, size=(20000, 2))
+    want = shapely.distance(shapely.points(pts), base.to_shapely().boundary)
+    assert_allclose(exact_distance(base, pts, "l2"), want, rtol=0, atol=EXACT_VS_SHAPELY)
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_square_and_rectangle_closed_form(rng, norm):
+    # Inside an axis-aligned rectangle the nearest boundary point in any of the three norms
+    # is the foot of the perpendicular on the nearest side.
+    for base, (w, h) in [(nc.square(), (1.0, 1.0)), (nc.rect(5, 2), (1.0, 0.4))]:
+        p = rng.random((5000, 2)) * [w, h]
+        x, y = p.T
+        want = np.minimum.reduce([x, w - x, y, h - y])
+        assert_allclose(exact_distance(base, p, norm), want, rtol=0, atol=ROUNDOFF)
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_lshape_closed_form(rng, norm):
+    # [0,1]^2 minus (1/2,1]^2: in the lower-left quarter the reflex corner (1/2, 1/2) is the
+    # nearest point of the two inner sides; elsewhere the nearest side is perpendicular.
+    p = rng.random((20000, 2))
+    x, y = p.T
+    p = p[(x <= 0.5) | (y <= 0.5)]
+    x, y = p.T
+    ord_ = {"l2": 2, "l1": 1, "linf": np.inf}[norm]
+    corner = np.linalg.norm(0.5 - p, ord=ord_, axis=1)
+    want = np.where(
+        x >= 0.5,
+        np.minimum.reduce([y, 0.5 - y, 1 - x]),
+        np.where(y >= 0.5, np.minimum.reduce([x, 0.5 - x, 1 - y]), np.minimum.reduce([x, y, corner])),
+    )
+    assert_allclose(exact_distance(nc.lshape(), p, norm), want, rtol=0, atol=ROUNDOFF)
+
+
+@pytest.mark.parametrize("norm", NORMS)
+@pytest.mark.parametrize("n", [3, 5, 8, 13])
+def test_regular_polygon_closed_form(rng, norm, n):
+    # Inside a convex polygon the distance to the boundary is the distance to the nearest
+    # side's line; a line of unit normal nu is at (apothem - nu.(p - c)) / ||nu||_* in a
+    # norm whose dual norm is ||.||_* (l1 <-> linf, l2 <-> l2).
+    base = nc.regular_polygon(n)
+    seg = base.segments
+    mid = seg.mean(axis=1) - 0.5
+    apothem = np.linalg.norm(mid, axis=1)
+    nu = mid / apothem[:, None]
+    p = 0.5 + (rng.random((5000, 2)) - 0.5) * 0.9
+    p = p[base.contains(p)]
+    dual = {"l2": 2, "l1": np.inf, "linf": 1}[norm]
+    scale = np.linalg.norm(nu, ord=dual, axis=1)
+    want = ((apothem[None, :] - (p - 0.5) @ nu.T) / scale[None, :]).min(axis=1)
+    assert_allclose(exact_distance(base, p, norm), want, rtol=0, atol=ROUNDOFF)
+
+
+def test_norm_ordering(rng):
+    # ||v||_inf <= ||v||_2 <= ||v||_1 <= sqrt(2) ||v||_2 for every vector, hence for the
+    # minimum over the boundary (equality, up to round-off, at perpendicular feet on
+    # axis-aligned sides, which is most points here).
+    base = nc.minkowski(2)
+    p = rng.random((5000, 2))
+    d1, d2, di = (exact_distance(base, p, n) for n in ("l1", "l2", "linf"))
+    assert np.all(di <= d2 + ROUNDOFF)
+    assert np.all(d2 <= d1 + ROUNDOFF)
+    assert np.all(d1 <= np.sqrt(2) * d2 + ROUNDOFF)
+    assert np.any(d1 > d2 + 0.01)  # the reflex-corner wedges, where the norms differ
+
+
+def test_shapes_and_empty():
+    base = nc.square()
+    assert exact_distance(base, np.zeros((0, 2))).shape == (0,)
+    assert exact_distance(base, np.full((3, 4, 2), 0.25)).shape == (3, 4)
+    assert exact_distance(base, [0.5, 0.5]).shape == ()
+
+
+def test_bad_input():
+    base = nc.square()
+    with pytest.raises(InputError, match="norm"):
+        exact_distance(base, [0.5, 0.5], norm="l3")
+    with pytest.raises(InputError, match="shape"):
+        exact_distance(base, np.zeros((4, 3)))
+    with pytest.raises(InputError, match="NaN"):
+        exact_distance(base, [np.nan, 0.5])
+    with pytest.raises(InputError, match="Base"):
+        exact_distance(base.shell, [0.5, 0.5])
+    with pytest.raises(InputError, match="segments"):
+        SegmentIndex(np.zeros((0, 2, 2)))
+
+
+def test_degenerate_extent():
+    # A single horizontal segment has a zero-height bounding box; the grid must still work.
+    idx = SegmentIndex([[[0.0, 0.0], [1.0, 0.0]]])
+    d, arg = idx.query([[0.5, 2.0], [-1.0, 0.0]], "l1")
+    assert_allclose(d, [2.0, 1.0], rtol=0, atol=ROUNDOFF)
+    assert_array_equal(arg, [0, 0])
+    base = Base("sliver", np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1e-9], [0.0, 1e-9]]))
+    assert_allclose(exact_distance(base, [0.5, 5e-10]), 5e-10, rtol=1e-6)
