@@ -2,5 +2,32 @@
 
 from meshes.base import Base, IntegerForm
 from meshes.errors import GeometryError, InputError
+from meshes.families import convex, disk, koch, koch_quadratic, lshape, minkowski, rect, square, vicsek
+from meshes.fileio import load_base
+from meshes.generator import generator_similarity_dimension, iterate_generator, koch_base
+from meshes.spec import FAMILIES, parse_base
+from meshes.validate import MAX_VERTICES, make_base
 
-__all__ = ["Base", "GeometryError", "InputError", "IntegerForm"]
+__all__ = [
+    "Base",
+    "FAMILIES",
+    "GeometryError",
+    "InputError",
+    "IntegerForm",
+    "MAX_VERTICES",
+    "convex",
+    "disk",
+    "generator_similarity_dimension",
+    "iterate_generator",
+    "koch",
+    "koch_base",
+    "koch_quadratic",
+    "load_base",
+    "lshape",
+    "make_base",
+    "minkowski",
+    "parse_base",
+    "rect",
+    "square",
+    "vicsek",
+]
