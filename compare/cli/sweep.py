@@ -1,0 +1,54 @@
+"""``sandpile sweep PLAN.toml --out DIR [--scheduler ADDRESS] [--workers N]``: run a plan on dask."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["register", "run"]
+
+
+def _positive_int(s: str) -> int:
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}")
+    return v
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "sweep",
+        help="run every task of a TOML plan on dask (resumable)",
+        description="Run every task of a TOML plan on dask.distributed; re-running on the same --out "
+        "resumes (finished tasks are skipped). Writes DIR/results.csv, DIR/summary.csv, DIR/tasks/<id>/ "
+        "and, for lattice plans, DIR/screening.png. Exit code 1 when some task failed.",
+    )
+    p.add_argument("plan", help="the plan file (TOML)")
+    p.add_argument("--out", required=True, help="the sweep folder (created, or resumed)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of a running dask scheduler (e.g. tcp://10.0.0.1:8786); default: a local cluster")
+    p.add_argument("--workers", type=_positive_int, default=2, metavar="N",
+                   help="worker processes of the local cluster (default 2; ignored with --scheduler)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from compare.sweep.plan import load_plan
+    from compare.sweep.runner import prepare_out, run_sweep
+    from compare.sweep.stats import plot_screening
+
+    plan = load_plan(args.plan)
+    prepare_out(args.out)  # fail on a bad folder before any cluster starts
+    res = run_sweep(plan, args.out, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
+    try:
+        png = plot_screening(res.records, res.out / "screening.png")
+        print(f"sweep {plan.name}: screening plot {png}", file=sys.stderr)
+    except ValueError:
+        pass  # no lattice task with an active perimeter fraction: nothing to plot
+    print(f"sweep {plan.name}: {len(plan)} tasks ({res.skipped} skipped, {res.ran} run, {res.failed} failed); "
+          f"table {res.table}")
+    return 1 if res.failed else 0

@@ -1,0 +1,219 @@
+"""Sweep plans: a TOML file naming groups of tasks, validated and expanded into single tasks.
+
+A plan has a root ``seed`` and one array of tables per task kind::
+
+    seed = 20261212
+    [[lattice]]
+    bases = ["vicsek:2", "square"]   # axis: every value is crossed with every other axis
+    size = [54, 81]
+    z_c = [1, 2, 3]
+    seeds = 10                       # 10 replicates (or a list of replicate labels)
+
+The task's seed comes from ``numpy.random.SeedSequence(seed, spawn_key=...)`` with a spawn key
+hashed from the task's identity (kind, parameters, replicate), never from its position in
+the plan or the order of completion: adding a group or a worker changes no other task's seed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import numbers
+import os
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from compare.sweep.kinds import Kind
+from meshes.errors import InputError
+
+__all__ = ["Plan", "Task", "load_plan", "parse_plan", "task_seed"]
+
+#: Keys of a plan's top level besides the kind names.
+TOP_KEYS = ("name", "seed")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One task of a sweep.
+
+    Attributes
+    ----------
+    kind : str
+    params : dict
+        Validated parameters, defaults filled in.
+    replicate : int or None
+        The replicate label of random kinds.
+    seed : int or None
+        The integer seed (random kinds), see :func:`task_seed`.
+    id : str
+        The task's folder name: a readable label and a hash of identity and seed.
+    """
+
+    kind: str
+    params: dict
+    replicate: int | None
+    seed: int | None
+    id: str
+
+    def record(self) -> dict:
+        """The task as plain JSON data."""
+        return {"id": self.id, "kind": self.kind, "params": self.params, "replicate": self.replicate, "seed": self.seed}
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A validated plan: its name, root seed and tasks (sorted by id, duplicates merged)."""
+
+    name: str
+    seed: int
+    tasks: tuple[Task, ...]
+    source: str
+
+    def __len__(self) -> int:
+        return len(self.tasks)
+
+
+def _identity(kind: str, params: dict, replicate: int | None) -> str:
+    return json.dumps({"kind": kind, "params": params, "replicate": replicate}, sort_keys=True, separators=(",", ":"))
+
+
+def task_seed(root: int, kind: str, params: dict, replicate: int) -> int:
+    """The integer seed of one task, a function of the root seed and the task's identity only.
+
+    The spawn key is the SHA-256 digest of the canonical JSON of ``(kind, params, replicate)``
+    cut into eight 32-bit words, so two tasks share a seed only if they are the same task.
+
+    Returns
+    -------
+    int
+        A 64-bit unsigned integer, ``SeedSequence(root, spawn_key=key).generate_state(1, uint64)``.
+    """
+    digest = hashlib.sha256(_identity(kind, params, replicate).encode()).digest()
+    key = tuple(int.from_bytes(digest[i : i + 4], "little") for i in range(0, 32, 4))
+    ss = np.random.SeedSequence(root, spawn_key=key)
+    return int(ss.generate_state(1, np.uint64)[0])
+
+
+def _slug(value) -> str:
+    s = re.sub(r"[^A-Za-z0-9.+-]+", "-", str(value)).strip("-")
+    return s[:24] or "x"
+
+
+def _task_id(kind: Kind, params: dict, replicate, seed) -> str:
+    ident = _identity(kind.name, params, replicate) + f"|seed={seed}"
+    h = hashlib.sha256(ident.encode()).hexdigest()[:10]
+    parts = [kind.name] + [_slug(params[k]) for k in kind.label if k in params]
+    if replicate is not None:
+        parts.append(f"r{replicate}")
+    return "_".join(parts + [h])
+
+
+def _values(value, where: str) -> list:
+    values = value if isinstance(value, list) else [value]
+    if not values:
+        raise InputError(f"{where}: empty list")
+    return values
+
+
+def _replicates(value, where: str) -> list[int]:
+    if isinstance(value, bool):
+        raise InputError(f"{where}: expected a replicate count or a list of labels, got {value!r}")
+    if isinstance(value, numbers.Integral):
+        if value <= 0:
+            raise InputError(f"{where}: expected a positive replicate count, got {value}")
+        return list(range(int(value)))
+    if isinstance(value, list) and value:
+        if not all(isinstance(v, numbers.Integral) and not isinstance(v, bool) and v >= 0 for v in value):
+            raise InputError(f"{where}: replicate labels must be non-negative integers, got {value!r}")
+        if len(set(value)) != len(value):
+            raise InputError(f"{where}: repeated replicate labels in {value!r}")
+        return [int(v) for v in value]
+    raise InputError(f"{where}: expected a replicate count or a list of labels, got {value!r}")
+
+
+def _expand_group(kind: Kind, group: dict, where: str, root: int) -> list[Task]:
+    allowed = set(kind.params) | ({"seeds"} if kind.random else set())
+    for key in group:
+        if key not in allowed:
+            raise InputError(f"{where}: unknown key {key!r} (allowed: {', '.join(sorted(allowed))})")
+    axes: dict[str, list] = {}
+    for name, p in kind.params.items():
+        if name not in group:
+            if p.required:
+                raise InputError(f"{where}: missing key {name!r} ({p.doc})" if p.doc else f"{where}: missing key {name!r}")
+            axes[name] = [p.default]
+            continue
+        raw = group[name]
+        if p.axis:
+            axes[name] = [p.check(v, f"{where}.{name}") for v in _values(raw, f"{where}.{name}")]
+        else:
+            axes[name] = [p.check(raw, f"{where}.{name}")]
+    reps = _replicates(group.get("seeds", 1), f"{where}.seeds") if kind.random else [None]
+    names = list(axes)
+    tasks = []
+    for combo in itertools.product(*(axes[n] for n in names)):
+        params = dict(zip(names, combo))
+        for r in reps:
+            seed = task_seed(root, kind.name, params, r) if kind.random else None
+            tasks.append(Task(kind.name, params, r, seed, _task_id(kind, params, r, seed)))
+    return tasks
+
+
+def parse_plan(data: dict, kinds: dict[str, Kind], source: str = "plan") -> Plan:
+    """Validate a plan given as a dict (the parsed TOML) and expand it into tasks.
+
+    Parameters
+    ----------
+    data : dict
+        ``{"seed": int, "name": str, <kind>: [group, ...]}``; a single group may be a table.
+    kinds : dict of str to Kind
+        The kinds a plan may name.
+    source : str
+        Where the plan came from, the prefix of every error message.
+
+    Raises
+    ------
+    InputError
+        Unknown or missing keys, bad values, or a plan without tasks.
+    """
+    for key in data:
+        if key not in TOP_KEYS and key not in kinds:
+            allowed = ", ".join(sorted([*TOP_KEYS, *kinds]))
+            raise InputError(f"{source}: unknown key {key!r} (allowed: {allowed})")
+    seed = data.get("seed", 0)
+    if not isinstance(seed, numbers.Integral) or isinstance(seed, bool) or seed < 0:
+        raise InputError(f"{source}: seed must be a non-negative integer, got {seed!r}")
+    name = data.get("name", Path(source).stem)
+    if not isinstance(name, str):
+        raise InputError(f"{source}: name must be a string, got {name!r}")
+    tasks: dict[str, Task] = {}
+    for kname, kind in kinds.items():
+        groups = data.get(kname, [])
+        groups = [groups] if isinstance(groups, dict) else groups
+        if not isinstance(groups, list) or not all(isinstance(g, dict) for g in groups):
+            raise InputError(f"{source}: {kname!r} must be a table or an array of tables ([[{kname}]])")
+        for i, group in enumerate(groups):
+            for t in _expand_group(kind, group, f"{source}: {kname}[{i}]", int(seed)):
+                tasks.setdefault(t.id, t)
+    if not tasks:
+        raise InputError(f"{source}: the plan has no tasks (add a [[{'|'.join(kinds)}]] group)")
+    return Plan(name=name, seed=int(seed), tasks=tuple(sorted(tasks.values(), key=lambda t: t.id)), source=source)
+
+
+def load_plan(path: str | os.PathLike, kinds: dict[str, Kind] | None = None) -> Plan:
+    """Read and validate a TOML plan file (see :func:`parse_plan`); ``kinds`` defaults to the built-in kinds."""
+    if kinds is None:
+        from compare.sweep.builtin import KINDS as kinds
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"plan {str(p)!r}: no such file")
+    try:
+        data = tomllib.loads(p.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"plan {str(p)!r}: not valid TOML ({str(exc).splitlines()[0]})") from None
+    return parse_plan(data, kinds, source=p.name)

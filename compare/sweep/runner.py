@@ -1,0 +1,193 @@
+"""Running a plan on dask.distributed: resumable, failure-tolerant, one table at the end.
+
+Output folder layout::
+
+    OUT/sweep.json     the plan's name, root seed and task list (written first)
+    OUT/tasks/<id>/    one folder per finished task (see :mod:`compare.sweep.tasks`)
+    OUT/results.csv    one row per task of the plan, sorted by id (written last)
+    OUT/summary.csv    mean and spread over replicates (see :mod:`compare.sweep.stats`)
+
+A re-run on the same folder skips tasks whose folder records success, deletes half-written
+``.partial`` folders and runs everything else again (failed tasks included). Workers write
+task folders themselves, so with a remote scheduler ``OUT`` must be on a file system the
+workers share, at the same path.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import shutil
+import sys
+import time
+import uuid
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+from compare.cli._io import write_json
+from compare.sweep.plan import Plan
+from compare.sweep.table import write_table
+from compare.sweep.tasks import finish, is_finished, read_result, run_task
+from meshes.errors import InputError
+
+__all__ = ["SweepResult", "connect", "prepare_out", "run_sweep"]
+
+#: The marker file of a sweep folder; a non-empty folder without it is never written into.
+MARKER = "sweep.json"
+
+
+@dataclass
+class SweepResult:
+    """What a sweep did: the records of every task and how many ran, were skipped or failed."""
+
+    out: Path
+    records: list[dict]
+    ran: int
+    skipped: int
+    failed: int
+
+    @property
+    def table(self) -> Path:
+        return self.out / "results.csv"
+
+
+def prepare_out(out: str | os.PathLike) -> Path:
+    """Check that ``out`` can hold a sweep (absent, empty, or an earlier sweep's folder).
+
+    Nothing is created here, so bad input leaves the file system untouched.
+    """
+    out = Path(out).absolute()
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output folder {str(out)!r} is an existing file")
+    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).is_file():
+        raise InputError(f"output folder {str(out)!r} is not empty and holds no sweep ({MARKER} missing)")
+    return out
+
+
+@contextlib.contextmanager
+def connect(scheduler: str | None = None, workers: int = 1):
+    """A dask client: to ``scheduler`` (an address such as ``tcp://host:8786``) or to a new
+    local cluster of ``workers`` single-threaded processes bound to 127.0.0.1."""
+    from distributed import Client, LocalCluster
+
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.ERROR)
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"cannot reach the dask scheduler at {scheduler!r}: {exc}") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    if not isinstance(workers, int) or workers < 1:
+        raise InputError(f"--workers must be a positive integer, got {workers!r}")
+    with warnings.catch_warnings():
+        # Without a dashboard the scheduler still serves its health routes (on 127.0.0.1), on
+        # port 8787 if free: another cluster holding it is not worth a warning.
+        warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None, silence_logs=logging.ERROR)
+    client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+class _Progress:
+    def __init__(self, name: str, total: int, enabled: bool):
+        self.name, self.total, self.enabled = name, total, enabled
+        self.done = self.failed = 0
+        self.last = 0.0
+
+    def step(self, ok: bool):
+        self.done += 1
+        self.failed += not ok
+        now = time.monotonic()
+        if self.enabled and (now - self.last > 1.0 or self.done == self.total):
+            self.last = now
+            print(f"sweep {self.name}: {self.done}/{self.total} tasks run, {self.failed} failed",
+                  file=sys.stderr, flush=True)
+
+
+def _clean_partials(tasks_dir: Path):
+    for p in tasks_dir.glob(".*.partial"):
+        shutil.rmtree(p, ignore_errors=True)
+
+
+def run_sweep(plan: Plan, out: str | os.PathLike, *, scheduler: str | None = None, workers: int = 1,
+              client=None, kinds: dict | None = None, progress: bool = True) -> SweepResult:
+    """Run every unfinished task of ``plan`` and write the results table.
+
+    Parameters
+    ----------
+    plan : Plan
+        From :func:`compare.sweep.plan.load_plan`.
+    out : path
+        The sweep folder (created; an earlier sweep's folder is resumed).
+    scheduler : str, optional
+        Address of a running dask scheduler; by default a local cluster is started.
+    workers : int
+        Worker processes of the local cluster.
+    client : distributed.Client, optional
+        An existing client (tests reuse one cluster); overrides ``scheduler`` and ``workers``.
+    kinds : dict, optional
+        Task kinds by name; the built-in kinds by default.
+    progress : bool
+        Print a progress line on stderr.
+
+    Returns
+    -------
+    SweepResult
+    """
+    if kinds is None:
+        from compare.sweep.builtin import KINDS as kinds
+    out = prepare_out(out)
+    tasks_dir = out / "tasks"
+    tasks_dir.mkdir(parents=True, exist_ok=True)
+    write_json(out / MARKER, {"name": plan.name, "seed": plan.seed, "n_tasks": len(plan),
+                              "tasks": [t.record() for t in plan.tasks]})
+    _clean_partials(tasks_dir)
+    pending = [t for t in plan.tasks if not is_finished(tasks_dir, t.id)]
+    skipped = len(plan) - len(pending)
+    if progress:
+        print(f"sweep {plan.name}: {len(plan)} tasks, {skipped} already finished", file=sys.stderr, flush=True)
+    bar = _Progress(plan.name, len(pending), progress)
+    if pending:
+        ctx = contextlib.nullcontext(client) if client is not None else connect(scheduler, workers)
+        with ctx as c:
+            _run_pending(c, pending, tasks_dir, kinds, bar)
+    records = [read_result(tasks_dir / t.id) for t in plan.tasks]
+    write_table(records, out / "results.csv")
+    from compare.sweep.stats import write_summary
+
+    write_summary(records, out / "summary.csv")
+    return SweepResult(out, records, ran=len(pending), skipped=skipped,
+                       failed=sum(r["status"] != "ok" for r in records))
+
+
+def _run_pending(client, pending, tasks_dir: Path, kinds: dict, bar: _Progress):
+    from distributed import as_completed
+
+    futures = {}
+    run = uuid.uuid4().hex[:8]  # keys unique per run: a scheduler may serve several sweeps at once
+    for t in pending:
+        fut = client.submit(run_task, t.record(), str(tasks_dir), kinds[t.kind].run, key=f"sweep-{run}-{t.id}",
+                            pure=False)
+        futures[fut] = t
+    for fut in as_completed(list(futures)):
+        t = futures[fut]
+        try:
+            rec = fut.result()
+        except Exception as exc:  # the worker died (KilledWorker) or the task could not run at all
+            msg = " ".join(str(exc).split()) or "(no message)"
+            rec = finish(tasks_dir, dict(t.record(), status="failed", observables={},
+                                         error=f"{type(exc).__name__}: {msg}", traceback="", elapsed_s=0.0))
+        fut.release()
+        bar.step(rec["status"] == "ok")

@@ -1,0 +1,122 @@
+"""Ensemble statistics over replicates, and the screening plot (active perimeter vs z_c).
+
+For every group of tasks that differ only in their replicate, and every scalar observable
+``x`` with :math:`n` successful values :math:`x_1, \\dots, x_n`:
+
+.. math::
+
+    \\bar x = \\frac1n \\sum_i x_i, \\qquad
+    s = \\Big(\\frac1{n-1} \\sum_i (x_i - \\bar x)^2\\Big)^{1/2}, \\qquad
+    \\mathrm{sem} = s / \\sqrt n,
+
+with ``s`` and ``sem`` left empty when :math:`n < 2` (no spread can be estimated).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from compare.sweep.table import write_table
+
+__all__ = ["plot_screening", "summarise", "write_summary"]
+
+
+def _numeric(v) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def summarise(records: list[dict]) -> list[dict]:
+    """Mean, standard deviation and standard error over replicates of every numeric observable.
+
+    Parameters
+    ----------
+    records : list of dict
+        Task records (``result.json`` contents); failed tasks only count in ``n_failed``.
+
+    Returns
+    -------
+    list of dict
+        One dict per group, sorted by kind then parameters: ``kind``, ``params``, ``n``,
+        ``n_failed`` and ``stats = {name: {"mean", "std", "sem"}}`` (``std``/``sem`` ``None``
+        when ``n < 2``). Booleans count as 0/1, so their mean is a fraction.
+    """
+    groups: dict[str, dict] = {}
+    for rec in records:
+        key = json.dumps([rec["kind"], rec["params"]], sort_keys=True)
+        g = groups.setdefault(key, {"kind": rec["kind"], "params": rec["params"], "values": {}, "n": 0, "n_failed": 0})
+        if rec.get("status") != "ok":
+            g["n_failed"] += 1
+            continue
+        g["n"] += 1
+        for k, v in rec.get("observables", {}).items():
+            if isinstance(v, bool):
+                v = float(v)
+            if _numeric(v):
+                g["values"].setdefault(k, []).append(float(v))
+    out = []
+    for key in sorted(groups):
+        g = groups[key]
+        stats = {}
+        for k, vals in sorted(g["values"].items()):
+            x = np.asarray(vals)
+            n = x.size
+            std = float(np.std(x, ddof=1)) if n > 1 else None
+            stats[k] = {"mean": float(np.mean(x)), "std": std, "sem": std / math.sqrt(n) if n > 1 else None, "n": n}
+        out.append({"kind": g["kind"], "params": g["params"], "n": g["n"], "n_failed": g["n_failed"], "stats": stats})
+    return out
+
+
+def write_summary(records: list[dict], path: str | os.PathLike) -> list[dict]:
+    """Write :func:`summarise` as a CSV (``<obs>_mean``, ``<obs>_std``, ``<obs>_sem`` columns)."""
+    groups = summarise(records)
+    flat = []
+    for i, g in enumerate(groups):
+        obs = {"n": g["n"], "n_failed": g["n_failed"]}
+        for k, s in g["stats"].items():
+            obs.update({f"{k}_mean": s["mean"], f"{k}_std": s["std"], f"{k}_sem": s["sem"]})
+        flat.append({"id": f"{i:05d}", "kind": g["kind"], "params": g["params"], "observables": obs})
+    write_table(flat, path)
+    return groups
+
+
+def plot_screening(records: list[dict], path: str | os.PathLike, *, y: str = "active_perimeter_fraction",
+                   x: str = "z_c", kind: str = "lattice", title: str | None = None) -> Path:
+    """Plot the ensemble mean of ``y`` against ``x`` with error bars, one curve per other setting.
+
+    Error bars are one standard deviation over replicates (the spread of single runs, what
+    the paper's single-run claim has to be read against); the legend gives ``n`` runs per point.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    curves: dict[str, list] = {}
+    for g in summarise([r for r in records if r["kind"] == kind]):
+        if y not in g["stats"] or x not in g["params"]:
+            continue
+        label = ", ".join(f"{k}={v}" for k, v in sorted(g["params"].items()) if k != x)
+        s = g["stats"][y]
+        curves.setdefault(label, []).append((g["params"][x], s["mean"], s["std"] or 0.0, s["n"]))
+    if not curves:
+        raise ValueError(f"no successful {kind!r} task has observable {y!r} and parameter {x!r}")
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for label, pts in sorted(curves.items()):
+        pts.sort()
+        xs, ms, ss, ns = zip(*pts)
+        ax.errorbar(xs, ms, yerr=ss, marker="o", capsize=3, label=f"{label} (n={min(ns)}..{max(ns)})")
+    ax.set_xlabel(x)
+    ax.set_ylabel(f"{y} (mean ± 1 s.d. over seeds)")
+    ax.set_title(title or f"{y} against {x}")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -1,0 +1,120 @@
+"""The sweep runner on real local dask clusters: determinism across worker counts, resume, failures."""
+
+import shutil
+
+import dask
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import lattice
+from compare.cli import main
+from compare.sweep import connect, parse_plan, read_table, run_sweep
+from compare.sweep.tasks import RESULT, run_task
+from meshes import parse_base
+from meshes.errors import InputError
+from naive_sweep import KINDS
+
+PLAN = {"seed": 11, "noise": [{"n": [1, 5, 50], "seeds": 4}, {"n": 7, "mode": "raise", "seeds": 2}]}
+
+
+@pytest.fixture(scope="module")
+def clients():
+    # allowed-failures=0: a task that kills its worker is reported at once instead of being retried
+    # three times on fresh workers (the scheduler of a LocalCluster lives in this process).
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        with connect(workers=1) as c1, connect(workers=2) as c2:
+            yield {1: c1, 2: c2}
+
+
+def _serial(plan, out):
+    """The naive twin of the runner: every task in this process, in plan order."""
+    tasks = out / "tasks"
+    tasks.mkdir(parents=True)
+    from compare.sweep.table import write_table
+
+    recs = [run_task(t.record(), tasks, KINDS[t.kind].run) for t in plan.tasks]
+    write_table(recs, out / "results.csv")
+    return recs
+
+
+def test_identical_tables_for_one_and_two_workers(clients, tmp_path):
+    plan = parse_plan(PLAN, KINDS)
+    r1 = run_sweep(plan, tmp_path / "w1", client=clients[1], kinds=KINDS, progress=False)
+    r2 = run_sweep(plan, tmp_path / "w2", client=clients[2], kinds=KINDS, progress=False)
+    _serial(plan, tmp_path / "serial")
+    t1, t2 = r1.table.read_bytes(), r2.table.read_bytes()
+    assert t1 == t2 == (tmp_path / "serial" / "results.csv").read_bytes()
+    assert (r1.out / "summary.csv").read_bytes() == (r2.out / "summary.csv").read_bytes()
+    assert (r1.ran, r1.skipped, r1.failed) == (len(plan), 0, 2)
+    rows = read_table(r1.table)
+    assert len(rows) == 14 and sum(r["status"] == "failed" for r in rows) == 2
+    for row in rows:  # each task's seed drives its own draws, whichever worker ran it
+        if row["status"] == "ok":
+            x = np.random.default_rng(row["seed"]).standard_normal(row["n"])
+            assert row["mean"] == float(x.mean())
+            assert_allclose(np.load(r2.out / "tasks" / row["id"] / "draws.npy"), x, rtol=0, atol=0)
+        else:
+            assert row["error"] == "RuntimeError: deliberate failure for n=7"
+
+
+def test_resume_skips_finished_and_redoes_half_finished(clients, tmp_path):
+    plan = parse_plan(PLAN, KINDS)
+    ref = run_sweep(plan, tmp_path / "ref", client=clients[2], kinds=KINDS, progress=False)
+    out = tmp_path / "resumed"
+    run_sweep(plan, out, client=clients[2], kinds=KINDS, progress=False)
+    ok = [t for t in plan.tasks if t.params["mode"] == "ok"]
+    tasks = out / "tasks"
+    # Simulate a kill at three moments: a task folder never renamed (a .partial), a task
+    # folder gone, and a folder whose result.json was truncated.
+    shutil.move(tasks / ok[0].id, tasks / f".{ok[0].id}.x1y2.partial")
+    shutil.rmtree(tasks / ok[1].id)
+    (tasks / ok[2].id / RESULT).write_text('{"status": "o')
+    (out / "results.csv").unlink()
+    res = run_sweep(plan, out, client=clients[2], kinds=KINDS, progress=False)
+    # Redone: the three damaged tasks and the two failed ones (failures are retried).
+    assert (res.ran, res.skipped, res.failed) == (5, len(plan) - 5, 2)
+    assert res.table.read_bytes() == ref.table.read_bytes()
+    assert not list(tasks.glob(".*"))
+    again = run_sweep(plan, out, client=clients[1], kinds=KINDS, progress=False)
+    assert (again.ran, again.skipped) == (2, len(plan) - 2)
+
+
+def test_a_worker_crash_is_recorded_and_the_sweep_goes_on(clients, tmp_path):
+    plan = parse_plan({"seed": 1, "noise": [{"n": [2, 3], "seeds": 2}, {"n": 4, "mode": "die"}]}, KINDS)
+    res = run_sweep(plan, tmp_path / "s", client=clients[2], kinds=KINDS, progress=False)
+    rows = read_table(res.table)
+    dead = [r for r in rows if r["mode"] == "die"]
+    assert len(dead) == 1 and dead[0]["status"] == "failed" and "KilledWorker" in dead[0]["error"]
+    assert sum(r["status"] == "ok" for r in rows) == 4
+
+
+def test_output_folder_checks_write_nothing(tmp_path):
+    plan = parse_plan(PLAN, KINDS)
+    f = tmp_path / "afile"
+    f.write_text("x")
+    with pytest.raises(InputError, match="is an existing file"):
+        run_sweep(plan, f, kinds=KINDS, progress=False)
+    d = tmp_path / "other"
+    d.mkdir()
+    (d / "notes.txt").write_text("mine")
+    with pytest.raises(InputError, match="holds no sweep"):
+        run_sweep(plan, d, kinds=KINDS, progress=False)
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["afile", "notes.txt", "other"]
+
+
+def test_cli_pile_sweep_matches_full_pile(tmp_path, capsys):
+    plan = tmp_path / "plan.toml"
+    plan.write_text('name = "piles"\n[[pile]]\nbase = ["square", "vicsek:2"]\nsize = 27\nz_c = [1, 3]\n')
+    out = tmp_path / "out"
+    assert main(["sweep", str(plan), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    rows = read_table(out / "results.csv")
+    assert len(rows) == 4
+    for row in rows:
+        h = lattice.full_pile(lattice.rasterise(parse_base(row["base"]), 27), row["z_c"])
+        assert row["volume"] == int(h.sum()) and row["h_max"] == int(h.max()) and row["status"] == "ok"
+        assert (np.load(out / "tasks" / row["id"] / "height.npy") == h).all()
+    assert "4 tasks (0 skipped, 4 run, 0 failed)" in capsys.readouterr().out
+    # a second call resumes: nothing to run, so no cluster is started
+    assert main(["sweep", str(plan), "--out", str(out), "--quiet"]) == 0
+    assert "4 tasks (4 skipped, 0 run, 0 failed)" in capsys.readouterr().out
