@@ -1,0 +1,91 @@
+"""SIGKILL mid-way, then resume: the result is exactly the uninterrupted one, and nothing
+half-written is ever taken for a result."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from compare.sweep import parse_plan, read_table
+from compare.sweep.table import write_table
+from compare.sweep.tasks import read_result, run_task
+from naive_sweep import KINDS
+
+HERE = Path(__file__).resolve().parent
+PLAN = {"seed": 5, "noise": [{"n": [3, 300], "mode": "slow", "seeds": 8}]}  # 16 tasks of 0.2 s
+
+SCRIPT = textwrap.dedent(
+    """
+    import json, sys
+    sys.path.insert(0, sys.argv[1])
+    from compare.sweep import parse_plan, run_sweep
+    from naive_sweep import KINDS
+    plan = parse_plan(json.loads(sys.argv[2]), KINDS)
+    run_sweep(plan, sys.argv[3], workers=1, kinds=KINDS, progress=False)
+    """
+)
+
+
+def _start(out: Path) -> subprocess.Popen:
+    # A session of its own, so one killpg takes the client, the nanny and the worker together.
+    return subprocess.Popen([sys.executable, "-c", SCRIPT, str(HERE), json.dumps(PLAN), str(out)],
+                            start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+
+
+def _finished(out: Path) -> list[Path]:
+    tasks = out / "tasks"
+    return [p for p in tasks.iterdir() if not p.name.startswith(".")] if tasks.is_dir() else []
+
+
+def _kill_after(proc: subprocess.Popen, out: Path, n_done: int, timeout: float = 60.0):
+    t0 = time.monotonic()
+    while len(_finished(out)) < n_done:
+        if proc.poll() is not None:
+            raise AssertionError(f"the sweep ended before it was killed: {proc.stderr.read().decode()[-2000:]}")
+        if time.monotonic() - t0 > timeout:
+            os.killpg(proc.pid, signal.SIGKILL)
+            raise AssertionError("the sweep made no progress")
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    proc.stderr.close()
+
+
+def test_sweep_killed_and_resumed_equals_uninterrupted(tmp_path):
+    plan = parse_plan(PLAN, KINDS)
+    ref_dir = tmp_path / "ref" / "tasks"
+    ref_dir.mkdir(parents=True)
+    ref = {t.id: run_task(t.record(), ref_dir, KINDS["noise"].run) for t in plan.tasks}  # the naive twin
+    write_table(list(ref.values()), tmp_path / "ref" / "results.csv")
+
+    out = tmp_path / "killed"
+    _kill_after(_start(out), out, n_done=4)
+    # After the kill: no table, and every task folder present is a complete, correct result.
+    assert not (out / "results.csv").exists()
+    done = _finished(out)
+    assert 4 <= len(done) < len(plan)
+    for p in done:
+        rec = read_result(p)
+        assert rec["status"] == "ok" and rec["observables"] == ref[p.name]["observables"]
+    first_kill = {p.name: read_result(p)["elapsed_s"] for p in done}
+
+    # Kill the resumed run as well, then let a third run finish.
+    proc = _start(out)
+    _kill_after(proc, out, n_done=len(first_kill) + 3)
+    proc = _start(out)
+    assert proc.wait(timeout=120) == 0, proc.stderr.read().decode()[-2000:]
+    proc.stderr.close()
+    assert (out / "results.csv").read_bytes() == (tmp_path / "ref" / "results.csv").read_bytes()
+    assert not list((out / "tasks").glob(".*"))
+    rows = read_table(out / "results.csv")
+    assert len(rows) == len(plan) and all(r["status"] == "ok" for r in rows)
+    # Tasks finished before a kill were not run again: their records are the first run's.
+    # (elapsed_s is a wall-clock timing: equal only if the record is the very same one).
+    for name, elapsed in first_kill.items():
+        assert read_result(out / "tasks" / name)["elapsed_s"] == elapsed
