@@ -1,5 +1,8 @@
 """The continuum critical-slope pile: exact references and scikit-fem solvers."""
 
+from continuum.errors import SolverError
 from continuum.exact_distance import NORMS, SegmentIndex, exact_distance, nearest_segment
+from continuum.p1 import P1Mesh
+from continuum.solve import FemSolution, solve
 
-__all__ = ["NORMS", "SegmentIndex", "exact_distance", "nearest_segment"]
+__all__ = ["FemSolution", "NORMS", "P1Mesh", "SegmentIndex", "SolverError", "exact_distance", "nearest_segment", "solve"]

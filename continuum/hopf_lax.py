@@ -1,0 +1,96 @@
+r"""The Hopf-Lax (local variational) scheme on triangles, solved by monotone sweeps.
+
+After Bornemann & Rasch (2006): at every free node
+
+.. math::
+
+    h_i = \min_{T \ni i} \ \min_{y \in e_T} \Big( h(y) + k\,\|x_i - y\| \Big),
+
+with :math:`e_T` the edge of T opposite node i, :math:`h(y)` linear along it, and
+:math:`\|\cdot\|` the metric dual to the slope bound (Euclidean for ``l2``, the l1 length
+:math:`|dx| + |dy|` for ``l1``). The update is monotone in the neighbours' values, so
+Gauss-Seidel sweeps started from a supersolution (here k times the shortest path along mesh
+edges) decrease to the scheme's unique solution; sweeping in the order of that path distance,
+forwards then backwards, propagates information from the boundary inwards in a few sweeps.
+
+The maximal pile (``continuum.maximal_pile``) satisfies the same inequalities with ``<=``, so
+it lies below this solution; both converge to :math:`k\,d(x,\partial\Omega)`. This one needs
+no optimiser and costs O(n) per sweep.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from continuum import _fem_kernels as K
+from continuum.errors import SolverError
+from continuum.p1 import P1Mesh, check_norm
+from meshes.errors import InputError
+
+__all__ = ["graph_distance", "hopf_lax"]
+
+
+def graph_distance(p1: P1Mesh, norm: str = "l2") -> np.ndarray:
+    """Shortest path to a boundary node along mesh edges, edge lengths in the dual metric."""
+    from scipy.sparse.csgraph import dijkstra
+
+    t = p1.tri
+    i = np.concatenate([t[0], t[1], t[2]])
+    j = np.concatenate([t[1], t[2], t[0]])
+    d = p1.mesh.p[:, i] - p1.mesh.p[:, j]
+    length = np.abs(d).sum(axis=0) if norm == "l1" else np.hypot(*d)
+    g = sp.coo_matrix((length, (i, j)), shape=(p1.n_nodes,) * 2).tocsr()
+    g = g.maximum(g.T)
+    src = np.flatnonzero(p1.boundary)
+    if src.size == 0:
+        raise InputError("the mesh has no boundary node")
+    dist = dijkstra(g, directed=False, indices=src, min_only=True)
+    if not np.all(np.isfinite(dist)):
+        raise InputError(f"{int((~np.isfinite(dist)).sum())} mesh nodes are not connected to the boundary")
+    return dist
+
+
+def hopf_lax(p1: P1Mesh, norm: str = "l2", k: float = 1.0, rtol: float = 1e-13,
+             max_sweeps: int | None = None) -> tuple[np.ndarray, dict]:
+    """Solve the Hopf-Lax scheme by Gauss-Seidel sweeps (numba).
+
+    Parameters
+    ----------
+    p1 : P1Mesh
+    norm : {"l2", "l1"}
+    k : float
+        Slope bound, ``tan(theta)``.
+    rtol : float
+        Stop when a sweep lowers no node by more than ``rtol`` times the mesh diameter.
+    max_sweeps : int, optional
+        Default ``50 + 2 sqrt(n_nodes)``; reaching it raises.
+
+    Returns
+    -------
+    h : ndarray, shape (n_nodes,)
+    info : dict
+        ``sweeps`` done and the ``last_drop`` of the final sweep.
+
+    Raises
+    ------
+    SolverError
+        If the sweeps stop before the drop falls below the tolerance.
+    """
+    check_norm(norm)
+    if not np.any(~p1.boundary):
+        raise InputError("the mesh has no interior node: refine it (smaller h)")
+    code = K.NORM_L1 if norm == "l1" else K.NORM_L2
+    h = graph_distance(p1, norm)
+    order = np.argsort(h, kind="stable").astype(np.int64)
+    if max_sweeps is None:
+        max_sweeps = int(50 + 2 * np.sqrt(p1.n_nodes))
+    diam = float(np.ptp(p1.mesh.p, axis=1).max())
+    ptr, elem, local = p1.node_elements
+    p = np.ascontiguousarray(p1.mesh.p, dtype=float)
+    sweeps, last = K.hopf_lax_sweeps(h, p1.tri, p, ptr, elem, local, order, p1.boundary, code,
+                                     rtol * diam, max_sweeps)
+    if last > rtol * diam or not np.all(np.isfinite(h)):
+        raise SolverError(f"Hopf-Lax sweeps did not converge in {sweeps} sweeps on {p1.n_nodes} nodes "
+                          f"(last drop {last:.3g} > tolerance {rtol * diam:.3g})")
+    return k * h, {"solver": "hopf-lax", "sweeps": int(sweeps), "last_drop": float(last * k)}

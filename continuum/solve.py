@@ -1,0 +1,113 @@
+"""One entry point to every finite-element route: ``solve(mesh, norm, k, method) -> FemSolution``."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from continuum.errors import SolverError
+from continuum.p1 import P1Mesh, check_norm
+from meshes.errors import InputError
+
+__all__ = ["METHODS", "FemSolution", "solve"]
+
+#: Routes to the critical-slope pile on a P1 mesh:
+#: ``hopf-lax`` -- the local variational scheme, monotone sweeps (numba), O(n) per sweep;
+#: ``lp`` -- the discrete maximal pile, LP (HiGHS) for l1, SOCP (Clarabel) for l2;
+#: ``viscosity`` -- vanishing viscosity, Newton continuation (scikit-fem assembly).
+METHODS = ("hopf-lax", "lp", "viscosity")
+
+
+@dataclass(frozen=True, eq=False)
+class FemSolution:
+    """A pile on a P1 mesh.
+
+    Attributes
+    ----------
+    mesh : skfem.MeshTri
+    h : ndarray, shape (n_nodes,)
+        Nodal heights (0 on boundary nodes).
+    grad : ndarray, shape (n_elements, 2)
+        The constant gradient of h on each element.
+    norm, method : str
+    k : float
+    seconds : float
+        Wall time of the solve (mesh preparation included, meshing not).
+    info : dict
+        Solver details (iterations, sweeps, status).
+    """
+
+    mesh: object
+    h: np.ndarray
+    grad: np.ndarray
+    norm: str
+    k: float
+    method: str
+    seconds: float
+    info: dict = field(default_factory=dict)
+
+    @property
+    def dofs(self) -> int:
+        return int(self.h.size)
+
+    @property
+    def p1(self) -> P1Mesh:
+        return P1Mesh.from_mesh(self.mesh)
+
+    def slope(self) -> np.ndarray:
+        """The gradient's norm on each element (Euclidean for ``l2``, max-norm for ``l1``)."""
+        g = self.grad
+        return np.abs(g).max(axis=1) if self.norm == "l1" else np.hypot(g[:, 0], g[:, 1])
+
+
+def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", **options) -> FemSolution:
+    r"""The critical-slope pile :math:`\|\nabla h\| = k`, :math:`h = 0` on the boundary, on a P1 mesh.
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri or P1Mesh
+        Boundary nodes are those of facets with a single element.
+    norm : {"l2", "l1"}
+        ``l2``: :math:`|\nabla h|_2 \le k`; ``l1``: :math:`\max(|h_x|, |h_y|) \le k`.
+    k : float
+        The slope bound :math:`\tan\theta`, finite and > 0.
+    method : {"hopf-lax", "lp", "viscosity"}
+    **options
+        Passed to the route (``rtol``, ``max_sweeps``, ``c_eps``, ...).
+
+    Returns
+    -------
+    FemSolution
+
+    Raises
+    ------
+    InputError
+        Bad norm, method, k, or a degenerate mesh.
+    SolverError
+        The route did not converge, or returned non-finite values.
+    """
+    check_norm(norm)
+    if method not in METHODS:
+        raise InputError(f"method {method!r} is not one of {', '.join(METHODS)}")
+    k = float(k)
+    if not (np.isfinite(k) and k > 0):
+        raise InputError(f"slope k must be finite and > 0, got {k}")
+    t0 = time.perf_counter()
+    p1 = mesh if isinstance(mesh, P1Mesh) else P1Mesh.from_mesh(mesh)
+    # Every route is homogeneous of degree one in k: solve k = 1, scale at the end, so
+    # k = 1e-3 or 1e3 cannot under- or overflow anything inside the solvers.
+    if method == "hopf-lax":
+        from continuum.hopf_lax import hopf_lax as route
+    elif method == "lp":
+        from continuum.maximal_pile import maximal_pile_lp as route
+    else:
+        from continuum.eikonal_pde import viscosity_newton as route
+    u, info = route(p1, norm, 1.0, **options)
+    if not np.all(np.isfinite(u)):
+        raise SolverError(f"{method} returned non-finite heights")
+    h = k * u
+    seconds = time.perf_counter() - t0
+    return FemSolution(mesh=p1.mesh, h=h, grad=p1.element_gradients(h), norm=norm, k=k, method=method,
+                       seconds=seconds, info=info)

@@ -1,0 +1,134 @@
+"""The finite-element routes: kernels against their naive twins, feasibility, exact cases, orders."""
+
+import numpy as np
+import pytest
+import skfem
+from numpy.testing import assert_allclose
+
+import naive_fem
+from continuum import _fem_kernels as K
+from continuum.errors import SolverError
+from continuum.p1 import P1Mesh
+from continuum.solve import solve
+from meshes.errors import InputError
+
+NORMS = ("l1", "l2")
+
+
+def square_tensor(n):
+    """Unit square, n x n cells each cut by the same diagonal (ridges cross elements)."""
+    x = np.linspace(0, 1, n + 1)
+    return skfem.MeshTri.init_tensor(x, x)
+
+
+def square_distance(p, norm):
+    # On the square the nearest side is the same in both norms.
+    return np.minimum(np.minimum(p[0], 1 - p[0]), np.minimum(p[1], 1 - p[1]))
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_edge_min_matches_naive_minimisation(rng, norm):
+    code = K.NORM_L1 if norm == "l1" else K.NORM_L2
+    for _ in range(300):
+        hj, hl = rng.uniform(0, 1, 2)
+        v, e = rng.normal(size=2), rng.normal(size=2)
+        if rng.random() < 0.2:
+            e[rng.integers(2)] = 0.0  # axis-parallel edges: the l1 breakpoints degenerate
+        got = K.edge_min(hj, hl, v[0], v[1], e[0], e[1], code)
+        # Golden section to a 1e-21 bracket on a function of slope <= |e| + 2: only round-off differs.
+        assert_allclose(got, naive_fem.edge_min(hj, hl, v, e, norm), rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_hopf_lax_sweeps_match_naive_jacobi(rng, norm):
+    m = skfem.MeshTri.init_circle(2)
+    p = m.p.copy()
+    inner = ~np.isin(np.arange(p.shape[1]), m.boundary_nodes())
+    p[:, inner] += rng.uniform(-0.05, 0.05, (2, inner.sum()))
+    m = skfem.MeshTri(p, m.t)
+    p1 = P1Mesh.from_mesh(m)
+    sol = solve(m, norm, method="hopf-lax")
+    ref = naive_fem.hopf_lax_jacobi(m.p, m.t, p1.boundary, norm)
+    # Same fixed point, reached in different orders: round-off of O(1) values only.
+    assert_allclose(sol.h, ref, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["hopf-lax", "lp"])
+@pytest.mark.parametrize("norm", NORMS)
+def test_exact_on_square_with_aligned_diagonals(method, norm):
+    # init_sqsymmetric's diagonals contain the ridges: k*d is P1 on it, and both schemes
+    # reproduce it (up to the cone solver's 1e-8 tolerance for lp/l2).
+    m = skfem.MeshTri.init_sqsymmetric().refined(3)
+    sol = solve(m, norm, k=0.7, method=method)
+    assert_allclose(sol.h, 0.7 * square_distance(m.p, norm), rtol=0, atol=1e-7)
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_maximal_pile_is_feasible_and_below_hopf_lax(rng, norm):
+    m = skfem.MeshTri.init_tensor(np.linspace(0, 1, 13), np.linspace(0, 1, 9))
+    p = m.p.copy()
+    inner = ~np.isin(np.arange(p.shape[1]), m.boundary_nodes())
+    p[:, inner] += rng.uniform(-0.02, 0.02, (2, inner.sum()))
+    m = skfem.MeshTri(p, m.t)
+    lp = solve(m, norm, k=2.0, method="lp")
+    hl = solve(m, norm, k=2.0, method="hopf-lax")
+    # Interior-point tolerance 1e-8 (relative to the O(1) objective) bounds the violation.
+    assert lp.slope().max() <= 2.0 * (1 + 1e-6)
+    # Comparison principle: the maximal pile is a subsolution of the Hopf-Lax scheme.
+    assert np.all(lp.h <= hl.h + 1e-6)
+    # Every admissible pile lies below k * d (d in the dual metric of the slope bound).
+    d = square_distance(m.p, norm)
+    if norm == "l2":
+        d = naive_fem.l2_distance_to_boundary(_unit_square(), m.p.T)
+    assert np.all(lp.h <= 2.0 * d + 1e-6)
+
+
+def _unit_square():
+    from meshes import parse_base
+
+    return parse_base("square")
+
+
+def _order(hs, errs):
+    return np.polyfit(np.log(hs), np.log(errs), 1)[0]
+
+
+@pytest.mark.parametrize("method", ["hopf-lax", "viscosity"])
+def test_first_order_on_square_l2(method):
+    hs, errs = [], []
+    for n in (8, 16, 32, 64):
+        m = square_tensor(n)
+        sol = solve(m, "l2", method=method)
+        errs.append(np.abs(sol.h - square_distance(m.p, "l2")).max())
+        hs.append(1.0 / n)
+    # Ridges cut through elements: the nodal error is O(h), nothing better (the kink).
+    assert abs(_order(hs, errs) - 1.0) < 0.1
+
+
+def test_k_scales_every_route():
+    m = square_tensor(8)
+    for method in ("hopf-lax", "lp", "viscosity"):
+        a, b = solve(m, "l2", 1.0, method), solve(m, "l2", 1e3, method)
+        assert_allclose(b.h, 1e3 * a.h, rtol=1e-14, atol=0)
+
+
+def test_non_convergence_is_an_error():
+    with pytest.raises(SolverError, match="did not converge"):
+        solve(square_tensor(32), "l2", method="hopf-lax", max_sweeps=1)
+    with pytest.raises(SolverError, match="Newton did not converge"):
+        solve(square_tensor(16), "l2", method="viscosity", max_newton=1)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"norm": "linf"}, "norm"), ({"method": "fmm"}, "method"), ({"k": 0.0}, "slope k"),
+    ({"k": float("nan")}, "slope k")])
+def test_bad_input(kwargs, match):
+    with pytest.raises(InputError, match=match):
+        solve(square_tensor(2), **{"norm": "l2", **kwargs})
+
+
+def test_degenerate_element_is_named():
+    p = np.array([[0, 1, 0, 0.5], [0, 0, 1, 0.5]], dtype=float)
+    t = np.array([[0, 1, 3], [1, 2, 3], [0, 1, 2]]).T
+    with pytest.raises(InputError, match="degenerate element 1"):
+        P1Mesh.from_mesh(skfem.MeshTri(p, t))
