@@ -1,8 +1,6 @@
 """The continuum critical-slope pile: exact references and scikit-fem solvers."""
 
-from continuum.errors import SolverError
 from continuum.exact_distance import NORMS, SegmentIndex, exact_distance, nearest_segment
-from continuum.p1 import P1Mesh
-from continuum.solve import FemSolution, solve
+from continuum.exact_ridges import Feature, Ridge, exact_ridges
 
-__all__ = ["FemSolution", "NORMS", "P1Mesh", "SegmentIndex", "SolverError", "exact_distance", "nearest_segment", "solve"]
+__all__ = ["Feature", "NORMS", "Ridge", "SegmentIndex", "exact_distance", "exact_ridges", "nearest_segment"]

@@ -1,0 +1,214 @@
+"""The exact ridge network of the critical-slope pile: where the gradient of h = k d jumps.
+
+For ``l2`` the ridges are the interior medial axis of the base, taken from the segment
+Voronoi diagram of the boundary (Boost.Polygon through pyvoronoi, on integer coordinates).
+The ``l1`` network is built in :mod:`continuum.ridges_l1`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from continuum.exact_distance import exact_distance
+from meshes.base import Base
+from meshes.errors import GeometryError, InputError
+
+__all__ = ["Feature", "Ridge", "exact_ridges", "integer_rings"]
+
+# Float-only bases are rounded to this integer grid (Boost.Polygon needs 32-bit integers):
+# coordinates in [0, 1] become integers up to 2**28, so a vertex moves by at most 2**-29.
+FLOAT_GRID = 2**28
+_INT32_MAX = 2**31 - 1
+
+
+class Feature(NamedTuple):
+    """A boundary feature: ``("segment", k)`` is ``base.segments[k]``; ``("vertex", k)`` is the
+    start vertex of segment ``k`` (vertices numbered through shell then holes)."""
+
+    kind: str
+    index: int
+
+
+@dataclass(frozen=True, eq=False)
+class Ridge:
+    """One ridge polyline, separating the regions whose nearest boundary features differ.
+
+    Attributes
+    ----------
+    points : ndarray, shape (n, 2)
+        Vertices of the polyline (parabolic arcs sampled).
+    features : tuple of Feature
+        The two boundary features whose distance fields meet along the ridge.
+    distance : ndarray, shape (n,)
+        Boundary distance at the points; the pile's height there is :math:`h = k\\,d`.
+    angle : ndarray, shape (n,)
+        Turning angle of :math:`\\nabla d` across the ridge (radians, in (0, pi]).
+    norm : str
+    """
+
+    points: np.ndarray
+    features: tuple[Feature, Feature]
+    distance: np.ndarray
+    angle: np.ndarray
+    norm: str = "l2"
+
+    def heights(self, k: float = 1.0) -> np.ndarray:
+        """Pile height :math:`h = k\\,d` along the ridge."""
+        return k * self.distance
+
+    @property
+    def length(self) -> float:
+        return float(np.hypot(*np.diff(self.points, axis=0).T).sum())
+
+
+def integer_rings(base: Base) -> tuple[list[np.ndarray], int]:
+    """The base's rings on an integer grid and the denominator (``float = int / den``).
+
+    ``base.integer`` when present (exact); otherwise the float vertices rounded to the grid
+    of step ``1 / FLOAT_GRID`` (vertices move by at most ``2**-29``).
+    """
+    if base.integer is not None:
+        rings = [np.asarray(r, dtype=np.int64) for r in base.integer.rings]
+        den = int(base.integer.denominator)
+    else:
+        scale = FLOAT_GRID / max(1.0, float(np.abs(np.concatenate(base.rings)).max()))
+        rings = [np.rint(np.asarray(r) * scale).astype(np.int64) for r in base.rings]
+        den = scale
+    if max(int(np.abs(r).max()) for r in rings) > _INT32_MAX:
+        raise InputError(f"base {base.name!r}: integer coordinates exceed 32 bits; Boost.Polygon cannot take them")
+    for r in rings:
+        if np.any(np.all(r == np.roll(r, -1, axis=0), axis=1)):
+            raise GeometryError(f"base {base.name!r}: two consecutive vertices coincide on the integer grid")
+    return rings, den
+
+
+def _sample_parabola(focus, a, b, p0, p1, max_step):
+    # Parabola of points equidistant from the focus and the line through a, b: in the frame
+    # (t along the line, u along its left normal) u = ((t - t_f)^2 + u_f^2) / (2 u_f).
+    e = (b - a) / np.hypot(*(b - a))
+    nrm = np.array([-e[1], e[0]])
+    tf, uf = (focus - a) @ e, (focus - a) @ nrm
+    t0, t1 = (p0 - a) @ e, (p1 - a) @ e
+    n = max(2, int(np.ceil(np.hypot(*(p1 - p0)) / max_step)) + 1)
+    t = np.linspace(t0, t1, n)
+    u = ((t - tf) ** 2 + uf**2) / (2 * uf)
+    pts = a + t[:, None] * e + u[:, None] * nrm
+    pts[0], pts[-1] = p0, p1  # keep Boost's exact vertices at the ends
+    return pts
+
+
+def _direction(feature, x, segs, verts):
+    """Unit-free direction of grad d at points x for one feature (segment: its inward normal)."""
+    if feature.kind == "segment":
+        a, b = segs[feature.index]
+        return np.broadcast_to([a[1] - b[1], b[0] - a[0]], x.shape)
+    return x - verts[feature.index]
+
+
+def _turning_angle(u, v):
+    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    return np.arctan2(np.abs(cross), np.einsum("ij,ij->i", u, v))
+
+
+def ridges_l2(base: Base, max_step: float = 1e-3) -> list[Ridge]:
+    """Exact l2 ridges: primary, finite, interior edges of the boundary's segment Voronoi diagram.
+
+    Secondary edges (between a segment and its own endpoint: the perpendicular through a
+    vertex) are not singular; neither are edges outside the base. Every other interior
+    edge separates two features with different gradients of d: the bisector of two sides
+    (at a convex corner, of the corner's two sides), or a parabola between a reflex vertex
+    and a side.
+    """
+    import pyvoronoi
+
+    rings, den = integer_rings(base)
+    segs_int = np.concatenate([np.stack([r, np.roll(r, -1, axis=0)], axis=1) for r in rings])
+    segs = segs_int / den
+    verts = segs[:, 0]
+    vid = {tuple(p): k for k, p in enumerate(segs_int[:, 0].tolist())}
+
+    pv = pyvoronoi.Pyvoronoi(1)
+    for s in segs_int.tolist():
+        pv.AddSegment(s)
+    pv.Construct()
+    cells, edges, vx = pv.GetCells(), pv.GetEdges(), pv.GetVertices()
+    xy = np.array([[v.X, v.Y] for v in vx]).reshape(-1, 2) / den
+
+    def feature(ci):
+        c = cells[ci]
+        if c.contains_segment:
+            return Feature("segment", int(c.site))
+        return Feature("vertex", vid[tuple(int(v) for v in pv.RetrievePoint(c))])
+
+    tiny = (4.0 if base.integer is None else 1e-6) / den
+    cand = []
+    for i, e in enumerate(edges):
+        if i > e.twin or not e.is_primary or e.start < 0 or e.end < 0:
+            continue
+        fa, fb = feature(e.cell), feature(edges[e.twin].cell)
+        p0, p1 = xy[e.start], xy[e.end]
+        if e.is_linear or fa.kind == fb.kind:
+            pts = np.array([p0, p1])
+        else:
+            pf, sf = (fa, fb) if fa.kind == "vertex" else (fb, fa)
+            a, b = segs[sf.index]
+            pts = _sample_parabola(verts[pf.index], a, b, p0, p1, max_step)
+        # Boost splits a vertex where more than three edges meet into nearly coincident ones;
+        # after rounding a float base to the grid the split is a few grid steps long.
+        if np.hypot(*(pts[-1] - pts[0])) <= tiny and len(pts) == 2:
+            continue
+        cand.append((pts, (fa, fb)))
+    if not cand:
+        return []
+    # An edge never crosses the boundary, so its middle sample tells inside from outside.
+    mids = np.array([0.5 * (p[len(p) // 2 - 1] + p[len(p) // 2]) if len(p) % 2 == 0 else p[len(p) // 2] for p, _ in cand])
+    keep = base.contains(mids)
+    out = []
+    for (pts, (fa, fb)), k in zip(cand, keep):
+        if not k:
+            continue
+        ang = _turning_angle(_direction(fa, pts, segs, verts), _direction(fb, pts, segs, verts))
+        out.append(Ridge(pts, (fa, fb), exact_distance(base, pts, "l2"), ang, "l2"))
+    return out
+
+
+def exact_ridges(base: Base, norm: str = "l2", *, max_step: float = 1e-3, min_angle: float = 0.0) -> list[Ridge]:
+    """The ridge network of :math:`h = k\\,d` over ``base`` as polylines.
+
+    Parameters
+    ----------
+    base : meshes.Base
+    norm : {"l2", "l1"}
+        ``l2``: the exact interior medial axis (segment Voronoi diagram). ``l1``: the lines
+        where the l1 distance has a concave kink (see :func:`continuum.ridges_l1.ridges_l1`).
+    max_step : float
+        Largest spacing of the samples of a curved ridge.
+    min_angle : float
+        Drop ridges whose turning angle of :math:`\\nabla d` never exceeds this (radians):
+        the spokes of a finely polygonised curve turn by the polygon's exterior angle only.
+
+    Returns
+    -------
+    list of Ridge
+        One polyline per pair of boundary features that meet; along a straight bisector of
+        two sides meeting at interior angle :math:`\\varphi` the height rises with slope
+        :math:`k \\sin(\\varphi/2)`, e.g. :math:`k/\\sqrt 2` on the square's diagonals.
+    """
+    if not isinstance(base, Base):
+        raise InputError(f"expected a meshes.Base, got {type(base).__name__}")
+    if not (np.isfinite(max_step) and max_step > 0):
+        raise InputError(f"max_step must be a positive number, got {max_step!r}")
+    if norm == "l2":
+        ridges = ridges_l2(base, max_step)
+    elif norm == "l1":
+        from continuum.ridges_l1 import ridges_l1
+
+        ridges = ridges_l1(base)
+    else:
+        raise InputError(f"exact_ridges: norm must be 'l2' or 'l1', got {norm!r}")
+    if min_angle > 0:
+        ridges = [r for r in ridges if r.angle.max() > min_angle]
+    return ridges

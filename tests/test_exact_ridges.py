@@ -1,0 +1,158 @@
+"""Exact ridge networks: closed forms (square, rectangle, regular polygon, L-shape), the
+bisector slope k sin(phi/2), soundness (every ridge point is equidistant from its two
+features) and completeness (every concave kink of d found on a grid lies on a ridge)."""
+
+import numpy as np
+import pytest
+import shapely
+from numpy.testing import assert_allclose
+
+import naive_continuum as nc
+from continuum.exact_distance import exact_distance
+from continuum.exact_ridges import Feature, exact_ridges
+from meshes import Base, InputError
+from tolerances import ROUNDOFF
+
+ORD = {"l2": 2, "l1": 1}
+RIDGE_NORMS = ["l2"]
+
+
+def _feature_distance(base, f, x, norm):
+    seg = base.segments
+    if f.kind == "vertex":
+        return np.linalg.norm(x - seg[f.index, 0], ord=ORD[norm], axis=1)
+    a, b = seg[f.index]
+    return np.array([nc.seg_dist(p, a, b, norm) for p in x])
+
+
+def _ridge_lines(ridges):
+    return shapely.MultiLineString([r.points for r in ridges])
+
+
+def _segments_of(ridges):
+    return sorted(tuple(sorted(map(tuple, np.round(r.points[[0, -1]], 12).tolist()))) for r in ridges)
+
+
+@pytest.mark.parametrize("norm", RIDGE_NORMS)
+def test_square_ridges_are_the_diagonals_with_slope_k_over_sqrt2(norm):
+    ridges = exact_ridges(nc.square(), norm)
+    lines = _ridge_lines(ridges)
+    diagonals = shapely.MultiLineString([[(0, 0), (1, 1)], [(0, 1), (1, 0)]])
+    assert shapely.hausdorff_distance(lines, diagonals) < ROUNDOFF
+    k = 0.7  # any k: h = k d, so the slope along the ridge scales with k
+    for r in ridges:
+        h = r.heights(k)
+        slope = abs(h[-1] - h[0]) / r.length
+        assert_allclose(slope, k / np.sqrt(2), rtol=ROUNDOFF)
+        assert_allclose(r.angle, np.pi / 2, rtol=ROUNDOFF)
+
+
+@pytest.mark.parametrize("norm", RIDGE_NORMS)
+def test_rectangle_medial_axis(norm):
+    # rect 5 x 2 scaled to 1 x 0.4: four corner bisectors meeting the mid-line at x = 0.2, 0.8.
+    ridges = exact_ridges(nc.rect(5, 2), norm)
+    want = shapely.MultiLineString([
+        [(0, 0), (0.2, 0.2)], [(0, 0.4), (0.2, 0.2)], [(1, 0), (0.8, 0.2)], [(1, 0.4), (0.8, 0.2)],
+        [(0.2, 0.2), (0.8, 0.2)],
+    ])
+    assert shapely.hausdorff_distance(_ridge_lines(ridges), want) < ROUNDOFF
+
+
+@pytest.mark.parametrize("n", [3, 5, 6, 9])
+def test_regular_polygon_spokes_rise_with_slope_k_sin_half_angle(n):
+    # Interior angle phi = pi (n - 2) / n; along the bisector of a corner d = s sin(phi / 2).
+    # The polygon is a float base rounded to the 2**-28 grid, so vertices move by 2**-29.
+    base = nc.regular_polygon(n)
+    ridges = exact_ridges(base, "l2")
+    grid_tol = 8 * 2.0**-29  # a few vertex displacements, propagated through a bisector
+    centre = np.array([0.5, 0.5])
+    spokes = [r for r in ridges if r.length > 1e-6]
+    assert len(spokes) == n
+    phi = np.pi * (n - 2) / n
+    for r in spokes:
+        corner, mid = (r.points[0], r.points[-1]) if r.distance[0] < r.distance[-1] else (r.points[-1], r.points[0])
+        assert np.min(np.linalg.norm(base.shell - corner, axis=1)) < grid_tol
+        assert np.linalg.norm(mid - centre) < grid_tol
+        assert_allclose(abs(r.distance[-1] - r.distance[0]) / r.length, np.sin(phi / 2), rtol=0, atol=grid_tol * 4)
+        assert_allclose(r.angle, np.pi - phi, atol=1e-7)
+
+
+def test_lshape_l2_network():
+    # Reflex vertex (1/2, 1/2): two parabolic arcs from (1/2, 1/4) and (1/4, 1/2) to the
+    # junction on the diagonal where x = |(x, x) - (1/2, 1/2)|, i.e. x = 1 - 1/sqrt(2).
+    ridges = exact_ridges(nc.lshape(), "l2")
+    arcs = [r for r in ridges if any(f.kind == "vertex" for f in r.features)]
+    assert len(arcs) == 2
+    j = 1 - 1 / np.sqrt(2)
+    for r in arcs:
+        assert Feature("vertex", 3) in r.features
+        ends = r.points[[0, -1]]
+        assert np.any(np.all(np.abs(ends - j) < ROUNDOFF, axis=1))
+        # On the arc: distance to the vertex == distance to the side == d.
+        assert_allclose(np.hypot(*(r.points - 0.5).T), r.distance, rtol=0, atol=ROUNDOFF)
+        assert np.diff(r.points, axis=0).max() <= 1e-3 + ROUNDOFF
+    assert len(ridges) == 9
+
+
+@pytest.mark.parametrize("norm", RIDGE_NORMS)
+@pytest.mark.parametrize("make", [nc.lshape, nc.square_with_hole, lambda: nc.minkowski(2), lambda: nc.regular_polygon(7)])
+def test_ridges_are_sound(norm, make):
+    # Every ridge point is at the boundary distance from both of its features, and the
+    # features' gradients differ there (a turning angle > 0).
+    base = make()
+    ridges = exact_ridges(base, norm)
+    assert ridges
+    tol = ROUNDOFF if base.integer is not None else 8 * 2.0**-29
+    for r in ridges:
+        assert_allclose(r.distance, exact_distance(base, r.points, norm), rtol=0, atol=ROUNDOFF)
+        for f in r.features:
+            assert_allclose(_feature_distance(base, f, r.points, norm), r.distance, rtol=0, atol=tol)
+        assert r.angle.max() > 1e-6
+        assert base.contains(r.points.mean(axis=0, keepdims=True))[0] or len(r.points) > 2
+
+
+@pytest.mark.parametrize("norm", RIDGE_NORMS)
+@pytest.mark.parametrize("make", [nc.lshape, nc.square_with_hole, lambda: nc.minkowski(2), lambda: nc.regular_polygon(7)])
+def test_ridges_are_complete(norm, make):
+    # Along a grid edge p-q, d is a minimum of convex pieces (affine, or cones at vertices),
+    # so d(mid) > (d(p) + d(q)) / 2 only if a concave kink -- a ridge -- crosses p-q. Every
+    # such edge must lie within one grid step of the network.
+    base = make()
+    n = 301  # not a divisor of the construction grid, so samples fall elsewhere
+    h = 1.0 / n
+    c = (np.arange(n) + 0.5) * h
+    X, Y = np.meshgrid(c, c, indexing="ij")
+    p = np.column_stack([X.ravel(), Y.ravel()])
+    for step in ([h, 0.0], [0.0, h]):
+        q = p + step
+        ok = base.contains(p) & base.contains(q)
+        pp, qq = p[ok], q[ok]
+        dp, dq, dm = (exact_distance(base, z, norm) for z in (pp, qq, 0.5 * (pp + qq)))
+        kink = dm > 0.5 * (dp + dq) + 1e-9
+        assert kink.any()
+        mids = shapely.points(0.5 * (pp[kink] + qq[kink]))
+        gap = shapely.distance(mids, _ridge_lines(exact_ridges(base, norm)))
+        assert gap.max() <= h, f"{kink.sum()} kinks, worst {gap.max():.3g} from a ridge"
+
+
+def test_min_angle_prunes_polygonised_circle_spokes():
+    base = nc.regular_polygon(256)
+    all_ = exact_ridges(base, "l2")
+    assert len(all_) >= 256
+    # The spokes turn grad d by the exterior angle 2 pi / 256 only; what is left after the
+    # pruning are the short bisectors of non-adjacent sides near the centre.
+    kept = exact_ridges(base, "l2", min_angle=2 * np.pi / 256 + 1e-6)
+    assert len(kept) < len(all_) - 200
+    assert all(np.abs(r.points - 0.5).max() < 1e-3 for r in kept)
+
+
+def test_bad_input():
+    with pytest.raises(InputError, match="norm"):
+        exact_ridges(nc.square(), "l3")
+    with pytest.raises(InputError, match="Base"):
+        exact_ridges("square")
+    with pytest.raises(InputError, match="max_step"):
+        exact_ridges(nc.square(), max_step=0.0)
+    clash = Base("clash", np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1e-12], [1.0, 1.0], [0.0, 1.0]]))
+    with pytest.raises(InputError, match="coincide"):
+        exact_ridges(clash)
