@@ -5,6 +5,8 @@ from meshes.errors import GeometryError, InputError
 from meshes.families import convex, disk, koch, koch_quadratic, lshape, minkowski, rect, square, vicsek
 from meshes.fileio import load_base
 from meshes.generator import generator_similarity_dimension, iterate_generator, koch_base
+from meshes.gmsh_mesh import mesh, mesh_file, packaged_mesh, read_msh
+from meshes.quality import mesh_quality
 from meshes.spec import FAMILIES, parse_base
 from meshes.validate import MAX_VERTICES, make_base
 
@@ -25,8 +27,13 @@ __all__ = [
     "load_base",
     "lshape",
     "make_base",
+    "mesh",
+    "mesh_file",
+    "mesh_quality",
     "minkowski",
+    "packaged_mesh",
     "parse_base",
+    "read_msh",
     "rect",
     "square",
     "vicsek",

@@ -1,0 +1,323 @@
+"""Triangle meshes of a base through the Gmsh Python API, cached as ``.msh`` 4.1 files.
+
+Size control: a uniform target edge length ``h`` everywhere (``Mesh.MeshSizeMax``; sizes from
+points, curvature and boundary are switched off, so a small boundary edge does not spread),
+optionally refined near the reflex corners and near extra points or polylines (the hook for
+ridges) with a Gmsh ``Distance`` + ``Threshold`` field:
+
+.. math::
+
+    s(d) = \\begin{cases} h_\\min & d \\le r_0 \\\\
+    h_\\min + (h - h_\\min)\\,\\dfrac{d - r_0}{r_1 - r_0} & r_0 < d < r_1 \\\\
+    h & d \\ge r_1 \\end{cases}
+
+with :math:`d` the distance to the nearest refinement target. Every polygon edge is a mesh
+edge, so the boundary nodes lie on the polygon exactly (to round-off).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import io
+import os
+import tempfile
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from meshes.base import Base
+from meshes.cache import cache_dir, cache_key
+from meshes.errors import GeometryError, InputError
+
+__all__ = ["MAX_ELEMENTS", "mesh", "mesh_file", "packaged_mesh", "read_msh"]
+
+#: Refuse requests whose estimated element count exceeds this (a typo in ``h`` must not hang).
+MAX_ELEMENTS = 5_000_000
+
+# The Gmsh API is one global state per process.
+_LOCK = threading.Lock()
+
+
+def _check_h(h, what: str) -> float:
+    try:
+        v = float(h)
+    except (TypeError, ValueError):
+        raise InputError(f"mesh: {what} must be a number, got {h!r}") from None
+    if not (np.isfinite(v) and v > 0):
+        raise InputError(f"mesh: {what} must be positive and finite, got {h!r}")
+    return v
+
+
+def _options(base: Base, h, refine, h_min, radius, points, curves) -> dict:
+    h = _check_h(h, "h")
+    if h > 1:
+        raise InputError(f"mesh: h = {h:g} exceeds the base's size 1 (bounding box longer side)")
+    targets = []
+    if refine:
+        targets.append(np.asarray(base.reflex_vertices, dtype=float).reshape(-1, 2))
+    hm = h / 8 if h_min is None else _check_h(h_min, "h_min")
+    if hm > h:
+        raise InputError(f"mesh: h_min = {hm:g} must not exceed h = {h:g}")
+    if points is not None:
+        pts = np.asarray(points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2 or not np.isfinite(pts).all():
+            raise InputError(f"mesh: refinement points must be a finite (k, 2) array, got shape {pts.shape}")
+        targets.append(pts)
+    for k, c in enumerate(curves or ()):
+        c = np.asarray(c, dtype=float)
+        if c.ndim != 2 or c.shape[1] != 2 or len(c) < 2 or not np.isfinite(c).all():
+            raise InputError(f"mesh: refinement curve {k} must be a finite (n >= 2, 2) polyline")
+        # Sample at h_min / 2 so the distance to the samples is the distance to the curve
+        # within h_min / 4: far below the size the field prescribes there.
+        seg = np.diff(c, axis=0)
+        n = np.maximum(1, np.ceil(np.hypot(*seg.T) / (hm / 2)).astype(int))
+        samples = [c[i] + seg[i] * (np.arange(n[i])[:, None] / n[i]) for i in range(len(seg))]
+        targets.append(np.vstack([*samples, c[-1:]]))
+    targets = np.vstack(targets) if targets else np.empty((0, 2))
+    r0 = 2 * hm if radius is None else _check_h(radius[0], "radius[0]")
+    # Ramp from h_min to h with slope 1/3: neighbouring triangles differ by a few percent in size.
+    r1 = r0 + 3 * (h - hm) if radius is None else _check_h(radius[1], "radius[1]")
+    if r1 <= r0:
+        raise InputError(f"mesh: refinement radii must increase, got {r0:g} and {r1:g}")
+    refined = len(targets) > 0
+    est = 2.0 * base.area / (np.sqrt(3) / 2 * h * h)
+    if refined:
+        est += len(targets) * 2.0 * np.pi * r1**2 / (np.sqrt(3) / 2 * hm * hm)
+    est += 2 * base.n_vertices
+    if est > MAX_ELEMENTS:
+        raise InputError(f"mesh: about {est:,.0f} triangles requested, more than {MAX_ELEMENTS:,}: use a larger h or h_min")
+    return {
+        "h": h,
+        "refined": refined,
+        "h_min": hm if refined else None,
+        "radius": [r0, r1] if refined else None,
+        "targets": targets,
+    }
+
+
+def _gmsh_build(base: Base, opt: dict, path: Path) -> None:
+    import gmsh
+
+    gmsh.initialize(readConfigFiles=False, interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.logger.start()
+        gmsh.model.add("base")
+        geo = gmsh.model.geo
+        h = opt["h"]
+        loops, ring_lines, ring_points = [], [], []
+        for ring in base.rings:
+            pts = [geo.addPoint(float(x), float(y), 0.0, h) for x, y in ring]
+            n = len(pts)
+            lines = [geo.addLine(pts[i], pts[(i + 1) % n]) for i in range(n)]
+            loops.append(geo.addCurveLoop(lines))
+            ring_lines.append(lines)
+            ring_points.append(pts)
+        surface = geo.addPlaneSurface(loops)
+        target_tags = []
+        if opt["refined"]:
+            # Targets that are polygon vertices reuse their geometry point (no orphan nodes).
+            index = {(float(x), float(y)): tag for ring, pts in zip(base.rings, ring_points)
+                     for (x, y), tag in zip(ring, pts)}
+            for x, y in opt["targets"]:
+                tag = index.get((float(x), float(y)))
+                target_tags.append(tag if tag is not None else geo.addPoint(float(x), float(y), 0.0, h))
+        geo.synchronize()
+        gmsh.model.addPhysicalGroup(2, [surface], name="domain")
+        for k, lines in enumerate(ring_lines):
+            gmsh.model.addPhysicalGroup(1, lines, tag=k + 1, name="shell" if k == 0 else f"hole{k - 1}")
+        opt_set = gmsh.option.setNumber
+        opt_set("Mesh.MeshSizeMax", h)
+        opt_set("Mesh.MeshSizeFromPoints", 0)
+        opt_set("Mesh.MeshSizeFromCurvature", 0)
+        opt_set("Mesh.MeshSizeExtendFromBoundary", 0)
+        opt_set("Mesh.Algorithm", 6)  # Frontal-Delaunay: the best angles of Gmsh's 2-D algorithms
+        opt_set("Mesh.MshFileVersion", 4.1)
+        opt_set("Mesh.Binary", 0)
+        opt_set("Mesh.SaveAll", 0)
+        if opt["refined"]:
+            field = gmsh.model.mesh.field
+            dist = field.add("Distance")
+            field.setNumbers(dist, "PointsList", target_tags)
+            thr = field.add("Threshold")
+            field.setNumber(thr, "InField", dist)
+            field.setNumber(thr, "SizeMin", opt["h_min"])
+            field.setNumber(thr, "SizeMax", h)
+            field.setNumber(thr, "DistMin", opt["radius"][0])
+            field.setNumber(thr, "DistMax", opt["radius"][1])
+            field.setAsBackgroundMesh(thr)
+        try:
+            gmsh.model.mesh.generate(2)
+        except Exception as exc:  # Gmsh raises a bare Exception carrying its last error
+            log = [m for m in gmsh.logger.get() if m.startswith("Error")]
+            raise GeometryError(f"Gmsh failed to mesh {base.name!r}: {log[-1] if log else exc}") from None
+        errors = [m for m in gmsh.logger.get() if m.startswith("Error")]
+        if errors:
+            raise GeometryError(f"Gmsh failed to mesh {base.name!r}: {errors[-1]}")
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp.msh")
+        gmsh.write(str(tmp))
+        os.replace(tmp, path)  # atomic: concurrent requests for one key never see half a file
+    finally:
+        gmsh.logger.stop()
+        gmsh.finalize()
+
+
+def read_msh(path):
+    """Read a Gmsh file as a ``skfem.MeshTri`` with named boundaries.
+
+    Only 'triangle' cells are kept and unused nodes dropped (an orphan node would make the
+    stiffness matrix singular). Boundaries: ``"boundary"`` (every boundary facet) and, when
+    the file has physical line groups named so, ``"shell"`` and ``"hole0"``, ``"hole1"``, ...
+    """
+    import meshio
+    import skfem
+
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):  # meshio prints a stray newline
+            m = meshio.read(str(path))
+    except Exception as exc:  # meshio raises ReadError and assorted parser errors
+        raise InputError(f"mesh file {str(path)!r} cannot be read: {exc}") from None
+    tri = [c.data for c in m.cells if c.type == "triangle"]
+    if not tri:
+        raise InputError(f"mesh file {str(path)!r} has no triangles")
+    t = np.vstack(tri)
+    used, t_new = np.unique(t, return_inverse=True)
+    t_new = t_new.reshape(t.shape)
+    p = m.points[used, :2]
+    mt = skfem.MeshTri(np.ascontiguousarray(p.T), np.ascontiguousarray(t_new.T, dtype=np.int64))
+    bf = mt.boundary_facets()
+    bounds = {"boundary": bf}
+    names = {int(tag): name for name, (tag, dim) in m.field_data.items() if dim == 1} if m.field_data else {}
+    phys = m.cell_data.get("gmsh:physical")
+    if names and phys is not None:
+        remap = -np.ones(len(m.points), dtype=np.int64)
+        remap[used] = np.arange(len(used))
+        key = {tuple(sorted(e)): k for k, e in zip(bf, mt.facets[:, bf].T)}
+        groups: dict[str, list[int]] = {}
+        for block, tags in zip(m.cells, phys):
+            if block.type != "line":
+                continue
+            for e, tag in zip(remap[block.data], tags):
+                f = key.get(tuple(sorted(e)))
+                if f is not None and int(tag) in names:
+                    groups.setdefault(names[int(tag)], []).append(f)
+        bounds.update({k: np.array(sorted(v), dtype=np.int64) for k, v in sorted(groups.items())})
+    return mt.with_boundaries(bounds)
+
+
+def _check(base: Base, mt, path: Path) -> None:
+    """Refuse a mesh that does not tile the base (Gmsh can drop a region and only warn)."""
+    from meshes.quality import mesh_quality
+
+    q = mesh_quality(mt)
+    # Triangle areas sum the polygon's area up to round-off of O(n_elements) additions.
+    if not np.isclose(q["area"], base.area, rtol=1e-9, atol=0):
+        path.unlink(missing_ok=True)
+        raise GeometryError(
+            f"Gmsh produced an incomplete mesh of {base.name!r}: area {q['area']:.12g} instead of {base.area:.12g}"
+        )
+
+
+def _snap_vertices(base: Base, mt):
+    """Move nodes within a few ulps of a polygon vertex onto it.
+
+    Gmsh writes 16 significant digits, one short of a float64 round trip, so the corner
+    nodes come back off by up to one ulp; exact corners matter downstream (reflex corners,
+    integer forms).
+    """
+    from scipy.spatial import cKDTree
+
+    verts = np.vstack(base.rings)
+    d, i = cKDTree(verts).query(mt.p.T, distance_upper_bound=1e-13)
+    hit = np.isfinite(d)
+    if not hit.any():
+        return mt
+    p = mt.p.copy()
+    p[:, hit] = verts[i[hit]].T
+    return dataclasses.replace(mt, doflocs=p)
+
+
+def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool):
+    """``(path, MeshTri)``: from the cache, or meshed, checked and stored."""
+    if not isinstance(base, Base):
+        raise InputError(f"mesh: expected a meshes.Base, got {type(base).__name__}")
+    opt = _options(base, h, refine, h_min, radius, points, curves)
+    if cache:
+        folder = cache_dir()
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(f"mesh cache folder {str(folder)!r} cannot be created ({exc.strerror})") from None
+        path = folder / f"{cache_key(base, opt)}.msh"
+        if path.exists():
+            return path, _snap_vertices(base, read_msh(path))
+    else:
+        path = Path(tempfile.mkdtemp(prefix="sandpile-mesh-")) / "mesh.msh"
+    with _LOCK:
+        _gmsh_build(base, opt, path)
+    mt = read_msh(path)
+    _check(base, mt, path)
+    return path, _snap_vertices(base, mt)
+
+
+def mesh_file(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points=None, curves=None,
+              cache: bool = True) -> Path:
+    """Mesh ``base`` (or find it in the cache) and return the ``.msh`` path.
+
+    Parameters are those of :func:`mesh`. With ``cache=False`` the file goes to a fresh
+    temporary folder that the caller owns.
+    """
+    return _mesh(base, h, refine, h_min, radius, points, curves, cache)[0]
+
+
+def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points=None, curves=None,
+         cache: bool = True):
+    """A triangle mesh of ``base`` as a ``skfem.MeshTri`` with boundary facets tagged.
+
+    Parameters
+    ----------
+    base : Base
+    h : float
+        Target edge length away from refinement (in the base's normalised units).
+    refine : bool
+        Refine near the reflex corners (``base.reflex_vertices``).
+    h_min : float, optional
+        Edge length at the refinement targets; default ``h / 8``.
+    radius : (float, float), optional
+        :math:`(r_0, r_1)` of the size ramp; default :math:`r_0 = 2 h_\\min`,
+        :math:`r_1 = r_0 + 3 (h - h_\\min)` (size slope 1/3).
+    points : array_like, shape (k, 2), optional
+        Extra refinement points (refined whatever ``refine`` says).
+    curves : sequence of array_like (n, 2), optional
+        Extra refinement polylines, e.g. ridges; sampled at ``h_min / 2``.
+    cache : bool
+        Reuse / store the ``.msh`` in :func:`meshes.cache.cache_dir`, keyed by the vertices
+        and all the options above.
+
+    Returns
+    -------
+    skfem.MeshTri
+        Boundaries ``"boundary"``, ``"shell"`` and ``"hole<k>"``.
+
+    Raises
+    ------
+    InputError
+        Bad ``h`` or refinement options, or too many elements requested.
+    GeometryError
+        Gmsh failed, or its mesh does not tile the base.
+    """
+    return _mesh(base, h, refine, h_min, radius, points, curves, cache)[1]
+
+
+def packaged_mesh(name: str):
+    """One of the small meshes committed in ``meshes/data/`` (``"vicsek2_h0.05"``, ...), as a ``MeshTri``."""
+    from importlib import resources
+
+    ref = resources.files("meshes") / "data" / f"{name}.msh"
+    if not ref.is_file():
+        known = sorted(p.name[:-4] for p in (resources.files("meshes") / "data").iterdir() if p.name.endswith(".msh"))
+        raise InputError(f"no packaged mesh {name!r}; known: {', '.join(known)}")
+    with resources.as_file(ref) as path:
+        return read_msh(path)
