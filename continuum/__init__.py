@@ -7,8 +7,8 @@ from continuum.p1 import P1Mesh
 from continuum.solve import FemSolution, solve
 
 __all__ = [
-    "FemSolution",
     "Feature",
+    "FemSolution",
     "NORMS",
     "P1Mesh",
     "Ridge",
