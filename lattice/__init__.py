@@ -1,6 +1,20 @@
 """The rolling-grain automaton of Vandewalle and D'hulst: single species and binary."""
 
+from lattice.automaton import PAPER_Z, run, run_binary
 from lattice.full import diagonal_threshold, full_pile
 from lattice.raster import rasterise
+from lattice.result import LatticeResult, perimeter_sinks
+from lattice.sources import center_site, parse_source
 
-__all__ = ["diagonal_threshold", "full_pile", "rasterise"]
+__all__ = [
+    "LatticeResult",
+    "PAPER_Z",
+    "center_site",
+    "diagonal_threshold",
+    "full_pile",
+    "parse_source",
+    "perimeter_sinks",
+    "rasterise",
+    "run",
+    "run_binary",
+]

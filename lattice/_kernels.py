@@ -133,3 +133,167 @@ def chamfer(sink, a, b, out):
                 continue
             v = min(v, out[i + 1, j] + a, out[i, j + 1] + a, out[i + 1, j + 1] + b, out[i + 1, j - 1] + b)
             out[i, j] = v
+
+
+# ---------------------------------------------------------------------------- random stream
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_MIX1 = np.uint64(0xBF58476D1CE4E5B9)
+_MIX2 = np.uint64(0x94D049BB133111EB)
+_S30 = np.uint64(30)
+_S27 = np.uint64(27)
+_S31 = np.uint64(31)
+_S32 = np.uint64(32)
+_LO32 = np.uint64(0xFFFFFFFF)
+
+
+@njit
+def splitmix64(s):
+    """One step of SplitMix64: returns ``(new_state, output)``, both uint64."""
+    s = s + _GOLDEN
+    z = s
+    z = (z ^ (z >> _S30)) * _MIX1
+    z = (z ^ (z >> _S27)) * _MIX2
+    return s, z ^ (z >> _S31)
+
+
+# ---------------------------------------------------------------------------- the rolling grain
+
+#: Layout of the int64 counter array shared by the kernel and its wrapper.
+DROPPED, LOST, MOVES, FIRST, CONSEC, FOOTPRINT, BATCHES = range(7)
+N_COUNTERS = 7
+
+#: Return codes of :func:`roll`.
+DONE_CHUNK, DONE_FIRST, DONE_STEADY, DONE_MOVES = 0, 1, 2, 3
+
+
+@njit
+def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, downside, binary,
+         sites, source, batch, mix_thr, rng, cnt, max_dropped, max_moves, stop_first, window):
+    """Drop batches and roll grains until a stop condition; returns a ``DONE_*`` code.
+
+    ``h`` int32 padded flat heights (sinks 0), ``sink`` uint8 flags, ``top`` uint8 top species
+    (0 on a bare column), ``stack``/``start`` the flat species stacks (binary only),
+    ``outflow`` int64 per padded site. ``zo[a, b]``/``zd[a, b]`` the orthogonal/diagonal
+    thresholds of a species-``a`` grain on a column whose top is ``b`` (``b = 0`` bare).
+    ``dirs[d]`` the flat offset of direction ``d`` (orthogonal first, then diagonal);
+    ``offs[sel * nnb + r]`` is the flat offset of the ``r``-th set bit of the direction mask
+    ``sel``; ``cnt_tab[sel]`` its popcount. ``sites`` the base sites (rain when ``source < 0``).
+    ``rng = [state, buffer, buffered]`` is the SplitMix64 stream with one buffered 32-bit half.
+    Checks stop conditions between batches only, so every call resumes exactly.
+    """
+    s = rng[0]
+    buf = rng[1]
+    have = rng[2]
+    nsites = np.uint64(sites.shape[0])
+    moves = cnt[MOVES]
+    code = DONE_CHUNK
+    while True:
+        if cnt[DROPPED] >= max_dropped:
+            code = DONE_CHUNK
+            break
+        if moves >= max_moves:
+            code = DONE_MOVES
+            break
+        if source < 0:
+            s, x = splitmix64(s)
+            s0 = sites[((x >> _S32) * nsites) >> _S32]
+        else:
+            s0 = source
+        # The batch lands on the column at once (species i.i.d.), then relaxes from the top.
+        for g in range(batch):
+            a = 1
+            if binary:
+                s, x = splitmix64(s)
+                a = 1 if (x >> _S32) < mix_thr else 2
+                stack[start[s0] + h[s0]] = a
+                top[s0] = a
+            if h[s0] == 0:
+                cnt[FOOTPRINT] += 1
+            h[s0] += 1
+        cnt[DROPPED] += batch
+        cnt[BATCHES] += 1
+        remaining = batch
+        lost_here = 0
+        while remaining > 0:
+            remaining -= 1
+            hp = h[s0] - 1
+            h[s0] = hp
+            a = 1
+            if binary:
+                a = stack[start[s0] + hp]
+                top[s0] = stack[start[s0] + hp - 1] if hp > 0 else 0
+            if hp == 0:
+                cnt[FOOTPRINT] -= 1
+            p = s0
+            while True:
+                hp = h[p]
+                b = top[p]
+                t = hp + 1 - zo[a, b]
+                if nnb == 4:
+                    h0 = h[p + dirs[0]]
+                    h1 = h[p + dirs[1]]
+                    h2 = h[p + dirs[2]]
+                    h3 = h[p + dirs[3]]
+                    down = int(h0 < t) | (int(h1 < t) << 1) | (int(h2 < t) << 2) | (int(h3 < t) << 3)
+                    if down == 0:
+                        break
+                    if downside:
+                        sel = int(h0 <= hp) | (int(h1 <= hp) << 1) | (int(h2 <= hp) << 2) | (int(h3 <= hp) << 3)
+                    else:
+                        sel = down
+                else:
+                    td = hp + 1 - zd[a, b]
+                    down = 0
+                    sel = 0
+                    for d in range(8):
+                        hq = h[p + dirs[d]]
+                        thr = t if d < 4 else td
+                        down |= int(hq < thr) << d
+                        sel |= int(hq <= hp) << d
+                    if down == 0:
+                        break
+                    if not downside:
+                        sel = down
+                if have:
+                    r = buf & _LO32
+                    have = np.uint64(0)
+                else:
+                    s, buf = splitmix64(s)
+                    r = buf >> _S32
+                    have = np.uint64(1)
+                c = np.uint64(cnt_tab[sel])
+                p += offs[sel * nnb + int((r * c) >> _S32)]
+                moves += 1
+                if sink[p]:
+                    break
+            if sink[p]:
+                outflow[p] += 1
+                lost_here += 1
+                cnt[LOST] += 1
+                if cnt[FIRST] < 0:
+                    cnt[FIRST] = cnt[DROPPED]
+                continue
+            if binary:
+                stack[start[p] + hp] = a
+                top[p] = a
+            if hp == 0:
+                cnt[FOOTPRINT] += 1
+            h[p] = hp + 1
+            if p == s0:
+                break
+        if lost_here == batch:
+            cnt[CONSEC] += batch
+        else:
+            cnt[CONSEC] = 0
+        if stop_first and cnt[LOST] > 0:
+            code = DONE_FIRST
+            break
+        if window > 0 and cnt[CONSEC] >= window:
+            code = DONE_STEADY
+            break
+    cnt[MOVES] = moves
+    rng[0] = s
+    rng[1] = buf
+    rng[2] = have
+    return code

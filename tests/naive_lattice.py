@@ -130,3 +130,134 @@ def naive_full_pile(mask, z_c, neighbours=4):
         for j in range(M):
             out[i, j] = dist[i, j]
     return out
+
+
+# ---------------------------------------------------------------------------- the rolling grain
+
+M64 = (1 << 64) - 1
+ORDER = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+
+
+class SplitMix64:
+    """SplitMix64 in Python integers, with the kernel's one buffered 32-bit half."""
+
+    def __init__(self, seed):
+        self.s = seed & M64
+        self.buf = None
+
+    def next64(self):
+        self.s = (self.s + 0x9E3779B97F4A7C15) & M64
+        z = self.s
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & M64
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & M64
+        return z ^ (z >> 31)
+
+    def next32(self):
+        if self.buf is not None:
+            r, self.buf = self.buf, None
+            return r
+        x = self.next64()
+        self.buf = x & 0xFFFFFFFF
+        return x >> 32
+
+
+def naive_run(mask, z, *, mix=None, source="center", move="down-side", neighbours=4, batch=1,
+              n_batches=100, seed=0, stop_first=False, window=0):
+    """The rolling-grain rule, one grain at a time, written for clarity.
+
+    ``z`` is ``z_c`` (single species) or a 2x2 nested list (binary, then ``mix`` is the
+    species-1 probability). ``source`` is ``(i, j)`` or ``"rain"``. Returns a dict with the
+    height (L, M), the species stacks (lists), outflow {(i, j): n} in unpadded coordinates
+    (sinks may be at -1 or L), counters, and the invariant checks made after every grain.
+    """
+    L, M = mask.shape
+    binary = mix is not None
+    rng = SplitMix64(seed)
+    H = [[0] * M for _ in range(L)]
+    S = [[[] for _ in range(M)] for _ in range(L)]
+    outflow = {}
+    dirs = ORDER[:neighbours]
+    base_sites = [(i, j) for i in range(L) for j in range(M) if mask[i, j]]
+    thr_int = round(mix * 2**32) if binary else 0
+    dropped = lost = moves = 0
+    first = None
+    consec = 0
+    stop = None
+
+    def on_base(i, j):
+        return 0 <= i < L and 0 <= j < M and bool(mask[i, j])
+
+    def height(i, j):
+        return H[i][j] if on_base(i, j) else 0
+
+    def threshold(a, i, j, diagonal):
+        b = S[i][j][-1] if S[i][j] else a
+        zz = z[a - 1][b - 1] if binary else z
+        return math.isqrt(2 * zz * zz) if diagonal else zz
+
+    for _ in range(n_batches):
+        if source == "rain":
+            x = rng.next64()
+            si, sj = base_sites[((x >> 32) * len(base_sites)) >> 32]
+        else:
+            si, sj = source
+        for _g in range(batch):
+            a = 1
+            if binary:
+                a = 1 if (rng.next64() >> 32) < thr_int else 2
+            S[si][sj].append(a)
+            H[si][sj] += 1
+        dropped += batch
+        lost_here = 0
+        remaining = batch
+        while remaining > 0:
+            remaining -= 1
+            a = S[si][sj].pop()
+            H[si][sj] -= 1
+            i, j = si, sj
+            while True:
+                hp = H[i][j]
+                down, side = [], []
+                for d, (di, dj) in enumerate(dirs):
+                    hq = height(i + di, j + dj)
+                    if hp + 1 - hq > threshold(a, i, j, d >= 4):
+                        down.append((di, dj))
+                    if hq <= hp:
+                        side.append((di, dj))
+                if not down:
+                    S[i][j].append(a)
+                    H[i][j] += 1
+                    break
+                allowed = side if move == "down-side" else down
+                r = rng.next32()
+                di, dj = allowed[(r * len(allowed)) >> 32]
+                i, j = i + di, j + dj
+                moves += 1
+                if not on_base(i, j):
+                    outflow[i, j] = outflow.get((i, j), 0) + 1
+                    lost += 1
+                    lost_here += 1
+                    if first is None:
+                        first = dropped
+                    break
+            if (i, j) == (si, sj) and on_base(i, j):
+                break
+        consec = consec + batch if lost_here == batch else 0
+        total = sum(map(sum, H))
+        assert total == dropped - lost, "conservation"
+        if stop_first and lost:
+            stop = "first-contact"
+            break
+        if window and consec >= window:
+            stop = "steady"
+            break
+    return {
+        "height": np.array(H, np.int32).reshape(L, M),
+        "stacks": S,
+        "outflow": outflow,
+        "dropped": dropped,
+        "lost": lost,
+        "moves": moves,
+        "first": first,
+        "stop": stop,
+    }

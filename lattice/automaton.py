@@ -1,0 +1,385 @@
+r"""The rolling-grain automaton: the public wrappers around :func:`lattice._kernels.roll`.
+
+The model, exactly as implemented
+---------------------------------
+Heights are integer grain counts on the base sites of a mask; off-base sites and a ring of
+sites around the lattice are sinks, at height 0 for ever. A grain of species ``a`` at site
+``p`` whose column top is species ``b`` (a bare column counts as ``b = a``) is **stable** when
+
+.. math:: (h_p + 1) - h_q \le z_{ab} \quad \text{for every neighbour } q,
+
+with :math:`\lfloor z_{ab}\sqrt2\rfloor` on the diagonal neighbours when ``neighbours=8``.
+A stable grain stays (:math:`h_p \mathrel{+}= 1`). Otherwise it steps to a uniformly random
+neighbour of its move set and is tested again there: ``down`` = the neighbours that break the
+rule, ``down-side`` (default) = the neighbours with :math:`h_q \le h_p`. A grain stepping onto a
+sink is lost there (counted in that sink's outflow). Single species: :math:`z_{ab} = z_c`.
+
+A *batch* of ``N`` grains lands on its column at once; then the top grain is taken off and
+rolled (tested first on its own column), again and again, until a grain comes to rest on
+the source column or the batch is used up. ``N = 1`` is the ordinary one-grain drop.
+
+Random stream: SplitMix64 (state ``uint64``). Per batch, rain draws one number (site
+``sites[(u >> 32) * n >> 32]``); per grain, a binary feed draws one (species 1 when
+``u >> 32 < round(mix * 2**32)``); every move uses one 32-bit half of a number, high half first,
+and picks the ``((r * c) >> 32)``-th allowed direction (``c`` allowed, in the order
++x, -x, +y, -y, then +x+y, +x-y, -x+y, -x-y). The selection bias is below ``c / 2**32``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from lattice import _kernels as K
+from lattice.full import check_zc, diagonal_threshold, full_pile, pad
+from lattice.raster import rasterise
+from lattice.result import LatticeResult
+from lattice.sources import RAIN, parse_source
+from meshes.errors import InputError
+
+__all__ = ["run", "run_binary", "PAPER_Z"]
+
+#: The Head-Rodgers matrix of the paper: z11, z12, z21, z22.
+PAPER_Z = (5, 4, 3, 3)
+
+_MOVES = ("down-side", "down")
+#: Moves per kernel call between progress, time and checkpoint checks (about 0.2 s).
+_CHUNK_MOVES = 1 << 24
+
+
+def _tables(nnb: int):
+    """Direction offsets of the r-th allowed direction for every direction mask, and popcounts."""
+    offs = np.zeros((1 << nnb) * nnb, np.int64)
+    cnt = np.zeros(1 << nnb, np.int64)
+    for sel in range(1 << nnb):
+        bits = [d for d in range(nnb) if sel >> d & 1]
+        cnt[sel] = len(bits)
+        for r, d in enumerate(bits):
+            offs[sel * nnb + r] = d  # direction index; turned into offsets per grid below
+    return offs, cnt
+
+
+def _dirs(ncols: int, nnb: int) -> np.ndarray:
+    W = ncols + 2
+    d = [W, -W, 1, -1, W + 1, W - 1, -W + 1, -W - 1]
+    return np.array(d[:nnb], np.int64)
+
+
+def _parse_stop(stop, window, n_sites):
+    """-> (stop_first, window, max_grains)."""
+    if not isinstance(stop, str):
+        raise InputError(f"stop must be a string, got {stop!r}")
+    if stop == "first-contact":
+        return True, 0, None
+    if stop == "steady":
+        w = n_sites if window is None else window
+        if isinstance(w, bool) or not isinstance(w, (int, np.integer)) or w < 1:
+            raise InputError(f"steady window must be a positive integer, got {window!r}")
+        return False, int(w), None
+    if stop.startswith("grains="):
+        try:
+            g = int(stop[7:])
+        except ValueError:
+            g = -1
+        if g < 1:
+            raise InputError(f"stop {stop!r}: expected grains=G with G a positive integer")
+        return False, 0, g
+    if stop == "budget":
+        return False, 0, None
+    raise InputError(f"unknown stop rule {stop!r}: expected steady, first-contact, grains=G or budget")
+
+
+def _check_z(z):
+    try:
+        zz = np.array(z, dtype=object).ravel()
+    except Exception:  # pragma: no cover - exotic input
+        zz = None
+    if zz is None or zz.size != 4:
+        raise InputError(f"the z matrix must have 4 entries z11,z12,z21,z22, got {z!r}")
+    vals = [check_zc(v, f"z entry {n}") for n, v in zip(("z11", "z12", "z21", "z22"), zz)]
+    return np.array(vals, np.int64).reshape(2, 2)
+
+
+def _as_mask(base_or_mask, size):
+    if isinstance(base_or_mask, np.ndarray):
+        m = base_or_mask
+        if m.ndim != 2 or m.dtype != bool:
+            raise InputError(f"mask must be a 2-D bool array, got {m.dtype} with shape {m.shape}")
+        if not m.any():
+            raise InputError("the mask has no base site")
+        return m, None
+    if size is None:
+        raise InputError("give size= (sites along the longer side) with a base")
+    return rasterise(base_or_mask, size), getattr(base_or_mask, "name", None)
+
+
+class _State:
+    """Everything that evolves, in the kernel's padded flat layout (and checkpointable)."""
+
+    ARRAYS = ("h", "top", "stack", "outflow", "cnt", "rng", "series")
+
+    def __init__(self, mask, zmat, nnb, batch, source, seed):
+        L, M = mask.shape
+        n = (L + 2) * (M + 2)
+        self.h = np.zeros(n, np.int32)
+        self.top = np.zeros(n, np.uint8)
+        self.outflow = np.zeros(n, np.int64)
+        self.cnt = np.zeros(K.N_COUNTERS, np.int64)
+        self.cnt[K.FIRST] = -1
+        self.rng = np.array([np.uint64(seed), 0, 0], np.uint64)
+        self.series = np.zeros((0, 5), np.int64)
+        if zmat is not None:
+            # The slope invariant bounds every column by the full pile of the largest threshold;
+            # a batch adds up to N grains on its column.
+            cap = full_pile(mask, int(zmat.max()), nnb).astype(np.int64)
+            if source == RAIN:
+                cap[mask] += batch
+            else:
+                cap[source] += batch
+            capp = np.zeros((L + 2, M + 2), np.int64)
+            capp[1:-1, 1:-1] = cap
+            self.start = np.concatenate([[0], np.cumsum(capp.ravel())]).astype(np.int64)
+            self.stack = np.zeros(max(1, int(self.start[-1])), np.uint8)
+        else:
+            self.start = np.zeros(n + 1, np.int64)
+            self.stack = np.zeros(1, np.uint8)
+
+
+def _fingerprint(params):
+    return json.dumps(params, sort_keys=True)
+
+
+def _save(path: Path, st: _State, params, seconds, reason):
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        np.savez(f, **{k: getattr(st, k) for k in _State.ARRAYS}, params=np.array(_fingerprint(params)),
+                 seconds=np.array(seconds), reason=np.array(reason or ""))
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _load(path: Path, st: _State, params):
+    with np.load(path) as z:
+        if str(z["params"]) != _fingerprint(params):
+            raise InputError(f"checkpoint {path.name!r} belongs to another run (parameters differ)")
+        for k in _State.ARRAYS:
+            a = z[k]
+            if a.shape != getattr(st, k).shape and k != "series":
+                raise InputError(f"checkpoint {path.name!r} is corrupt ({k} has shape {a.shape})")
+            setattr(st, k, a.astype(getattr(st, k).dtype))
+        return float(z["seconds"])
+
+
+def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, batch, stop, window,
+              max_moves, max_seconds, seed, series_every, checkpoint, checkpoint_every, progress):
+    if move not in _MOVES:
+        raise InputError(f"unknown move set {move!r}: expected down-side or down")
+    if neighbours not in (4, 8):
+        raise InputError(f"neighbours must be 4 or 8, got {neighbours!r}")
+    if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 1:
+        raise InputError(f"batch must be a positive integer, got {batch!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise InputError(f"seed must be an integer in [0, 2**64), got {seed!r}")
+    L, M = mask.shape
+    n_sites = int(mask.sum())
+    stop_first, win, max_grains = _parse_stop(stop, window, n_sites)
+    for what, v in (("max_moves", max_moves), ("max_seconds", max_seconds)):
+        if v is not None and not (v > 0):
+            raise InputError(f"{what} must be positive, got {v!r}")
+    if stop == "budget" and max_moves is None and max_seconds is None:
+        raise InputError("stop 'budget' needs max_moves or max_seconds")
+    k_series = n_sites if series_every is None else int(series_every)
+    if k_series < 1:
+        raise InputError(f"series_every must be a positive integer, got {series_every!r}")
+    src = parse_source(source, mask)
+    W = M + 2
+    src_flat = RAIN if src == RAIN else (src[0] + 1) * W + src[1] + 1
+    if binary:
+        zmat = zmat_or_zc
+        if not (isinstance(mix, (int, float, np.integer, np.floating)) and 0.0 <= float(mix) <= 1.0):
+            raise InputError(f"mix must be a number in [0, 1], got {mix!r}")
+        zo = np.zeros((3, 3), np.int64)
+        zo[1:, 1:] = zmat
+        zo[1, 0], zo[2, 0] = zmat[0, 0], zmat[1, 1]  # a bare column counts as the grain's own species
+        zcode = zmat.ravel().tolist()
+        mix_thr = np.uint64(int(round(float(mix) * 2**32)))
+    else:
+        zmat = None
+        zo = np.full((3, 3), zmat_or_zc, np.int64)
+        zcode = int(zmat_or_zc)
+        mix_thr = np.uint64(0)
+    zd = np.vectorize(diagonal_threshold, otypes=[np.int64])(zo)
+    fmax = full_pile(mask, int(zo.max()), neighbours)
+    if int(fmax.max()) + batch >= 2**31:
+        raise InputError("heights would overflow int32: lower z_c, size or batch")
+    params = {
+        "base": name, "shape": [L, M], "z": zcode, "species": 2 if binary else 1, "mix": float(mix) if binary else None,
+        "source": source, "move": move, "neighbours": neighbours, "batch": int(batch), "stop": stop,
+        "window": win or None, "max_moves": max_moves, "seed": int(seed), "series_every": k_series,
+    }
+    st = _State(mask, zmat, neighbours, batch, src, seed)
+    sel_dir, cnt_tab = _tables(neighbours)
+    dirs = _dirs(M, neighbours)
+    offs = dirs[sel_dir]
+    sink = pad(mask).ravel()
+    sites = np.flatnonzero(~sink.astype(bool)).astype(np.int64)
+    ckpt = Path(checkpoint) if checkpoint is not None else None
+    seconds = 0.0
+    if ckpt is not None and ckpt.exists():
+        seconds = _load(ckpt, st, params)
+    series = [tuple(r) for r in st.series]
+    t_start = time.perf_counter()
+    t_ckpt = t_start
+    reason = None
+    big = np.iinfo(np.int64).max
+    code = None
+    if ckpt is not None and ckpt.exists():
+        with np.load(ckpt) as z:
+            # A finished run stored in its checkpoint resumes to the same result without rolling.
+            reason = str(z["reason"]) or None
+    while reason is None:
+        c = st.cnt
+        target = (int(c[K.DROPPED]) // k_series + 1) * k_series
+        if max_grains is not None:
+            target = min(target, max_grains)
+        mm = int(c[K.MOVES]) + _CHUNK_MOVES
+        if max_moves is not None:
+            mm = min(mm, int(max_moves))
+        t0 = time.perf_counter()
+        code = K.roll(st.h, sink, st.top, st.stack, st.start, st.outflow, zo, zd, dirs, offs, cnt_tab, neighbours,
+                      move == "down-side", binary, sites, src_flat, int(batch), mix_thr, st.rng, st.cnt, target, mm,
+                      stop_first, win)
+        seconds += time.perf_counter() - t0
+        dropped = int(c[K.DROPPED])
+        sample = (dropped, dropped - int(c[K.LOST]), int(c[K.FOOTPRINT]), int(c[K.LOST]), int(c[K.MOVES]))
+        if dropped >= (series[-1][0] + k_series if series else k_series):
+            series.append(sample)
+        if code == K.DONE_FIRST:
+            reason = "first-contact"
+        elif code == K.DONE_STEADY:
+            reason = "steady"
+        elif max_grains is not None and dropped >= max_grains:
+            reason = "grains"
+        elif max_moves is not None and int(c[K.MOVES]) >= max_moves:
+            reason = "moves"
+        elif max_seconds is not None and time.perf_counter() - t_start >= max_seconds:
+            reason = "seconds"
+        if reason is not None and (not series or series[-1][0] != dropped):
+            series.append(sample)
+        now = time.perf_counter()
+        if ckpt is not None and (reason is not None or now - t_ckpt >= checkpoint_every):
+            st.series = np.array(series, np.int64).reshape(-1, 5)
+            _save(ckpt, st, params, seconds, reason)
+            t_ckpt = now
+        if progress is not None:
+            progress(dropped, max_grains, reason)
+    return _finish(mask, st, params, series, reason, seconds, binary, zo, neighbours)
+
+
+def _finish(mask, st, params, series, reason, seconds, binary, zo, neighbours):
+    L, M = mask.shape
+    h = st.h.reshape(L + 2, M + 2)
+    height = h[1:-1, 1:-1].copy()
+    c = st.cnt
+    # Exact integer conservation and the slope invariant: a violation is a bug, not bad input.
+    if int(height.sum(dtype=np.int64)) != int(c[K.DROPPED] - c[K.LOST]) or int(st.outflow.sum()) != int(c[K.LOST]):
+        raise RuntimeError("grain conservation violated")
+    if np.any(h[~np.pad(mask, 1)] != 0) or np.any(height > full_pile(mask, int(zo.max()), neighbours)):
+        raise RuntimeError("slope invariant violated")
+    ser = np.array(series, np.int64).reshape(-1, 5)
+    res = LatticeResult(
+        height=height, mask=mask.copy(), outflow=st.outflow.reshape(L + 2, M + 2).copy(), params=params,
+        grains_dropped=int(c[K.DROPPED]), grains_lost=int(c[K.LOST]), moves=int(c[K.MOVES]),
+        first_contact=int(c[K.FIRST]) if c[K.FIRST] >= 0 else None, stop_reason=reason, seconds=seconds,
+        series={k: ser[:, n] for n, k in enumerate(("grains", "volume", "footprint", "lost", "moves"))},
+    )
+    if binary:
+        res.top_species = st.top.reshape(L + 2, M + 2)[1:-1, 1:-1].copy()
+        res.stack = st.stack
+        res.stack_start = st.start[:-1].reshape(L + 2, M + 2)[1:-1, 1:-1].copy()
+    return res
+
+
+_DOC_PARAMS = """
+    base : meshes.Base or ndarray of bool
+        A base (rasterised at ``size``) or a mask from :func:`lattice.rasterise`.
+    size : int, optional
+        Sites along the longer side; required with a base.
+    source : str
+        ``"center"`` (see :func:`lattice.center_site`), ``"rain"`` (a uniformly random base site
+        per batch) or ``"point:X,Y"`` (the site whose cell holds the unit-box point).
+    move : {"down-side", "down"}
+    neighbours : {4, 8}
+    batch : int
+        Grains landing on the column at once (the paper's ``N``).
+    stop : str
+        ``"steady"`` (stop after ``window`` consecutive grains all lost; default window = the
+        number of base sites), ``"first-contact"`` (after the batch that lost the first grain),
+        ``"grains=G"`` (after ``G`` grains; a batch is never split, so up to ``batch - 1`` more),
+        or ``"budget"`` (only the budgets). ``max_moves``/``max_seconds`` stop any rule early,
+        checked between batches (``max_seconds`` between kernel calls, so not reproducible).
+    seed : int
+        The SplitMix64 seed; same seed, same bits.
+    series_every : int, optional
+        Time-series sampling period in grains (default: the number of base sites).
+    checkpoint : path, optional
+        An ``.npz`` file: resumed from when it exists (same parameters required), rewritten
+        atomically every ``checkpoint_every`` seconds and at the end.
+    progress : callable, optional
+        ``progress(grains_dropped, max_grains_or_None, stop_reason_or_None)`` after each kernel call.
+"""
+
+
+def run(base, z_c: int = 2, *, size=None, source="center", move="down-side", neighbours=4, batch=1, stop="steady",
+        window=None, max_moves=None, max_seconds=None, seed=0, series_every=None, checkpoint=None,
+        checkpoint_every=60.0, progress=None) -> LatticeResult:
+    mask, name = _as_mask(base, size)
+    z = check_zc(z_c)
+    return _simulate(mask, z, binary=False, mix=None, name=name, source=source, move=move, neighbours=neighbours,
+                     batch=batch, stop=stop, window=window, max_moves=max_moves, max_seconds=max_seconds, seed=seed,
+                     series_every=series_every, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+                     progress=progress)
+
+
+def run_binary(base, z=PAPER_Z, mix: float = 0.5, *, size=None, source="center", move="down-side", neighbours=4,
+               batch=1, stop="steady", window=None, max_moves=None, max_seconds=None, seed=0, series_every=None,
+               checkpoint=None, checkpoint_every=60.0, progress=None) -> LatticeResult:
+    mask, name = _as_mask(base, size)
+    zmat = _check_z(z)
+    return _simulate(mask, zmat, binary=True, mix=mix, name=name, source=source, move=move, neighbours=neighbours,
+                     batch=batch, stop=stop, window=window, max_moves=max_moves, max_seconds=max_seconds, seed=seed,
+                     series_every=series_every, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+                     progress=progress)
+
+
+run.__doc__ = f"""Single-species rolling-grain pile (the model in :mod:`lattice.automaton`).
+
+    Parameters
+    ----------{_DOC_PARAMS}    z_c : int
+        Critical height difference, a positive integer.
+
+    Returns
+    -------
+    LatticeResult
+    """
+
+run_binary.__doc__ = f"""Binary (Head-Rodgers) pile: species 1 and 2, thresholds ``z = (z11, z12, z21, z22)``.
+
+    ``z[a][b]`` is the largest slope on which a type-``a`` grain stays on top of a type-``b``
+    grain; a bare column counts as the grain's own species. Each grain is species 1 with
+    probability ``mix``, i.i.d.
+
+    Parameters
+    ----------{_DOC_PARAMS}    z : 4 positive integers
+    mix : float in [0, 1]
+
+    Returns
+    -------
+    LatticeResult
+        With ``top_species``, ``stack`` and ``stack_start``.
+    """

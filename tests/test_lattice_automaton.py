@@ -1,0 +1,214 @@
+"""The rolling-grain kernel against its naive twin, the stop rules, sources and invariants."""
+
+import numpy as np
+import pytest
+
+import lattice
+import meshes
+import naive_lattice as nl
+
+
+def masks():
+    return {
+        "square": lattice.rasterise(nl.square(), 7),
+        "lshape": lattice.rasterise(nl.lshape(), 8),
+        "annulus": lattice.rasterise(nl.annulus(), 10),
+        "vicsek": lattice.rasterise(nl.vicsek(1), 9),
+        "diamond": lattice.rasterise(nl.diamond(), 9),
+    }
+
+
+MASKS = masks()
+
+
+def check_invariants(res):
+    """Exact conservation and the slope invariant, on every run the tests make."""
+    zmax = max(res.params["z"]) if isinstance(res.params["z"], list) else res.params["z"]
+    assert res.grains_on_pile == res.grains_dropped - res.grains_lost
+    assert int(res.outflow.sum()) == res.grains_lost
+    assert np.all(res.height >= 0) and np.all(res.height[~res.mask] == 0)
+    assert np.all(res.height <= lattice.full_pile(res.mask, zmax, res.params["neighbours"]))
+    inner = res.outflow[1:-1, 1:-1]
+    assert np.all(inner[res.mask] == 0), "outflow only on sinks"
+    s = res.series
+    assert np.all(np.diff(s["grains"]) > 0)
+    assert s["grains"][-1] == res.grains_dropped and s["volume"][-1] == res.volume
+    assert s["footprint"][-1] == res.footprint and s["lost"][-1] == res.grains_lost
+    if res.top_species is not None:
+        for i, j in zip(*np.nonzero(res.height)):
+            assert res.top_species[i, j] == res.column(i, j)[-1]
+        assert np.all(res.top_species[res.height == 0] == 0)
+
+
+def compare_with_twin(res, tw):
+    np.testing.assert_array_equal(res.height, tw["height"])
+    out = np.zeros_like(res.outflow)
+    for (i, j), n in tw["outflow"].items():
+        out[i + 1, j + 1] = n
+    np.testing.assert_array_equal(res.outflow, out)
+    assert (res.grains_dropped, res.grains_lost, res.moves) == (tw["dropped"], tw["lost"], tw["moves"])
+    assert res.first_contact == tw["first"]
+    if res.stack is not None:
+        for i, j in zip(*np.nonzero(res.mask)):
+            assert res.column(i, j).tolist() == tw["stacks"][i][j]
+
+
+CASES = [
+    # name, source, move, neighbours, batch
+    ("square", "center", "down-side", 4, 1),
+    ("square", "center", "down", 4, 1),
+    ("lshape", "rain", "down-side", 4, 1),
+    ("annulus", "point:0.1,0.3", "down-side", 8, 1),
+    ("vicsek", "center", "down", 8, 1),
+    ("diamond", "rain", "down", 4, 3),
+    ("square", "center", "down-side", 8, 4),
+]
+
+
+@pytest.mark.parametrize("name,source,move,nb,batch", CASES)
+@pytest.mark.parametrize("binary", [False, True])
+def test_kernel_matches_naive_twin(name, source, move, nb, batch, binary):
+    mask = MASKS[name]
+    grains = 240
+    kw = dict(source=source, move=move, neighbours=nb, batch=batch, stop=f"grains={grains}", seed=7, series_every=50)
+    if binary:
+        res = lattice.run_binary(mask, (3, 2, 1, 2), 0.4, **kw)
+        z, mix = [[3, 2], [1, 2]], 0.4
+    else:
+        res = lattice.run(mask, 2, **kw)
+        z, mix = 2, None
+    check_invariants(res)
+    src = lattice.parse_source(source, mask)
+    tw = nl.naive_run(mask, z, mix=mix, source="rain" if src == -1 else src, move=move, neighbours=nb,
+                      batch=batch, n_batches=-(-grains // batch), seed=7)
+    compare_with_twin(res, tw)
+    assert res.stop_reason == "grains" and res.grains_lost > 0
+
+
+@pytest.mark.parametrize("binary", [False, True])
+def test_first_contact_and_steady_match_twin(binary):
+    mask = MASKS["lshape"]
+    z, mix = ([[3, 2], [2, 2]], 0.5) if binary else (1, None)
+    runner = (lambda **k: lattice.run_binary(mask, (3, 2, 2, 2), 0.5, **k)) if binary else (
+        lambda **k: lattice.run(mask, 1, **k))
+    r1 = runner(source="center", stop="first-contact", seed=3)
+    check_invariants(r1)
+    t1 = nl.naive_run(mask, z, mix=mix, source=lattice.center_site(mask), n_batches=10**6, seed=3, stop_first=True)
+    compare_with_twin(r1, t1)
+    assert r1.stop_reason == "first-contact" and r1.grains_lost == 1 and r1.first_contact == r1.grains_dropped
+    r2 = runner(source="center", stop="steady", window=30, seed=3)
+    check_invariants(r2)
+    t2 = nl.naive_run(mask, z, mix=mix, source=lattice.center_site(mask), n_batches=10**6, seed=3, window=30)
+    compare_with_twin(r2, t2)
+    assert r2.stop_reason == "steady" == t2["stop"]
+    # The last W grains were all lost, and the window is the stated one.
+    assert r2.params["window"] == 30
+
+
+def test_budgets_stop_between_batches():
+    mask = MASKS["annulus"]
+    r = lattice.run(mask, 2, stop="budget", max_moves=5000, seed=1)
+    check_invariants(r)
+    assert r.stop_reason == "moves" and 5000 <= r.moves < 5000 + 200
+    r = lattice.run(mask, 2, stop="steady", max_seconds=1e-9, seed=1)
+    assert r.stop_reason in ("seconds", "steady")
+    check_invariants(r)
+
+
+@pytest.mark.parametrize("make,L", [(nl.square, 12), (nl.lshape, 12), (nl.annulus, 15), (lambda: nl.vicsek(2), 27),
+                                    (nl.diamond, 14), (nl.dumbbell, 20)])
+@pytest.mark.parametrize("nb", [4, 8])
+def test_rain_reaches_the_full_pile_exactly(make, L, nb):
+    mask = lattice.rasterise(make(), L)
+    F = lattice.full_pile(mask, 2, nb)
+    # Steady with W = 20 x sites: the last deposits near the full pile are rare but not that rare.
+    r = lattice.run(mask, 2, source="rain", neighbours=nb, stop="steady", window=20 * int(mask.sum()), seed=11)
+    check_invariants(r)
+    np.testing.assert_array_equal(r.height, F)
+    assert r.active_perimeter_fraction == 1.0
+
+
+def test_square_rain_pile_ridges_on_the_diagonals():
+    L = 16
+    mask = np.ones((L, L), bool)
+    r = lattice.run(mask, 3, source="rain", stop="steady", window=20 * L * L, seed=5)
+    check_invariants(r)
+    h = np.pad(r.height, 1)
+    higher = np.zeros((L, L), bool)
+    for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+        higher |= h[1 + di : L + 1 + di, 1 + dj : L + 1 + dj] > r.height
+    i, j = np.meshgrid(np.arange(L), np.arange(L), indexing="ij")
+    # Ridge sites = sites with no higher neighbour = the two diagonals.
+    np.testing.assert_array_equal(~higher, (i == j) | (i + j == L - 1))
+
+
+def test_center_source_conventions():
+    sq = np.ones((8, 8), bool)
+    assert lattice.center_site(sq) == (3, 3)
+    assert lattice.center_site(np.ones((7, 9), bool)) == (3, 4)
+    lm = MASKS["lshape"]
+    i, j = lattice.center_site(lm)
+    from scipy import ndimage
+
+    d = ndimage.distance_transform_edt(np.pad(lm, 1))[1:-1, 1:-1]
+    assert lm[i, j] and d[i, j] == d.max()
+    # The first grain on an empty pile stays where it lands.
+    r = lattice.run(lm, 2, source="point:0.2,0.8", stop="grains=1")
+    assert r.height[1, 6] == 1 and r.volume == 1 and r.moves == 0
+
+
+def test_same_seed_same_bits_other_seed_differs():
+    mask = MASKS["vicsek"]
+    a = lattice.run_binary(mask, (5, 4, 3, 3), 0.5, stop="grains=500", seed=42)
+    b = lattice.run_binary(mask, (5, 4, 3, 3), 0.5, stop="grains=500", seed=42)
+    c = lattice.run_binary(mask, (5, 4, 3, 3), 0.5, stop="grains=500", seed=43)
+    np.testing.assert_array_equal(a.stack, b.stack)
+    np.testing.assert_array_equal(a.height, b.height)
+    assert not np.array_equal(a.stack, c.stack)
+
+
+def test_mix_extremes_give_one_species():
+    mask = MASKS["square"]
+    for mix, sp in ((1.0, 1), (0.0, 2)):
+        r = lattice.run_binary(mask, (5, 4, 3, 3), mix, stop="grains=200", seed=1)
+        check_invariants(r)
+        assert set(r.stack_grains().tolist()) == {sp}
+
+
+def test_binary_observables():
+    mask = lattice.rasterise(nl.vicsek(2), 27)
+    r = lattice.run_binary(mask, lattice.PAPER_Z, 0.5, source="rain", stop="grains=20000", seed=2)
+    check_invariants(r)
+    sec = r.section(13)
+    assert sec.shape == (27, r.height[:, 13].max())
+    np.testing.assert_array_equal((sec > 0).sum(1), r.height[:, 13])
+    prof = r.species_profile()
+    assert prof["grains"].sum() == r.volume
+    m = r.metrics()
+    assert abs(m["species1_fraction"] - np.nansum(prof["fraction_all"] * prof["grains"]) / r.volume) < 1e-12
+
+
+@pytest.mark.parametrize(
+    "call,match",
+    [
+        (lambda m: lattice.run(m, 0), "z_c"),
+        (lambda m: lattice.run(m, -2), "z_c"),
+        (lambda m: lattice.run(m, 2.5), "z_c"),
+        (lambda m: lattice.run_binary(m, (5, 4, 3)), "4 entries"),
+        (lambda m: lattice.run_binary(m, (5, 4, 0, 3)), "z21"),
+        (lambda m: lattice.run_binary(m, (5, 4, 3, 3), mix=1.5), "mix"),
+        (lambda m: lattice.run_binary(m, (5, 4, 3, 3), mix=-0.1), "mix"),
+        (lambda m: lattice.run(m, 2, source="point:0.9,0.9"), "off the base"),
+        (lambda m: lattice.run(m, 2, source="point:2,0.5"), "off the base"),
+        (lambda m: lattice.run(m, 2, source="volcano"), "unknown source"),
+        (lambda m: lattice.run(m, 2, move="up"), "move set"),
+        (lambda m: lattice.run(m, 2, neighbours=6), "neighbours"),
+        (lambda m: lattice.run(m, 2, stop="grains=0"), "grains=G"),
+        (lambda m: lattice.run(m, 2, stop="forever"), "stop rule"),
+        (lambda m: lattice.run(m, 2, batch=0), "batch"),
+        (lambda m: lattice.run(nl.dumbbell(), 2, size=10), "neck narrower than a site"),
+    ],
+)
+def test_bad_input(call, match):
+    with pytest.raises(meshes.InputError, match=match):
+        call(MASKS["lshape"])
