@@ -155,6 +155,7 @@ def _fingerprint(params):
 
 def _save(path: Path, st: _State, params, seconds, reason):
     tmp = path.with_name(path.name + ".tmp")
+    path.parent.mkdir(parents=True, exist_ok=True)
     with open(tmp, "wb") as f:
         np.savez(f, **{k: getattr(st, k) for k in _State.ARRAYS}, params=np.array(_fingerprint(params)),
                  seconds=np.array(seconds), reason=np.array(reason or ""))

@@ -1,0 +1,170 @@
+"""``sandpile lattice run|full SPEC ...``: the rolling-grain automaton and its exact full pile."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+__all__ = ["register", "run"]
+
+
+def _positive_int(s: str) -> int:
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}")
+    return v
+
+
+def _common(p):
+    p.add_argument("spec", help="the base: square, vicsek:3, minkowski:2, file:PATH, ... (meshes.parse_base)")
+    p.add_argument("--size", type=_positive_int, required=True, metavar="L", help="sites along the longer side")
+    p.add_argument("--neighbours", type=int, choices=(4, 8), default=4)
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (replaced atomically)")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("lattice", help="the rolling-grain lattice automaton",
+                              description="The rolling-grain automaton (run) and its exact largest pile (full).")
+    sub = p.add_subparsers(dest="lattice_command", required=True, parser_class=type(p))
+    r = sub.add_parser("run", help="run the automaton; writes DIR/fields.npz, DIR/metrics.json, DIR/top.png",
+                       description="Drop grains and roll them. Progress on stderr. A run killed before it "
+                       "finishes resumes from DIR.checkpoint.npz when started again with the same options.")
+    _common(r)
+    r.add_argument("--zc", type=int, default=2, metavar="Z", help="critical slope z_c (single species)")
+    r.add_argument("--source", default="center", help="center | rain | point:X,Y (default center)")
+    r.add_argument("--move", default="down-side", help="down-side (default) | down")
+    r.add_argument("--species", type=int, choices=(1, 2), default=1)
+    r.add_argument("--z", default="5,4,3,3", help="binary thresholds z11,z12,z21,z22 (default the paper's 5,4,3,3)")
+    r.add_argument("--mix", type=float, default=0.5, help="fraction of species 1 in the feed (binary)")
+    r.add_argument("--batch", type=int, default=1, metavar="N", help="grains dropped at once (default 1)")
+    r.add_argument("--stop", default="steady", help="steady | first-contact | grains=G | budget (default steady)")
+    r.add_argument("--window", type=int, default=None, metavar="W",
+                   help="steady window: consecutive lost grains (default the number of base sites)")
+    r.add_argument("--max-moves", type=int, default=None, help="budget: stop after this many moves")
+    r.add_argument("--max-seconds", type=float, default=None, help="budget: stop after this much time")
+    r.add_argument("--series-every", type=int, default=None, metavar="K", help="time-series period in grains")
+    r.add_argument("--seed", type=int, default=0, metavar="S")
+    r.add_argument("--checkpoint-every", type=float, default=60.0, metavar="T", help="seconds (default 60)")
+    r.add_argument("--quiet", action="store_true", help="no progress line")
+    r.set_defaults(func=run)
+    f = sub.add_parser("full", help="the exact largest stable pile; writes DIR/fields.npz, metrics.json, top.png")
+    _common(f)
+    f.add_argument("--zc", type=int, default=2, metavar="Z")
+    f.set_defaults(func=run)
+
+
+def _version():
+    import importlib.metadata
+
+    try:
+        return importlib.metadata.version("fractal-sandpiles")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - not installed
+        return None
+
+
+def _plot(path, height, mask, top_species, title):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    from matplotlib.colors import ListedColormap
+
+    fig, ax = plt.subplots(figsize=(6, 6), dpi=120)
+    ext = (0, mask.shape[0] / max(mask.shape), 0, mask.shape[1] / max(mask.shape))
+    if top_species is None:
+        im = ax.imshow(np.ma.masked_where(~mask, height).T, origin="lower", extent=ext, cmap="viridis",
+                       interpolation="nearest")
+        fig.colorbar(im, ax=ax, shrink=0.8, label="height (grains)")
+    else:
+        # Off base grey, bare base white, species 1 dark, species 2 light (as in the paper's Fig. 6).
+        code = np.where(mask, top_species.astype(int) + 1, 0)
+        ax.imshow(code.T, origin="lower", extent=ext, interpolation="nearest", vmin=0, vmax=3,
+                  cmap=ListedColormap(["0.75", "white", "#5b3a1a", "#f0e0b0"]))
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def run(args) -> int:
+    import os
+    from pathlib import Path
+
+    import numpy as np
+
+    import lattice
+    from compare.cli._io import atomic_dir, write_json
+    from meshes import parse_base
+    from meshes.errors import InputError
+
+    base = parse_base(args.spec)
+    mask = lattice.rasterise(base, args.size)
+    if args.lattice_command == "full":
+        h = lattice.full_pile(mask, args.zc, args.neighbours)
+        metrics = {
+            "volume": int(h.sum(dtype=np.int64)), "footprint": int(np.count_nonzero(h)), "base_sites": int(mask.sum()),
+            "max_height": int(h.max(initial=0)),
+            "params": {"base": args.spec, "size": args.size, "z": args.zc, "neighbours": args.neighbours,
+                       "kind": "full_pile"},
+            "version": _version(),
+        }
+        with atomic_dir(args.out) as tmp:
+            np.savez_compressed(tmp / "fields.npz", height=h, mask=mask)
+            write_json(tmp / "metrics.json", metrics)
+            _plot(tmp / "top.png", h, mask, None, f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
+        print(f"lattice full {args.spec}: volume {metrics['volume']}, max height {metrics['max_height']} -> {args.out}")
+        return 0
+
+    out = Path(args.out)
+    ckpt = out.with_name(out.name + ".checkpoint.npz")
+    t0 = time.perf_counter()
+    last = [0.0]
+
+    def progress(dropped, max_grains, reason):
+        now = time.perf_counter()
+        if args.quiet or (reason is None and now - last[0] < 0.5):
+            return
+        last[0] = now
+        of = f"/{max_grains:.3g}" if max_grains else ""
+        end = "\n" if reason else ""
+        print(f"\rlattice run: {dropped:.4g}{of} grains, {time.perf_counter() - t0:.1f} s"
+              f"{' -> ' + reason if reason else ''}   ", end=end, file=sys.stderr, flush=True)
+
+    kw = dict(size=args.size, source=args.source, move=args.move, neighbours=args.neighbours, batch=args.batch,
+              stop=args.stop, window=args.window, max_moves=args.max_moves, max_seconds=args.max_seconds,
+              seed=args.seed, series_every=args.series_every, checkpoint=ckpt,
+              checkpoint_every=args.checkpoint_every, progress=progress)
+    if args.species == 2:
+        try:
+            z = [int(v) for v in args.z.split(",")]
+        except ValueError:
+            raise InputError(f"--z {args.z!r}: expected 4 integers z11,z12,z21,z22") from None
+        res = lattice.run_binary(base, z, args.mix, **kw)
+    else:
+        res = lattice.run(base, args.zc, **kw)
+    metrics = res.metrics()
+    metrics["params"] = {**res.params, "base": args.spec, "size": args.size}
+    metrics["seed"] = args.seed
+    metrics["version"] = _version()
+    with atomic_dir(out) as tmp:
+        fields = {"height": res.height, "mask": res.mask, "outflow": res.outflow}
+        fields.update({f"series_{k}": v for k, v in res.series.items()})
+        if res.top_species is not None:
+            fields.update(top_species=res.top_species, stack=res.stack, stack_start=res.stack_start)
+        np.savez_compressed(tmp / "fields.npz", **fields)
+        write_json(tmp / "metrics.json", metrics)
+        zdesc = f"z={args.z}, mix={args.mix}" if args.species == 2 else f"z_c={args.zc}"
+        _plot(tmp / "top.png", res.height, res.mask, res.top_species,
+              f"{args.spec}, L={args.size}, {zdesc}, {args.source}, {args.move}, {res.grains_dropped} grains")
+    if ckpt.exists():
+        os.remove(ckpt)
+    print(f"lattice run {args.spec}: {res.grains_dropped} grains ({res.stop_reason}), volume {res.volume}, "
+          f"{metrics['moves_per_second'] or 0:.3g} moves/s -> {args.out}")
+    return 0
