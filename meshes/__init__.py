@@ -1,6 +1,7 @@
 """Sandpile bases: exact polygons, named fractal families, and their Gmsh meshes."""
 
 from meshes.base import Base, IntegerForm
+from meshes.dimension import box_count, box_counting_dimension
 from meshes.errors import GeometryError, InputError
 from meshes.families import convex, disk, koch, koch_quadratic, lshape, minkowski, rect, square, vicsek
 from meshes.fileio import load_base
@@ -17,6 +18,8 @@ __all__ = [
     "InputError",
     "IntegerForm",
     "MAX_VERTICES",
+    "box_count",
+    "box_counting_dimension",
     "convex",
     "disk",
     "generator_similarity_dimension",

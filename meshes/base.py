@@ -129,5 +129,11 @@ class Base:
         p = np.asarray(points, dtype=float)
         return shapely.contains_xy(self.to_shapely(), p[..., 0], p[..., 1])
 
+    def box_counting_dimension(self, **kwargs):
+        """Box-counting dimension of the perimeter (see :func:`meshes.dimension.box_counting_dimension`)."""
+        from meshes.dimension import box_counting_dimension
+
+        return box_counting_dimension(self, **kwargs)
+
     def __repr__(self) -> str:
         return f"Base({self.name!r}, vertices={self.n_vertices}, holes={len(self.holes)})"

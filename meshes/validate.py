@@ -74,12 +74,17 @@ def _clean(ring: np.ndarray, label: str, repairs: list[str]) -> np.ndarray:
         if len(ring) and not keep.any():
             keep[0] = True
     if not keep.all():
-        repairs.append(f"{label}: merged {int((~keep).sum())} repeated vertices")
+        k = int((~keep).sum())
+        repairs.append(f"{label}: merged {k} repeated {'vertex' if k == 1 else 'vertices'}")
         ring = ring[keep]
     if len(ring) < 3:
         raise GeometryError(f"{label}: needs at least 3 distinct vertices, got {len(ring)}")
     # Exactly collinear vertices carry no shape; a collinear vertex where the boundary turns
     # back (a zero-width spike) is a degenerate polygon, not something to repair.
+    a = ring - np.roll(ring, 1, axis=0)
+    b = np.roll(ring, -1, axis=0) - ring
+    if np.all(_cross(a, b) == 0):
+        raise GeometryError(f"{label} has zero area: all {len(ring)} vertices are collinear")
     merged = 0
     while len(ring) >= 3:
         a = ring - np.roll(ring, 1, axis=0)
@@ -94,7 +99,7 @@ def _clean(ring: np.ndarray, label: str, repairs: list[str]) -> np.ndarray:
         merged += int(flat.sum())
         ring = ring[~flat]
     if merged:
-        repairs.append(f"{label}: merged {merged} collinear vertices")
+        repairs.append(f"{label}: merged {merged} collinear {'vertex' if merged == 1 else 'vertices'}")
     if len(ring) < 3:
         raise GeometryError(f"{label}: has zero area (all vertices collinear)")
     return ring
@@ -166,6 +171,9 @@ def _check_holes(shell: np.ndarray, holes: list[np.ndarray], where: _Where) -> N
                 common = shapely.intersection(polys[i], polys[j])
                 if common.is_empty or common.area == 0:
                     raise GeometryError(f"holes {i} and {j} touch at {where.first(common)}")
+                for a, b in ((i, j), (j, i)):
+                    if polys[a].contains(polys[b]):
+                        raise GeometryError(f"hole {b} lies inside hole {a} (vertex {where(holes[b][0])})")
                 raise GeometryError(f"holes {i} and {j} overlap (near {where.first(common)})")
 
 
@@ -217,19 +225,20 @@ def make_base(
     labels = ["shell"] + [f"hole {i}" for i in range(len(rings) - 1)]
     rings = [_clean(r, lab, repairs) for r, lab in zip(rings, labels)]
     check_vertex_budget(sum(len(r) for r in rings), f"base {name!r}")
+    lo = rings[0].min(axis=0)
+    side = (rings[0].max(axis=0) - lo).max()
+    where = _Where(lo, side)
+    # Simplicity first: a crossing ring's signed area says nothing about its orientation.
+    for r, lab in zip(rings, labels):
+        _check_simple(r, lab, where)
     for k, (r, lab) in enumerate(zip(rings, labels)):
         a2 = _signed_area2(r)
-        if a2 == 0:
+        if a2 == 0:  # unreachable for a simple ring of >= 3 non-collinear vertices; kept as a guard
             raise GeometryError(f"{lab} has zero area")
         want_ccw = k == 0
         if (a2 > 0) != want_ccw:
             rings[k] = r[::-1].copy()
             repairs.append(f"{lab}: reversed to {'counter-clockwise' if want_ccw else 'clockwise'}")
-    lo = rings[0].min(axis=0)
-    side = (rings[0].max(axis=0) - lo).max()
-    where = _Where(lo, side)
-    for r, lab in zip(rings, labels):
-        _check_simple(r, lab, where)
     if len(rings) > 1:
         _check_holes(rings[0], rings[1:], where)
     int_form = None
