@@ -1,0 +1,147 @@
+r"""Heights: the lattice maximal pile against the continuum :math:`\ell_1` and :math:`\ell_2` surfaces.
+
+All differences are in grains, at the site centres (see :mod:`compare.conventions`):
+
+.. math:: \delta_1 = h - z_c L\, d_1(c), \qquad \delta_2 = h - z_c L\, d_2(c).
+
+:math:`\delta_1` is :math:`z_c/2` (edges) or :math:`z_c` (reflex wedges) exactly on a
+lattice-aligned base, and :math:`O(1)` grains in general, i.e. :math:`O(1/L)` in continuum
+height units: the order is fitted over sizes. The :math:`\ell_2` excess
+:math:`\delta_2 - \delta_1 = z_c L (d_1 - d_2) \ge 0` is the systematic difference between
+the automaton and isotropic sand; it vanishes wherever the Euclidean-nearest boundary point is
+inside an axis-parallel edge (there :math:`d_1 = d_2`), so it lives in the wedges of reflex
+corners (nearest point a reflex vertex) and next to oblique edges, where it grows linearly
+with depth. Each site is classified by its Euclidean-nearest boundary feature to show it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from compare.conventions import site_centres
+from meshes.errors import InputError
+
+__all__ = ["REGIONS", "classify_sites", "fit_order", "height_comparison", "height_convergence"]
+
+#: Site classes by the Euclidean-nearest boundary feature (codes 0..3 of :func:`classify_sites`).
+REGIONS = ("axis edge", "reflex wedge", "oblique edge", "convex vertex")
+
+# A nearest point within this fraction of a segment's length of its end is the end vertex.
+_AT_VERTEX = 1e-9
+
+
+def classify_sites(base, points) -> np.ndarray:
+    """Region code (index into :data:`REGIONS`) of each point by its Euclidean-nearest feature."""
+    from continuum import nearest_segment
+
+    pts = np.asarray(points, dtype=float)
+    _, k = nearest_segment(base, pts, "l2")
+    seg = base.segments[k]
+    a, b = seg[..., 0, :], seg[..., 1, :]
+    d = b - a
+    t = np.einsum("...i,...i->...", pts - a, d) / np.einsum("...i,...i->...", d, d)
+    oblique = (d[..., 0] != 0) & (d[..., 1] != 0)
+    vert = np.where((t <= 0.5)[..., None], a, b)
+    at_vertex = (t <= _AT_VERTEX) | (t >= 1 - _AT_VERTEX)
+    reflex = base.reflex_vertices
+    is_reflex = np.zeros(pts.shape[:-1], bool)
+    if len(reflex):
+        dist = np.abs(vert[..., None, :] - reflex).max(axis=-1).min(axis=-1)
+        is_reflex = at_vertex & (dist == 0)
+    code = np.where(oblique, 2, 0)
+    code = np.where(at_vertex & ~is_reflex & ~oblique, 3, code)
+    return np.where(is_reflex, 1, code).astype(np.int8)
+
+
+def height_comparison(base, size: int, z_c: int, height=None, mask=None) -> dict:
+    """Compare a lattice pile (default: ``lattice.full_pile``) with :math:`z_c d_1` and :math:`z_c d_2`.
+
+    Parameters
+    ----------
+    base : meshes.Base
+    size : int
+        Lattice size L.
+    z_c : int
+    height, mask : ndarray, optional
+        A lattice pile (grains) and its mask; default the exact maximal pile on ``rasterise``.
+
+    Returns
+    -------
+    dict
+        Scalars ``height_linf_l1``, ``height_linf_l1_offset`` (after the half-site shift),
+        ``height_linf_l2``, ``height_mean_l2``, ``l2_excess_in_wedges_and_oblique`` (fraction of
+        the excess's sum located there), ``l2_excess_max_axis`` (largest excess on axis-edge
+        sites), per-region maxima ``l2_excess_max_<region>``; and maps ``delta_l1``,
+        ``delta_l2``, ``region`` (NaN / -1 off the base), ``mask``, ``height``.
+    """
+    import lattice
+    from continuum import exact_distance
+
+    if mask is None:
+        mask = lattice.rasterise(base, size)
+    if height is None:
+        height = lattice.full_pile(mask, z_c)
+    mask = np.asarray(mask, bool)
+    h = np.asarray(height, dtype=float)
+    if h.shape != mask.shape:
+        raise InputError(f"height {h.shape} and mask {mask.shape} differ in shape")
+    c = site_centres(size, mask.shape)[mask]
+    L = float(size)
+    d1 = exact_distance(base, c, "l1")
+    d2 = exact_distance(base, c, "l2")
+    hv = h[mask]
+    e1 = hv - z_c * L * d1
+    e2 = hv - z_c * L * d2
+    excess = e2 - e1
+    reg = classify_sites(base, c)
+    out = {
+        "size": int(size),
+        "z_c": int(z_c),
+        "height_linf_l1": float(np.abs(e1).max()),
+        "height_linf_l1_offset": float(np.abs(e1 - 0.5 * z_c).max()),
+        "height_linf_l2": float(np.abs(e2).max()),
+        "height_mean_l2": float(np.abs(e2).mean()),
+    }
+    total = float(excess.sum())
+    out["l2_excess_in_wedges_and_oblique"] = float(excess[(reg == 1) | (reg == 2)].sum() / total) if total > 0 else 1.0
+    for code, name in enumerate(REGIONS):
+        sel = reg == code
+        out[f"l2_excess_max_{name.replace(' ', '_')}"] = float(excess[sel].max()) if sel.any() else 0.0
+        out[f"sites_{name.replace(' ', '_')}"] = int(sel.sum())
+    out["l2_excess_max_axis"] = out["l2_excess_max_axis_edge"]
+
+    def full(v, fill):
+        a = np.full(mask.shape, fill, dtype=np.asarray(v).dtype)
+        a[mask] = v
+        return a
+
+    out["delta_l1"] = full(e1, np.nan)
+    out["delta_l2"] = full(e2, np.nan)
+    out["region"] = full(reg, np.int8(-1))
+    out["mask"] = mask
+    out["height"] = np.asarray(height)
+    return out
+
+
+def fit_order(h, err) -> float:
+    """Slope of :math:`\\log(\\mathrm{err})` against :math:`\\log h` (least squares)."""
+    h, err = np.asarray(h, float), np.asarray(err, float)
+    if len(h) < 2 or np.any(err <= 0):
+        raise InputError("an order needs at least two positive errors")
+    return float(np.polyfit(np.log(h), np.log(err), 1)[0])
+
+
+def height_convergence(base, sizes, z_c: int) -> dict:
+    """Continuum-unit errors :math:`\\max|h a - z_c d_1|` of the full pile over ``sizes``, and the order.
+
+    Returns
+    -------
+    dict
+        ``sizes``, ``spacing``, ``linf_l1`` (continuum height units), ``linf_l1_grains``,
+        ``order`` (fitted slope of log error against log spacing; 1 is :math:`O(1/L)`).
+    """
+    sizes = [int(s) for s in sizes]
+    g = [height_comparison(base, s, z_c)["height_linf_l1"] for s in sizes]
+    a = [1.0 / s for s in sizes]
+    err = [gi * ai for gi, ai in zip(g, a)]
+    return {"sizes": sizes, "spacing": a, "linf_l1": err, "linf_l1_grains": g, "order": fit_order(a, err)}
