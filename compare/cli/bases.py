@@ -1,0 +1,97 @@
+"""``sandpile bases list|show``: the named families, and one base's numbers and picture."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("bases", help="list the base families, or show one base",
+                              description="The named families of bases and their properties.")
+    sub = p.add_subparsers(dest="bases_command", required=True, parser_class=type(p))
+    ls = sub.add_parser("list", help="the families and their spec syntax")
+    ls.set_defaults(func=run)
+    sh = sub.add_parser("show", help="print a base's numbers; draw it with --out",
+                        description="Print vertex counts, area, perimeter, reflex corners and dimensions; with "
+                        "--out draw the polygon with its reflex corners marked.")
+    sh.add_argument("spec", help="e.g. vicsek:3, minkowski:2, koch-quadratic:3:1/4, file:PATH")
+    sh.add_argument("--out", metavar="PNG", help="write a picture of the base here")
+    sh.set_defaults(func=run)
+
+
+def _describe(base) -> list[str]:
+    fit = base.box_counting_dimension()
+    lines = [
+        f"base            {base.name}",
+        f"vertices        {base.n_vertices} ({len(base.reflex_vertices)} reflex, {len(base.convex_vertices)} convex)",
+        f"holes           {len(base.holes)}",
+        f"bounding box    {base.bounds[2]:.6g} x {base.bounds[3]:.6g} (longer side 1, lower-left at 0)",
+        f"area            {base.area:.10g}",
+        f"perimeter       {base.perimeter:.10g}",
+        "similarity dim  " + ("-" if base.similarity_dimension is None else f"{base.similarity_dimension:.6f}"),
+        f"box-count dim   {fit.describe()}",
+        "integer form    " + ("none" if base.integer is None else f"denominator {base.integer.denominator}"),
+    ]
+    lines += [f"repair          {r}" for r in base.repairs]
+    return lines
+
+
+def _draw(base, out: Path) -> None:
+    from matplotlib.figure import Figure
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MPath
+    import numpy as np
+
+    fig = Figure(figsize=(6.4, 6.4), dpi=150, layout="constrained")
+    ax = fig.add_subplot()
+    verts, codes = [], []
+    for r in base.rings:
+        verts += [*r, r[0]]
+        codes += [MPath.MOVETO] + [MPath.LINETO] * (len(r) - 1) + [MPath.CLOSEPOLY]
+    ax.add_patch(PathPatch(MPath(np.array(verts), codes), facecolor="#f2d9a6", edgecolor="#5b3a12",
+                           linewidth=0.6 if base.n_vertices > 2000 else 1.0))
+    rv = base.reflex_vertices
+    if len(rv):
+        size = float(np.clip(600 / np.sqrt(len(rv)), 2, 30))
+        ax.scatter(rv[:, 0], rv[:, 1], s=size, color="#c0392b", zorder=3, linewidths=0,
+                   label=f"reflex corners ({len(rv)})")
+        ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
+    x0, y0, x1, y1 = base.bounds
+    pad = 0.03
+    ax.set_xlim(x0 - pad, x1 + pad)
+    ax.set_ylim(y0 - pad, y1 + pad)
+    ax.set_aspect("equal")
+    dim = "" if base.similarity_dimension is None else f", D = {base.similarity_dimension:.4f}"
+    ax.set_title(f"{base.name}: {base.n_vertices} vertices, area {base.area:.4g}{dim}", fontsize=10)
+    ax.tick_params(labelsize=8)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.{os.getpid()}.partial.png")
+    try:
+        fig.savefig(tmp)
+        os.replace(tmp, out)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def run(args) -> int:
+    import meshes
+
+    if args.bases_command == "list":
+        width = max(len(f.syntax) for f in meshes.FAMILIES)
+        for f in meshes.FAMILIES:
+            print(f"{f.syntax:<{width}}  {f.description}  (e.g. {f.example})")
+        return 0
+    base = meshes.parse_base(args.spec)
+    print("\n".join(_describe(base)))
+    if args.out:
+        out = Path(args.out)
+        if out.suffix.lower() != ".png":
+            raise meshes.InputError(f"--out {args.out!r}: expected a .png file name")
+        if out.is_dir():
+            raise meshes.InputError(f"--out {args.out!r} is a folder")
+        _draw(base, out)
+        print(f"picture         {out}")
+    return 0

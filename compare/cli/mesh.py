@@ -1,0 +1,62 @@
+"""``sandpile mesh SPEC --h H [--refine] --out mesh.msh``: a Gmsh triangle mesh of a base."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def _positive(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}") from None
+    if not (v > 0 and v != float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}")
+    return v
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("mesh", help="mesh a base with Gmsh; write a .msh 4.1 file",
+                              description="Triangle mesh of a base (cached by base and options); prints the "
+                              "element count and quality.")
+    p.add_argument("spec", help="the base, e.g. vicsek:4 (meshes.parse_base)")
+    p.add_argument("--h", type=_positive, required=True, metavar="H", help="target edge length (base units)")
+    p.add_argument("--refine", action="store_true", help="refine near the reflex corners")
+    p.add_argument("--h-min", type=_positive, default=None, metavar="H", help="edge length at the corners (H/8)")
+    p.add_argument("--out", required=True, metavar="MSH", help="output .msh file")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import meshes
+
+    out = Path(args.out)
+    if out.suffix.lower() != ".msh":
+        raise meshes.InputError(f"--out {args.out!r}: expected a .msh file name")
+    if out.is_dir():
+        raise meshes.InputError(f"--out {args.out!r} is a folder")
+    base = meshes.parse_base(args.spec)
+    print(f"meshing {base.name} ({base.n_vertices} vertices) at h = {args.h:g}"
+          + (" with corner refinement" if args.refine else "") + " ...", file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    path = meshes.mesh_file(base, args.h, args.refine, h_min=args.h_min)
+    q = meshes.mesh_quality(meshes.read_msh(path))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.{os.getpid()}.partial")
+    shutil.copyfile(path, tmp)
+    os.replace(tmp, out)
+    print(f"done in {time.perf_counter() - t0:.2f} s", file=sys.stderr)
+    print(f"elements   {q['n_elements']}")
+    print(f"nodes      {q['n_nodes']}")
+    print(f"min angle  {q['min_angle']:.2f} deg")
+    print(f"max angle  {q['max_angle']:.2f} deg")
+    print(f"edge       {q['h_min']:.4g} .. {q['h_max']:.4g} (longest edge per triangle)")
+    print(f"written    {out}")
+    return 0

@@ -1,0 +1,40 @@
+"""``sandpile bases list|show``."""
+
+import pytest
+
+import meshes
+from compare.cli import main
+
+
+def test_bases_list(capsys):
+    assert main(["bases", "list"]) == 0
+    out = capsys.readouterr().out
+    for fam in meshes.FAMILIES:
+        assert fam.syntax in out
+        meshes.parse_base(fam.example) if fam.name != "file" else None  # every listed example builds
+
+
+def test_bases_show_prints_and_draws(tmp_path, capsys):
+    png = tmp_path / "sub" / "v3.png"
+    assert main(["bases", "show", "vicsek:3", "--out", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "vertices        204 (100 reflex, 104 convex)" in out
+    assert "similarity dim  1.464974" in out
+    assert "box-count dim   1.4" in out and "eps = 0.25 .. 0.0625" in out
+    assert "integer form    denominator 27" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(png.parent.glob(".*partial*"))
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["bases", "show", "koch-quadratic:2"], "sandpile bases: error: koch-quadratic:2 is not a simple polygon"),
+        (["bases", "show", "nope"], "unknown family 'nope'"),
+        (["bases", "show", "square", "--out", "x.jpg"], "expected a .png file name"),
+    ],
+)
+def test_bases_show_bad_input(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
