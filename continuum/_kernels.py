@@ -202,3 +202,50 @@ def brute_force(norm, pts, segs, out, arg):
                 a = s
         out[p] = best
         arg[p] = a
+
+
+@njit
+def l1_piece(pts, segs, arg, g, kind):
+    """The affine piece of the l1 distance to segment ``arg[p]`` active at each point.
+
+    ``d = g . p + c`` near p; ``kind`` says which candidate attains the minimum:
+    0 the crossing of the horizontal or vertical line through p, 1 the start vertex, 2 the
+    end vertex (the gradient of that candidate's closed form, see ``seg_dist_l1``).
+    """
+    for p in range(pts.shape[0]):
+        px = pts[p, 0]
+        py = pts[p, 1]
+        s = arg[p]
+        ax, ay, bx, by = segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3]
+        best = abs(ax - px) + abs(ay - py)
+        gx = np.sign(px - ax)
+        gy = np.sign(py - ay)
+        k = 1
+        v = abs(bx - px) + abs(by - py)
+        if v < best:
+            best, gx, gy, k = v, np.sign(px - bx), np.sign(py - by), 2
+        if (ay - py) * (by - py) <= 0.0 and ay != by:
+            t = (py - ay) / (by - ay)
+            xs = ax + t * (bx - ax)
+            v = abs(xs - px)
+            if v < best:
+                sg = np.sign(px - xs)
+                best, gx, gy, k = v, sg, -sg * (bx - ax) / (by - ay), 0
+        if (ax - px) * (bx - px) <= 0.0 and ax != bx:
+            t = (px - ax) / (bx - ax)
+            ys = ay + t * (by - ay)
+            v = abs(ys - py)
+            if v < best:
+                sg = np.sign(py - ys)
+                best, gx, gy, k = v, -sg * (by - ay) / (bx - ax), sg, 0
+        g[p, 0] = gx
+        g[p, 1] = gy
+        kind[p] = k
+
+
+@njit
+def dist_to_chosen(norm, pts, segs, idx, out):
+    """Distance from each point ``p`` to the one segment ``idx[p]``."""
+    for p in range(pts.shape[0]):
+        s = idx[p]
+        out[p] = seg_dist(norm, pts[p, 0], pts[p, 1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])

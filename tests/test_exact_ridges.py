@@ -14,7 +14,7 @@ from meshes import Base, InputError
 from tolerances import ROUNDOFF
 
 ORD = {"l2": 2, "l1": 1}
-RIDGE_NORMS = ["l2"]
+RIDGE_NORMS = ["l2", "l1"]
 
 
 def _feature_distance(base, f, x, norm):
@@ -94,6 +94,24 @@ def test_lshape_l2_network():
     assert len(ridges) == 9
 
 
+def test_lshape_l1_network():
+    # In the reflex corner's quadrant the l1 distance to the corner (1/2, 1/2) is
+    # 1 - x - y; it meets d = y on x + 2 y = 1 and d = x on 2 x + y = 1, both ending at the
+    # junction (1/3, 1/3) on the diagonal (l2: 1 - 1/sqrt(2)) and at (1/2, 1/4), (1/4, 1/2).
+    ridges = exact_ridges(nc.lshape(), "l1")
+    want = shapely.MultiLineString([
+        [(0, 0), (1 / 3, 1 / 3)], [(1 / 3, 1 / 3), (0.5, 0.25)], [(1 / 3, 1 / 3), (0.25, 0.5)],
+        [(0.5, 0.25), (0.75, 0.25)], [(0.75, 0.25), (1, 0)], [(0.75, 0.25), (1, 0.5)],
+        [(0.25, 0.5), (0.25, 0.75)], [(0.25, 0.75), (0, 1)], [(0.25, 0.75), (0.5, 1)],
+    ])
+    # The ends come from a bisection with predicate tolerance 1e-12 on d; the error of an
+    # end is that over the slope difference of the two pieces (>= 1/2 here).
+    assert shapely.hausdorff_distance(_ridge_lines(ridges), want) < 4 * ROUNDOFF
+    assert len(ridges) == 9
+    wedge = [r for r in ridges if Feature("vertex", 3) in r.features]
+    assert len(wedge) == 2
+
+
 @pytest.mark.parametrize("norm", RIDGE_NORMS)
 @pytest.mark.parametrize("make", [nc.lshape, nc.square_with_hole, lambda: nc.minkowski(2), lambda: nc.regular_polygon(7)])
 def test_ridges_are_sound(norm, make):
@@ -105,8 +123,9 @@ def test_ridges_are_sound(norm, make):
     tol = ROUNDOFF if base.integer is not None else 8 * 2.0**-29
     for r in ridges:
         assert_allclose(r.distance, exact_distance(base, r.points, norm), rtol=0, atol=ROUNDOFF)
+        sub = np.unique(np.linspace(0, len(r.points) - 1, 9).astype(int))  # the naive twin is slow
         for f in r.features:
-            assert_allclose(_feature_distance(base, f, r.points, norm), r.distance, rtol=0, atol=tol)
+            assert_allclose(_feature_distance(base, f, r.points[sub], norm), r.distance[sub], rtol=0, atol=tol)
         assert r.angle.max() > 1e-6
         assert base.contains(r.points.mean(axis=0, keepdims=True))[0] or len(r.points) > 2
 
@@ -123,6 +142,7 @@ def test_ridges_are_complete(norm, make):
     c = (np.arange(n) + 0.5) * h
     X, Y = np.meshgrid(c, c, indexing="ij")
     p = np.column_stack([X.ravel(), Y.ravel()])
+    lines = _ridge_lines(exact_ridges(base, norm))
     for step in ([h, 0.0], [0.0, h]):
         q = p + step
         ok = base.contains(p) & base.contains(q)
@@ -131,7 +151,7 @@ def test_ridges_are_complete(norm, make):
         kink = dm > 0.5 * (dp + dq) + 1e-9
         assert kink.any()
         mids = shapely.points(0.5 * (pp[kink] + qq[kink]))
-        gap = shapely.distance(mids, _ridge_lines(exact_ridges(base, norm)))
+        gap = shapely.distance(mids, lines)
         assert gap.max() <= h, f"{kink.sum()} kinks, worst {gap.max():.3g} from a ridge"
 
 
