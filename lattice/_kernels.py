@@ -186,6 +186,7 @@ def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, 
     buf = rng[1]
     have = rng[2]
     nsites = np.uint64(sites.shape[0])
+    unnb = np.uint64(nnb)
     moves = cnt[MOVES]
     code = DONE_CHUNK
     while True:
@@ -197,9 +198,9 @@ def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, 
             break
         if source < 0:
             s, x = splitmix64(s)
-            s0 = sites[((x >> _S32) * nsites) >> _S32]
+            s0 = np.uint64(sites[((x >> _S32) * nsites) >> _S32])
         else:
-            s0 = source
+            s0 = np.uint64(source)
         # The batch lands on the column at once (species i.i.d.), then relaxes from the top.
         for g in range(batch):
             a = 1
@@ -263,7 +264,7 @@ def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, 
                     r = buf >> _S32
                     have = np.uint64(1)
                 c = np.uint64(cnt_tab[sel])
-                p += offs[sel * nnb + int((r * c) >> _S32)]
+                p += offs[np.uint64(sel) * unnb + ((r * c) >> _S32)]
                 moves += 1
                 if sink[p]:
                     break

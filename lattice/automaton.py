@@ -225,7 +225,9 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     }
     st = _State(mask, zmat, neighbours, batch, src, seed)
     sel_dir, cnt_tab = _tables(neighbours)
-    dirs = _dirs(M, neighbours)
+    # Unsigned offsets (two's complement) so that flat indices are uint64: numba then skips the
+    # negative-index wraparound test on every array access of the hot loop.
+    dirs = _dirs(M, neighbours).astype(np.uint64)
     offs = dirs[sel_dir]
     sink = pad(mask).ravel()
     sites = np.flatnonzero(~sink.astype(bool)).astype(np.int64)
