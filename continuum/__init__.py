@@ -3,19 +3,27 @@
 from continuum.errors import SolverError
 from continuum.exact_distance import NORMS, SegmentIndex, exact_distance, nearest_segment
 from continuum.exact_ridges import Feature, Ridge, exact_ridges
+from continuum.fem_ridges import FemRidges, fem_ridges
+from continuum.geojson import ridges_to_geojson
 from continuum.p1 import P1Mesh
 from continuum.solve import FemSolution, solve
+from continuum.valleys import Valley, valleys
 
 __all__ = [
     "Feature",
+    "FemRidges",
     "FemSolution",
     "NORMS",
     "P1Mesh",
     "Ridge",
     "SegmentIndex",
     "SolverError",
+    "Valley",
     "exact_distance",
     "exact_ridges",
+    "fem_ridges",
     "nearest_segment",
+    "ridges_to_geojson",
     "solve",
+    "valleys",
 ]

@@ -1,0 +1,22 @@
+"""``sandpile continuum solve|convergence|exact SPEC ...``: the continuum critical-slope pile."""
+
+from __future__ import annotations
+
+import importlib.util
+
+__all__ = ["register"]
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("continuum", help="the continuum pile: FEM solves, convergence studies, exact references",
+                              description="The critical-slope pile |grad h| = k, h = 0 on the boundary.")
+    sub = p.add_subparsers(dest="continuum_command", required=True, parser_class=type(p))
+    from compare.cli import continuum_convergence, continuum_solve
+
+    continuum_solve.register(sub)
+    continuum_convergence.register(sub)
+    # The exact references' command belongs to another module; add it when it is there.
+    if importlib.util.find_spec("compare.cli.continuum_exact") is not None:
+        from compare.cli import continuum_exact
+
+        continuum_exact.register(sub)

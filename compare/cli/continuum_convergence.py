@@ -1,0 +1,62 @@
+"""``sandpile continuum convergence SPEC --levels N ...``: error against h and time, every method."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from compare.cli.continuum_solve import _positive_float, add_fem_options
+
+__all__ = ["register", "run"]
+
+
+def _methods(s: str) -> tuple[str, ...]:
+    from continuum.solve import METHODS
+
+    out = tuple(m.strip() for m in s.split(",") if m.strip())
+    bad = [m for m in out if m not in METHODS]
+    if not out or bad:
+        raise argparse.ArgumentTypeError(f"methods must be a comma list of {', '.join(METHODS)}, got {s!r}")
+    return out
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("convergence", help="halve h level by level; writes DIR/convergence.csv, .md, .png",
+                              description="Halve h level by level and measure L-infinity, L2 and ridge errors "
+                              "against the exact references, and wall time, for every method.")
+    add_fem_options(p)
+    p.add_argument("--method", type=_methods, default=("hopf-lax", "lp", "viscosity"),
+                   help="comma list of hopf-lax, lp, viscosity (default all)")
+    p.add_argument("--levels", type=int, default=5, help="number of meshes (default 5)")
+    p.add_argument("--h0", type=_positive_float, default=0.1, help="coarsest target edge length (default 0.1)")
+    p.add_argument("--k", type=_positive_float, default=1.0)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import csv
+
+    import meshes
+    from compare.cli._io import atomic_dir, write_json
+    from continuum.convergence import COLUMNS, convergence_study, fitted_orders, markdown_table, plot_error_vs_time
+    from meshes.errors import InputError
+
+    if args.levels < 1:
+        raise InputError(f"--levels must be >= 1, got {args.levels}")
+    base = meshes.parse_base(args.spec)
+    print(f"continuum convergence: {base.name}, {args.norm}, {', '.join(args.method)}, {args.levels} levels",
+          file=sys.stderr, flush=True)
+    rows = convergence_study(base, args.norm, args.method, args.levels, args.h0, args.refine, args.k,
+                             args.angle, progress=True)
+    title = f"{args.spec}, norm {args.norm}, k = {args.k:g}" + (", refined at reflex corners" if args.refine else "")
+    with atomic_dir(args.out) as tmp:
+        with open(tmp / "convergence.csv", "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=COLUMNS)
+            w.writeheader()
+            for r in rows:
+                w.writerow({c: (f"{r[c]:.6e}" if isinstance(r[c], float) else r[c]) for c in COLUMNS})
+        (tmp / "convergence.md").write_text(markdown_table(rows, title))
+        plot_error_vs_time(rows, tmp / "error_vs_time.png", title)
+        write_json(tmp / "orders.json", fitted_orders(rows))
+    print(markdown_table(rows, title))
+    return 0

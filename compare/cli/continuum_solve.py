@@ -1,0 +1,85 @@
+"""``sandpile continuum solve SPEC --h H ...``: one FEM pile, its errors and ridges, written to DIR."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+__all__ = ["register", "run"]
+
+
+def _positive_float(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}") from None
+    if not (v > 0 and v < float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {s!r}")
+    return v
+
+
+def add_fem_options(p) -> None:
+    p.add_argument("spec", help="the base: square, lshape, vicsek:3, file:PATH, ... (meshes.parse_base)")
+    p.add_argument("--norm", choices=("l2", "l1"), default="l2",
+                   help="l2: |grad h| <= k; l1: max(|h_x|, |h_y|) <= k (the 4-neighbour lattice's limit)")
+    p.add_argument("--angle", type=_positive_float, default=30.0, help="ridge turn threshold in degrees (default 30)")
+    p.add_argument("--refine", action="store_true", help="Gmsh refinement at the reflex corners")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (replaced atomically)")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("solve", help="solve on a Gmsh mesh; writes DIR/solution.vtu, ridges.geojson, metrics.json",
+                              description="Mesh the base, solve the critical-slope pile, extract ridges, and "
+                              "measure errors against the exact distance.")
+    add_fem_options(p)
+    p.add_argument("--h", type=_positive_float, required=True, help="target mesh edge length")
+    p.add_argument("--k", type=_positive_float, default=1.0, help="slope tan(theta) (default 1)")
+    p.add_argument("--method", choices=("hopf-lax", "lp", "viscosity"), default="hopf-lax")
+    p.add_argument("--adapt", type=int, default=0, metavar="N",
+                   help="N steps of adaptive refinement of marked elements after the first solve")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import time
+
+    import numpy as np
+
+    import meshes
+    from compare.cli._io import atomic_dir, write_json
+    from continuum.fem_error import fem_errors, ridge_hausdorff
+    from continuum.fem_ridges import fem_ridges
+    from continuum.io import write_ridges_geojson, write_solution_vtu
+    from continuum.solve import solve
+
+    base = meshes.parse_base(args.spec)
+    print(f"continuum solve: meshing {base.name} at h={args.h:g}", file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    mesh = meshes.mesh(base, args.h, refine=args.refine)
+    t_mesh = time.perf_counter() - t0
+    sol = solve(mesh, args.norm, args.k, args.method)
+    if args.adapt:
+        from continuum.adapt import adapt
+
+        sol = adapt(sol, steps=args.adapt)[-1]
+    print(f"continuum solve: {sol.method} on {sol.dofs} nodes in {sol.seconds:.2f} s", file=sys.stderr, flush=True)
+    err = fem_errors(sol, base)
+    ridges = fem_ridges(sol, args.angle)
+    rh = ridge_hausdorff(ridges, base, args.norm, args.angle, step=args.h / 4)
+    from continuum.exact_distance import exact_distance
+
+    nodal_error = sol.h - args.k * exact_distance(base, mesh.p.T if not args.adapt else sol.mesh.p.T, args.norm)
+    metrics = {"spec": args.spec, "base": base.name, "norm": args.norm, "k": args.k, "method": sol.method,
+               "h": args.h, "refine": bool(args.refine), "adapt_steps": int(args.adapt), "dofs": sol.dofs,
+               "elements": int(sol.mesh.t.shape[1]), "linf": err["linf"], "l2": err["l2"],
+               "ridge_hausdorff": rh, "ridge_angle_deg": args.angle, "n_ridges": len(ridges.ridges),
+               "n_junctions": len(ridges.junctions), "n_endpoints": len(ridges.endpoints),
+               "max_slope_over_k": float(sol.slope().max() / sol.k), "seconds_solve": sol.seconds,
+               "seconds_mesh": t_mesh, "solver": sol.info}
+    with atomic_dir(args.out) as tmp:
+        write_solution_vtu(tmp / "solution.vtu", sol, error=nodal_error)
+        write_ridges_geojson(tmp / "ridges.geojson", ridges, {"spec": args.spec, "norm": args.norm, "k": args.k})
+        write_json(tmp / "metrics.json", metrics)
+    print(f"continuum solve: linf {err['linf']:.3e}, l2 {err['l2']:.3e}, ridge Hausdorff {rh:.3e} -> {args.out}",
+          file=sys.stderr)
+    return 0 if np.isfinite(err["linf"]) else 1

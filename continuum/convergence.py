@@ -1,0 +1,142 @@
+"""Convergence studies: halve h level by level, measure error and time per method, fit orders."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from meshes.errors import InputError
+
+__all__ = ["COLUMNS", "convergence_study", "fitted_orders", "markdown_table", "plot_error_vs_time"]
+
+#: Columns of ``convergence.csv``, one row per method and level.
+COLUMNS = ("method", "norm", "h", "dofs", "linf", "l2", "ridge_hausdorff", "seconds")
+
+
+def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscosity"), levels: int = 5,
+                      h0: float = 0.1, refine: bool = False, k: float = 1.0, angle: float = 30.0,
+                      ridges: bool = True, progress: bool = False, mesher=None) -> list[dict]:
+    """Rows of :data:`COLUMNS` for every method on meshes of size ``h0 / 2**level``.
+
+    Parameters
+    ----------
+    base : meshes.Base
+    norm : {"l2", "l1"}
+    methods : sequence of str
+        Routes of :func:`continuum.solve`.
+    levels : int
+        Number of meshes, ``h = h0, h0/2, ...``.
+    h0 : float
+        Coarsest target edge length.
+    refine : bool
+        Gmsh refinement at reflex corners (``meshes.mesh(..., refine=True)``).
+    k : float
+        Slope; errors are reported for h (so they scale with k).
+    angle : float
+        Ridge threshold in degrees, for the FEM ridges and the exact ones alike.
+    ridges : bool
+        Measure the ridge Hausdorff distance (NaN when False).
+    progress : bool
+        One line per solve on stderr.
+    mesher : callable, optional
+        ``mesher(base, h, refine) -> skfem.MeshTri``; default :func:`meshes.mesh`.
+
+    Returns
+    -------
+    list of dict
+        ``seconds`` is the solve time (meshing excluded, error measurement excluded).
+    """
+    from continuum.fem_error import fem_errors, ridge_hausdorff
+    from continuum.fem_ridges import fem_ridges
+    from continuum.solve import METHODS, solve
+
+    if levels < 1:
+        raise InputError(f"levels must be >= 1, got {levels}")
+    for m in methods:
+        if m not in METHODS:
+            raise InputError(f"method {m!r} is not one of {', '.join(METHODS)}")
+    if mesher is None:
+        import meshes
+
+        def mesher(b, h, r):
+            return meshes.mesh(b, h, refine=r)
+
+    rows = []
+    for level in range(levels):
+        h = h0 / 2**level
+        mesh = mesher(base, h, refine)
+        for method in methods:
+            t0 = time.perf_counter()
+            sol = solve(mesh, norm, k, method)
+            seconds = time.perf_counter() - t0
+            err = fem_errors(sol, base)
+            rh = float("nan")
+            if ridges:
+                rh = ridge_hausdorff(fem_ridges(sol, angle), base, norm, angle, step=h / 4)
+            rows.append({"method": method, "norm": norm, "h": h, "dofs": sol.dofs, "linf": err["linf"],
+                         "l2": err["l2"], "ridge_hausdorff": rh, "seconds": seconds})
+            if progress:
+                print(f"  level {level + 1}/{levels} h={h:.4g} {method}: {sol.dofs} dofs, "
+                      f"linf {err['linf']:.3g}, {seconds:.2f} s", file=sys.stderr, flush=True)
+    return rows
+
+
+def fitted_orders(rows, x: str = "h") -> dict:
+    """Per method, the least-squares slope of log(error) against log(``x``) for linf, l2, ridges.
+
+    With ``x = "dofs"`` the slope is negative; an order in h is minus twice it in 2-D.
+    """
+    out = {}
+    for method in dict.fromkeys(r["method"] for r in rows):
+        sel = [r for r in rows if r["method"] == method]
+        xs = np.array([r[x] for r in sel], dtype=float)
+        fit = {}
+        for col in ("linf", "l2", "ridge_hausdorff"):
+            e = np.array([r[col] for r in sel], dtype=float)
+            ok = np.isfinite(e) & (e > 0)
+            fit[col] = float(np.polyfit(np.log(xs[ok]), np.log(e[ok]), 1)[0]) if ok.sum() >= 2 else float("nan")
+        out[method] = fit
+    return out
+
+
+def markdown_table(rows, title: str = "") -> str:
+    """The rows and the fitted orders (slope of log error against log h) as markdown."""
+    lines = [f"## {title}", ""] if title else []
+    lines += ["| method | norm | h | DOFs | L∞ | L2 | ridge Hausdorff | seconds |",
+              "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['method']} | {r['norm']} | {r['h']:.4g} | {r['dofs']} | {r['linf']:.3e} | "
+                     f"{r['l2']:.3e} | {r['ridge_hausdorff']:.3e} | {r['seconds']:.3f} |")
+    lines += ["", "Fitted orders (slope of log error against log h):", "",
+              "| method | L∞ | L2 | ridge Hausdorff |", "|---|---|---|---|"]
+    for method, fit in fitted_orders(rows).items():
+        lines.append(f"| {method} | {fit['linf']:.2f} | {fit['l2']:.2f} | {fit['ridge_hausdorff']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_error_vs_time(rows, path, title: str = "", extra: dict | None = None) -> None:
+    """Log-log plot of the L∞ error against wall time, one line per method.
+
+    ``extra`` maps a label to ``(seconds, errors)`` for curves from outside (e.g. scikit-fmm).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for method in dict.fromkeys(r["method"] for r in rows):
+        sel = [r for r in rows if r["method"] == method]
+        ax.loglog([max(r["seconds"], 1e-6) for r in sel], [r["linf"] for r in sel], "o-", label=method)
+    for label, (sec, err) in (extra or {}).items():
+        ax.loglog(np.maximum(sec, 1e-6), err, "s--", label=label)
+    ax.set_xlabel("wall time [s]")
+    ax.set_ylabel("L∞ error of h")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

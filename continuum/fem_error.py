@@ -1,0 +1,46 @@
+r"""Errors of a FEM pile against the exact pile :math:`k\,d(x, \partial\Omega)`.
+
+* ``linf``: the maximum of :math:`|h_h - k d|` over nodes, edge midpoints and centroids (the
+  P1 function between nodes counts, which is where a ridge cutting an element is missed);
+* ``l2``: :math:`\big(\int_\Omega (h_h - k d)^2\big)^{1/2}` by a degree-4 quadrature on every
+  element;
+* ``ridge_hausdorff``: symmetric Hausdorff distance between the FEM ridges and the exact
+  ridges whose gradient turn exceeds the same angle threshold.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["fem_errors", "ridge_hausdorff"]
+
+
+def fem_errors(sol, base, reference=None) -> dict:
+    """L-infinity and L2 errors of ``sol`` (a FemSolution) against ``k * reference(base, pts, norm)``.
+
+    ``reference`` defaults to :func:`continuum.exact_distance`.
+    """
+    import skfem
+
+    if reference is None:
+        from continuum.exact_distance import exact_distance as reference
+    mesh, h, k = sol.mesh, sol.h, sol.k
+    p, t, f = mesh.p, mesh.t, mesh.facets
+    pts = np.concatenate([p, 0.5 * (p[:, f[0]] + p[:, f[1]]), p[:, t].mean(axis=1)], axis=1)
+    vals = np.concatenate([h, 0.5 * (h[f[0]] + h[f[1]]), h[t].mean(axis=0)])
+    linf = float(np.abs(vals - k * reference(base, pts.T, sol.norm)).max())
+    basis = skfem.Basis(mesh, skfem.ElementTriP1(), intorder=4)
+    x = basis.mapping.F(basis.X)  # (2, ne, nq)
+    hq = np.asarray(basis.interpolate(h))
+    dq = k * reference(base, x.reshape(2, -1).T, sol.norm).reshape(hq.shape)
+    l2 = float(np.sqrt(np.sum((hq - dq) ** 2 * basis.dx)))
+    return {"linf": linf, "l2": l2}
+
+
+def ridge_hausdorff(ridges, base, norm: str, angle: float, step: float) -> float:
+    """Hausdorff distance between FEM ridges and ``continuum.exact_ridges`` turning by > ``angle`` degrees."""
+    from continuum.exact_ridges import exact_ridges
+    from continuum.fem_ridges import hausdorff
+
+    exact = exact_ridges(base, norm, max_step=step, min_angle=np.radians(angle))
+    return hausdorff([r.points for r in ridges.ridges], [r.points for r in exact], step)

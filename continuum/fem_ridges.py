@@ -1,0 +1,282 @@
+r"""Ridges of a P1 pile: the interior edges where the element gradients turn, as a polyline graph.
+
+A P1 function is smooth inside elements; its kinks are mesh edges. An interior edge between
+elements :math:`T_1, T_2` (unit normal :math:`n` from :math:`T_1` to :math:`T_2`) is a *ridge
+edge* when
+
+.. math::
+
+    \angle(\nabla h|_{T_1}, \nabla h|_{T_2}) > \alpha
+    \quad\text{and}\quad (\nabla h|_{T_2} - \nabla h|_{T_1}) \cdot n < 0,
+
+i.e. the gradients turn by more than the threshold :math:`\alpha` and h is concave across the
+edge (a crest; the convex kinks are valleys, which sit at reflex corners).
+
+Four steps turn the marked edges into polylines (networkx):
+
+0. *bridging* -- a ridge that crosses the mesh obliquely may mark only every other edge it
+   crosses; each end point is joined to the nearest marked node of another component within
+   its own elements.
+1. *thinning* -- a ridge that crosses elements obliquely is seen on a band of one to two
+   edges: edges are visited in increasing turn angle and removed while their two ends stay
+   joined by at most ``band`` other marked edges. Short cycles (the band) go, long cycles
+   (a ridge loop around a hole) stay.
+2. *pruning* -- terminal branches (end point to junction) are removed, repeatedly, when
+   (a) they end inside (height above :math:`2 k h_{max}`) and are shorter than
+   :math:`5 h_{max}`: every true ridge ends at a convex boundary vertex, so these are spurs
+   of a thick band; or (b) they are shorter than ``min_branch``. Near a wiggly boundary every
+   small convex bump spawns a short branch that does reach the boundary: real medial axis,
+   but describing boundary detail below ``min_branch``; (c) components shorter in total than
+   ``min_branch`` (the ridges between two bumps, detached from the network) go too. The default (twice the longest edge)
+   only removes what the mesh cannot resolve; a larger value coarse-grains the boundary.
+   Junctions joined by a chain shorter than :math:`5 h_{max}` are then merged.
+3. *splitting* -- the graph is cut at junctions (degree >= 3) and end points (degree 1) into
+   polylines; a cycle without junctions becomes a closed polyline.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from meshes.errors import InputError
+
+__all__ = ["FemRidge", "FemRidges", "fem_ridges", "hausdorff", "ridge_edges"]
+
+
+@dataclass(frozen=True, eq=False)
+class FemRidge:
+    """One polyline of the ridge network: ``points (n, 2)`` and the pile's ``heights (n,)`` on them."""
+
+    points: np.ndarray
+    heights: np.ndarray
+
+    @property
+    def length(self) -> float:
+        return float(np.hypot(*np.diff(self.points, axis=0).T).sum())
+
+
+@dataclass(frozen=True, eq=False)
+class FemRidges:
+    """The ridge network: polylines, junctions ``(j, 2)``, end points ``(e, 2)``, the networkx graph."""
+
+    ridges: list
+    junctions: np.ndarray
+    endpoints: np.ndarray
+    graph: object
+    pruned_edges: int
+
+    def points(self) -> np.ndarray:
+        """All polyline vertices, shape (n, 2)."""
+        pts = [r.points for r in self.ridges]
+        return np.concatenate(pts) if pts else np.empty((0, 2))
+
+
+def ridge_edges(sol, angle: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
+    """Interior facets of ``sol.mesh`` that are crests turning by more than ``angle`` degrees.
+
+    Returns the facet indices and their turn angles in degrees.
+    """
+    mesh = sol.mesh
+    f2t = np.asarray(mesh.f2t)
+    inner = np.flatnonzero(f2t[1] >= 0)
+    t1, t2 = f2t[0, inner], f2t[1, inner]
+    g1, g2 = sol.grad[t1], sol.grad[t2]
+    n1, n2 = np.hypot(*g1.T), np.hypot(*g2.T)
+    # Flat elements (only on degenerate piles) have no direction: never a ridge.
+    ok = (n1 > 1e-9 * sol.k) & (n2 > 1e-9 * sol.k)
+    cos = np.einsum("ij,ij->i", g1, g2) / np.where(ok, n1 * n2, 1.0)
+    turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    p = mesh.p
+    a, b = p[:, mesh.facets[0, inner]], p[:, mesh.facets[1, inner]]
+    normal = np.stack([b[1] - a[1], a[0] - b[0]])
+    centre1 = p[:, mesh.t[:, t1]].mean(axis=1)
+    # Orient the normal from T1 to T2: T1's centroid must lie behind it.
+    sign = np.sign(np.einsum("ij,ij->j", normal, a - centre1))
+    concave = np.einsum("ij,ji->i", g2 - g1, sign * normal) < 0
+    keep = ok & concave & (turn > angle)
+    return inner[keep], turn[keep]
+
+
+def _terminal_branches(g):
+    """Paths from each end point to the first node of degree != 2."""
+    out = []
+    for leaf in [n for n in g.nodes if g.degree(n) == 1]:
+        path, prev, cur = [leaf], None, leaf
+        while True:
+            nxt = [m for m in g.neighbors(cur) if m != prev]
+            if len(nxt) != 1:
+                break
+            prev, cur = cur, nxt[0]
+            path.append(cur)
+            if g.degree(cur) != 2:
+                break
+        out.append(path)
+    return out
+
+
+def _junction_chains(g):
+    """Chains of degree-2 nodes between two junctions (degree >= 3), both ends included."""
+    out = []
+    for j in [n for n in g.nodes if g.degree(n) >= 3]:
+        for nb in g.neighbors(j):
+            path, prev, cur = [j], j, nb
+            while g.degree(cur) == 2:
+                path.append(cur)
+                prev, cur = cur, next(m for m in g.neighbors(cur) if m != prev)
+            path.append(cur)
+            if g.degree(cur) >= 3:
+                out.append(path)
+    return out
+
+
+def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: int = 3) -> FemRidges:
+    """Ridge network of a P1 pile.
+
+    Parameters
+    ----------
+    sol : FemSolution
+    angle : float
+        Turn angle threshold in degrees, in (0, 180).
+    min_branch : float, optional
+        Terminal branches shorter than this are pruned; default twice the longest mesh edge.
+    band : int
+        Thinning removes an edge while its ends stay joined by at most this many edges.
+
+    Returns
+    -------
+    FemRidges
+    """
+    import networkx as nx
+
+    if not 0 < angle < 180:
+        raise InputError(f"ridge angle threshold must be in (0, 180) degrees, got {angle}")
+    mesh = sol.mesh
+    facets, turn = ridge_edges(sol, angle)
+    p = mesh.p
+    h_max = sol.p1.h_max
+    if min_branch is None:
+        min_branch = 2.0 * h_max
+    g = nx.Graph()
+    for f, t in zip(facets, turn):
+        u, v = int(mesh.facets[0, f]), int(mesh.facets[1, f])
+        g.add_edge(u, v, turn=float(t), length=float(np.hypot(*(p[:, u] - p[:, v]))))
+    # 0. bridging: a ridge crossing the mesh obliquely marks edges that touch only every
+    # other element; join each end point to the nearest node of another component that
+    # shares an element with it.
+    comp = {n: c for c, nodes in enumerate(nx.connected_components(g)) for n in nodes}
+    ends = [n for n in g.nodes if g.degree(n) == 1]
+    if ends:
+        ptr, elem, _ = sol.p1.node_elements
+        for u in ends:
+            around = np.unique(mesh.t[:, elem[ptr[u]:ptr[u + 1]]])
+            cand = [int(v) for v in around if v in comp and comp[v] != comp[u]]
+            if cand:
+                v = min(cand, key=lambda w: np.hypot(*(p[:, w] - p[:, u])))
+                g.add_edge(u, v, turn=0.0, length=float(np.hypot(*(p[:, u] - p[:, v]))))
+                old, new = comp[v], comp[u]
+                for n in [n for n, c in comp.items() if c == old]:
+                    comp[n] = new
+    # 1. thinning: weakest edges first, only while a short detour keeps the ends connected.
+    for u, v, t in sorted(g.edges(data="turn"), key=lambda e: e[2]):
+        g.remove_edge(u, v)
+        near = nx.single_source_shortest_path_length(g, u, cutoff=band)
+        if v not in near:
+            g.add_edge(u, v, turn=t, length=float(np.hypot(*(p[:, u] - p[:, v]))))
+    g.remove_nodes_from([n for n in list(g.nodes) if g.degree(n) == 0])
+    # 2. pruning: interior spurs (band artefacts) and branches shorter than min_branch.
+    pruned = 0
+    spur_height, spur_length = 2.0 * sol.k * h_max, 5.0 * h_max
+    while True:
+        cut = []
+        for path in _terminal_branches(g):
+            if g.degree(path[-1]) < 3:
+                continue  # an isolated path: the whole component, never pruned away
+            length = sum(g.edges[a, b]["length"] for a, b in zip(path[:-1], path[1:]))
+            interior = sol.h[path[0]] > spur_height
+            if length < min_branch or (interior and length < spur_length):
+                cut.append(path)
+        if not cut:
+            break
+        for path in cut:
+            for a, b in zip(path[:-1], path[1:]):
+                if g.has_edge(a, b):
+                    g.remove_edge(a, b)
+                    pruned += 1
+        g.remove_nodes_from([n for n in list(g.nodes) if g.degree(n) == 0])
+    # (c) whole components shorter than min_branch: ridges of boundary detail that do not
+    # even join the network.
+    for comp in list(nx.connected_components(g)):
+        if sum(d for _, _, d in g.subgraph(comp).edges(data="length")) < min_branch:
+            pruned += g.subgraph(comp).number_of_edges()
+            g.remove_nodes_from(comp)
+    # Junctions joined by a chain shorter than a few edges are one junction seen twice (the
+    # square's centre on a mesh without its diagonals): contract the chain into its highest node.
+    while True:
+        chain = next((c for c in _junction_chains(g) if c[-1] != c[0] and sum(
+            g.edges[u, v]["length"] for u, v in zip(c[:-1], c[1:])) < spur_length), None)
+        if chain is None:
+            break
+        keep = max(chain, key=lambda n: sol.h[n])
+        for drop in chain:
+            if drop == keep:
+                continue
+            for nb in list(g.neighbors(drop)):
+                if nb != keep and nb not in chain and not g.has_edge(keep, nb):
+                    g.add_edge(keep, nb, turn=g.edges[drop, nb]["turn"],
+                               length=float(np.hypot(*(p[:, keep] - p[:, nb]))))
+            g.remove_node(drop)
+    # 3. polylines between nodes of degree != 2, then the junction-free cycles.
+    ridges, seen = [], set()
+    stops = {n for n in g.nodes if g.degree(n) != 2}
+    for s in stops:
+        for nb in g.neighbors(s):
+            if (s, nb) in seen:
+                continue
+            path, prev, cur = [s], s, nb
+            seen.add((s, nb))
+            while True:
+                path.append(cur)
+                if cur in stops:
+                    seen.add((cur, prev))
+                    break
+                nxt = [m for m in g.neighbors(cur) if m != prev][0]
+                prev, cur = cur, nxt
+            ridges.append(path)
+    on_paths = {n for r in ridges for n in r}
+    for comp in nx.connected_components(g):
+        if not comp & on_paths:
+            cyc = [u for u, _ in nx.find_cycle(g.subgraph(comp))]
+            ridges.append(cyc + cyc[:1])
+    lines = [FemRidge(points=p[:, r].T.copy(), heights=sol.h[r].copy()) for r in ridges]
+    junctions = np.array([p[:, n] for n in g.nodes if g.degree(n) >= 3]).reshape(-1, 2)
+    endpoints = np.array([p[:, n] for n in g.nodes if g.degree(n) == 1]).reshape(-1, 2)
+    return FemRidges(ridges=lines, junctions=junctions, endpoints=endpoints, graph=g, pruned_edges=pruned)
+
+
+def hausdorff(a, b, step: float) -> float:
+    """Symmetric Hausdorff distance between two sets of polylines, both sampled every ``step``.
+
+    ``a`` and ``b`` are lists of (n, 2) arrays. Returns ``inf`` when one side is empty.
+    """
+    from scipy.spatial import cKDTree
+
+    def sample(lines):
+        pts = []
+        for c in lines:
+            c = np.asarray(c, dtype=float)
+            if len(c) == 1:
+                pts.append(c)
+                continue
+            seg = np.diff(c, axis=0)
+            n = np.maximum(1, np.ceil(np.hypot(*seg.T) / step).astype(int))
+            for i in range(len(seg)):
+                pts.append(c[i] + seg[i] * (np.arange(n[i])[:, None] / n[i]))
+            pts.append(c[-1:])
+        return np.concatenate(pts) if pts else np.empty((0, 2))
+
+    pa, pb = sample(a), sample(b)
+    if len(pa) == 0 or len(pb) == 0:
+        return float("inf")
+    return float(max(cKDTree(pb).query(pa)[0].max(), cKDTree(pa).query(pb)[0].max()))

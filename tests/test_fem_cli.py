@@ -1,0 +1,60 @@
+"""``sandpile continuum solve`` and ``sandpile continuum convergence``: files, columns, exit codes."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from compare.cli import main
+
+
+def test_solve_writes_vtu_geojson_metrics(tmp_path):
+    out = tmp_path / "solve"
+    assert main(["continuum", "solve", "lshape", "--h", "0.05", "--norm", "l1", "--k", "0.5", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    for key in ("linf", "l2", "ridge_hausdorff", "dofs", "seconds_solve", "method", "k", "norm"):
+        assert key in m
+    assert m["method"] == "hopf-lax" and m["norm"] == "l1" and m["k"] == 0.5
+    # First order: about half a cell times k at h = 0.05 (the L-shape's error is 0.5 h).
+    assert 0 < m["linf"] < 0.5 * 0.05
+    from continuum.io import read_solution_vtu
+
+    p, t, h, g = read_solution_vtu(out / "solution.vtu")
+    assert h.shape == (m["dofs"],) and np.all(np.isfinite(h)) and h.max() > 0
+    doc = json.loads((out / "ridges.geojson").read_text())
+    assert doc["type"] == "FeatureCollection" and any(f["geometry"]["type"] == "LineString" for f in doc["features"])
+
+
+def test_convergence_csv_columns_and_table(tmp_path):
+    out = tmp_path / "conv"
+    rc = main(["continuum", "convergence", "square", "--norm", "l2", "--method", "hopf-lax,lp",
+               "--levels", "3", "--h0", "0.1", "--out", str(out)])
+    assert rc == 0
+    with open(out / "convergence.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0].keys()) == ["method", "norm", "h", "dofs", "linf", "l2", "ridge_hausdorff", "seconds"]
+    assert len(rows) == 6 and {r["method"] for r in rows} == {"hopf-lax", "lp"}
+    md = (out / "convergence.md").read_text()
+    assert "Fitted orders" in md and "| hopf-lax |" in md
+    assert (out / "error_vs_time.png").stat().st_size > 1000
+    orders = json.loads((out / "orders.json").read_text())
+    # Three levels on Gmsh meshes: L-infinity order 1 within 0.3 (few points, unstructured meshes).
+    assert abs(orders["hopf-lax"]["linf"] - 1.0) < 0.3
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["continuum", "solve", "nosuchbase", "--h", "0.1"], "nosuchbase"),
+    (["continuum", "convergence", "square", "--levels", "0"], "levels"),
+])
+def test_bad_input_exits_2(tmp_path, capsys, argv, message):
+    assert main([*argv, "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert message in err[-1]
+    assert not (tmp_path / "x").exists()
+
+
+def test_bad_method_is_an_argparse_error(tmp_path, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["continuum", "convergence", "square", "--method", "fmm", "--out", str(tmp_path / "x")])
+    assert e.value.code == 2

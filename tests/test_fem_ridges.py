@@ -1,0 +1,108 @@
+"""FEM ridges: the square's diagonals, the rectangle's network, no valleys, pruning, GeoJSON."""
+
+import json
+
+import numpy as np
+import pytest
+import skfem
+from numpy.testing import assert_allclose
+
+from continuum.fem_ridges import fem_ridges, hausdorff
+from continuum.io import read_solution_vtu, write_ridges_geojson, write_solution_vtu
+from continuum.solve import solve
+
+
+def test_square_diagonals_one_junction_four_corners():
+    m = skfem.MeshTri.init_sqsymmetric().refined(4)  # h = 1/16, diagonals are mesh edges
+    sol = solve(m, "l2", k=0.8)
+    r = fem_ridges(sol)
+    assert len(r.ridges) == 4
+    assert_allclose(r.junctions, [[0.5, 0.5]], atol=1e-14)
+    assert_allclose(np.sort(r.endpoints, axis=0), [[0, 0], [0, 0], [1, 1], [1, 1]], atol=1e-14)
+    diag = [np.array([[0, 0], [1, 1.0]]), np.array([[0, 1], [1, 0.0]])]
+    # Both sides sampled every 1e-3: the sampled distance is exact to half a step.
+    assert hausdorff([x.points for x in r.ridges], diag, 1e-3) <= 0.5e-3 + 1e-12
+    # Height rises along a diagonal with slope k sin(pi/4) = k / sqrt(2) (the paper: ridges are
+    # less steep than theta); the pile is exact on this mesh, so only round-off differs.
+    for x in r.ridges:
+        s = np.hypot(*(x.points - x.points[0]).T)
+        slope = np.polyfit(s, x.heights, 1)[0]
+        assert_allclose(abs(slope), 0.8 / np.sqrt(2), rtol=1e-12)
+
+
+def test_oblique_ridges_are_bridged_and_thinned():
+    # Tensor mesh: one diagonal is against the mesh; it is found as one polyline per arm.
+    x = np.linspace(0, 1, 33)
+    sol = solve(skfem.MeshTri.init_tensor(x, x), "l2")
+    r = fem_ridges(sol)
+    assert len(r.ridges) == 4 and len(r.junctions) == 1 and len(r.endpoints) == 4
+    diag = [np.array([[0, 0], [1, 1.0]]), np.array([[0, 1], [1, 0.0]])]
+    # The corner elements' ridge is missed by at most one cell diagonal.
+    assert hausdorff([x.points for x in r.ridges], diag, 1e-3) <= np.sqrt(2) / 32 + 0.5e-3
+
+
+def test_rectangle_network_and_no_valley_at_reflex_corner():
+    import meshes
+
+    b = meshes.parse_base("rect:1:0.5")
+    sol = solve(meshes.mesh(b, 0.02), "l2")
+    r = fem_ridges(sol)
+    assert len(r.junctions) == 2 and len(r.endpoints) == 4 and len(r.ridges) == 5
+    assert_allclose(np.sort(r.junctions[:, 0]), [0.25, 0.75], atol=0.03)  # within ~1.5 h
+    lsh = meshes.parse_base("lshape")
+    sol = solve(meshes.mesh(lsh, 0.02), "l2")
+    pts = fem_ridges(sol).points()
+    # The reflex corner is a valley (convex kink): no crest edge within 2 h of it.
+    assert np.hypot(*(pts - lsh.reflex_vertices[0]).T).min() > 0.04
+
+
+def test_pruning_removes_branches_of_small_boundary_wiggles():
+    import meshes
+
+    # A square whose bottom side carries 10 teeth 0.1 wide and 0.03 high. The exact medial
+    # axis has a branch at every tooth tip and a bisector above every valley (between two
+    # tips): boundary detail of size ~0.1.
+    n = 10
+    xs = np.linspace(0, 1, 2 * n + 1)
+    bottom = np.column_stack([xs, np.where(np.arange(2 * n + 1) % 2 == 1, 0.03, 0.0)])
+    b = meshes.make_base(np.vstack([bottom, [[1, 1], [0, 1]]]), name="sawtooth")
+    sol = solve(meshes.mesh(b, 0.01), "l2")
+    raw = fem_ridges(sol, min_branch=0.0)
+    default = fem_ridges(sol)
+    coarse = fem_ridges(sol, min_branch=0.25)
+    # Unpruned: the tooth branches end on the bottom side, many end points.
+    assert np.sum(raw.endpoints[:, 1] < 0.05) >= n
+    assert len(default.endpoints) < len(raw.endpoints)
+    # Coarse-grained past the teeth's size, what is left is the square's network: one junction
+    # near the centre and the four corners' ends (within ~1.5 h of the corners).
+    assert len(coarse.junctions) == 1 and len(coarse.ridges) == 4
+    assert_allclose(coarse.junctions[0], [0.5, 0.5], atol=0.03)
+    corners = np.array([[0, 0.03], [1, 0.03], [0, 1], [1, 1]])
+    dist = np.hypot(*(coarse.endpoints[:, None] - corners[None]).transpose(2, 0, 1)).min(axis=1)
+    assert dist.max() < 0.035
+    assert coarse.pruned_edges > default.pruned_edges > 0
+
+
+def test_vtu_and_geojson_round_trip(tmp_path):
+    m = skfem.MeshTri.init_sqsymmetric().refined(2)
+    sol = solve(m, "l1", k=2.0)
+    write_solution_vtu(tmp_path / "s.vtu", sol)
+    p, t, h, g = read_solution_vtu(tmp_path / "s.vtu")
+    assert_allclose(p, m.p.T, rtol=0, atol=0)
+    assert_allclose(h, sol.h, rtol=0, atol=0)
+    assert_allclose(g, sol.grad, rtol=0, atol=0)
+    np.testing.assert_array_equal(t, m.t.T)
+    r = fem_ridges(sol)
+    write_ridges_geojson(tmp_path / "r.geojson", r, {"norm": "l1"})
+    doc = json.loads((tmp_path / "r.geojson").read_text())
+    lines = [f for f in doc["features"] if f["geometry"]["type"] == "LineString"]
+    assert len(lines) == len(r.ridges) == 4
+    assert doc["properties"]["norm"] == "l1"
+
+
+def test_bad_angle():
+    from meshes.errors import InputError
+
+    sol = solve(skfem.MeshTri.init_sqsymmetric(), "l2")
+    with pytest.raises(InputError, match="angle"):
+        fem_ridges(sol, angle=0.0)
