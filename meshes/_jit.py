@@ -8,8 +8,8 @@ import functools
 
 import numba
 
-#: ``njit`` is always nopython (passing it again only warns). ``cache=True`` so a kernel compiles once per machine; ``fastmath`` stays off because
-#: the exact references and the integer automaton must be bit-reproducible;
+#: ``njit`` is always nopython (passing ``nopython`` again only warns). ``cache=True`` so a
+#: kernel compiles once per machine; ``fastmath`` stays off because the exact references and the integer automaton must be bit-reproducible;
 #: ``error_model="numpy"`` keeps division semantics identical to numpy's.
 NUMBA_FLAGS = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
 

@@ -171,12 +171,13 @@ def read_msh(path):
     stiffness matrix singular). Boundaries: ``"boundary"`` (every boundary facet) and, when
     the file has physical line groups named so, ``"shell"`` and ``"hole0"``, ``"hole1"``, ...
     """
-    import meshio
+    import meshio.gmsh
     import skfem
 
     try:
+        # The Gmsh reader itself: meshio.read would try other formats on failure and exit.
         with contextlib.redirect_stdout(io.StringIO()):  # meshio prints a stray newline
-            m = meshio.read(str(path))
+            m = meshio.gmsh.read(str(path))
     except Exception as exc:  # meshio raises ReadError and assorted parser errors
         raise InputError(f"mesh file {str(path)!r} cannot be read: {exc}") from None
     tri = [c.data for c in m.cells if c.type == "triangle"]
@@ -252,7 +253,10 @@ def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool):
             raise InputError(f"mesh cache folder {str(folder)!r} cannot be created ({exc.strerror})") from None
         path = folder / f"{cache_key(base, opt)}.msh"
         if path.exists():
-            return path, _snap_vertices(base, read_msh(path))
+            try:
+                return path, _snap_vertices(base, read_msh(path))
+            except InputError:  # a damaged cache entry (e.g. a disk filled up): mesh again
+                path.unlink(missing_ok=True)
     else:
         path = Path(tempfile.mkdtemp(prefix="sandpile-mesh-")) / "mesh.msh"
     with _LOCK:

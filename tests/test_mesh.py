@@ -174,3 +174,12 @@ def test_gmsh_failure_becomes_geometry_error(monkeypatch):
 def test_unknown_packaged_mesh():
     with pytest.raises(meshes.InputError, match="no packaged mesh 'nope'; known: lshape_h0.1_refined"):
         gmsh_mesh.packaged_mesh("nope")
+
+
+def test_damaged_cache_entry_is_remeshed():
+    base = meshes.parse_base("square")
+    path = gmsh_mesh.mesh_file(base, 0.2)
+    path.write_text("$MeshFormat\n4.1 0 8\n$EndMeshFormat\ngarbage\n")
+    m = meshes.mesh(base, 0.2)
+    _check_tiles_base(base, m)
+    assert gmsh_mesh.mesh_file(base, 0.2) == path and "garbage" not in path.read_text()
