@@ -227,15 +227,22 @@ def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, 
             if hp == 0:
                 cnt[FOOTPRINT] -= 1
             p = s0
-            while True:
-                hp = h[p]
-                b = top[p]
-                t = hp + 1 - zo[a, b]
-                if nnb == 4:
-                    h0 = h[p + dirs[0]]
-                    h1 = h[p + dirs[1]]
-                    h2 = h[p + dirs[2]]
-                    h3 = h[p + dirs[3]]
+            # Thresholds of this grain on a bare column / on species 1 / on species 2.
+            zo0, zo1, zo2 = zo[a, 0], zo[a, 1], zo[a, 2]
+            zd0, zd1, zd2 = zd[a, 0], zd[a, 1], zd[a, 2]
+            if nnb == 4:
+                d0, d1, d2, d3 = dirs[0], dirs[1], dirs[2], dirs[3]
+                while True:
+                    hp = h[p]
+                    if binary:
+                        b = top[p]
+                        t = hp + 1 - (zo1 if b == 1 else (zo2 if b == 2 else zo0))
+                    else:
+                        t = hp + 1 - zo0
+                    h0 = h[p + d0]
+                    h1 = h[p + d1]
+                    h2 = h[p + d2]
+                    h3 = h[p + d3]
                     down = int(h0 < t) | (int(h1 < t) << 1) | (int(h2 < t) << 2) | (int(h3 < t) << 3)
                     if down == 0:
                         break
@@ -243,31 +250,60 @@ def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, 
                         sel = int(h0 <= hp) | (int(h1 <= hp) << 1) | (int(h2 <= hp) << 2) | (int(h3 <= hp) << 3)
                     else:
                         sel = down
-                else:
-                    td = hp + 1 - zd[a, b]
-                    down = 0
-                    sel = 0
-                    for d in range(8):
-                        hq = h[p + dirs[d]]
-                        thr = t if d < 4 else td
-                        down |= int(hq < thr) << d
-                        sel |= int(hq <= hp) << d
+                    if have:
+                        r = buf & _LO32
+                        have = np.uint64(0)
+                    else:
+                        s, buf = splitmix64(s)
+                        r = buf >> _S32
+                        have = np.uint64(1)
+                    c = np.uint64(cnt_tab[sel])
+                    p += offs[np.uint64(sel) * unnb + ((r * c) >> _S32)]
+                    moves += 1
+                    if sink[p]:
+                        break
+            else:
+                d0, d1, d2, d3 = dirs[0], dirs[1], dirs[2], dirs[3]
+                d4, d5, d6, d7 = dirs[4], dirs[5], dirs[6], dirs[7]
+                while True:
+                    hp = h[p]
+                    if binary:
+                        b = top[p]
+                        t = hp + 1 - (zo1 if b == 1 else (zo2 if b == 2 else zo0))
+                        td = hp + 1 - (zd1 if b == 1 else (zd2 if b == 2 else zd0))
+                    else:
+                        t = hp + 1 - zo0
+                        td = hp + 1 - zd0
+                    h0 = h[p + d0]
+                    h1 = h[p + d1]
+                    h2 = h[p + d2]
+                    h3 = h[p + d3]
+                    h4 = h[p + d4]
+                    h5 = h[p + d5]
+                    h6 = h[p + d6]
+                    h7 = h[p + d7]
+                    down = (int(h0 < t) | (int(h1 < t) << 1) | (int(h2 < t) << 2) | (int(h3 < t) << 3)
+                            | (int(h4 < td) << 4) | (int(h5 < td) << 5) | (int(h6 < td) << 6) | (int(h7 < td) << 7))
                     if down == 0:
                         break
-                    if not downside:
+                    if downside:
+                        sel = (int(h0 <= hp) | (int(h1 <= hp) << 1) | (int(h2 <= hp) << 2) | (int(h3 <= hp) << 3)
+                               | (int(h4 <= hp) << 4) | (int(h5 <= hp) << 5) | (int(h6 <= hp) << 6)
+                               | (int(h7 <= hp) << 7))
+                    else:
                         sel = down
-                if have:
-                    r = buf & _LO32
-                    have = np.uint64(0)
-                else:
-                    s, buf = splitmix64(s)
-                    r = buf >> _S32
-                    have = np.uint64(1)
-                c = np.uint64(cnt_tab[sel])
-                p += offs[np.uint64(sel) * unnb + ((r * c) >> _S32)]
-                moves += 1
-                if sink[p]:
-                    break
+                    if have:
+                        r = buf & _LO32
+                        have = np.uint64(0)
+                    else:
+                        s, buf = splitmix64(s)
+                        r = buf >> _S32
+                        have = np.uint64(1)
+                    c = np.uint64(cnt_tab[sel])
+                    p += offs[np.uint64(sel) * unnb + ((r * c) >> _S32)]
+                    moves += 1
+                    if sink[p]:
+                        break
             if sink[p]:
                 outflow[p] += 1
                 lost_here += 1
