@@ -212,3 +212,26 @@ def test_binary_observables():
 def test_bad_input(call, match):
     with pytest.raises(meshes.InputError, match=match):
         call(MASKS["lshape"])
+
+
+def test_down_freezes_at_first_contact_down_side_keeps_growing():
+    # Measured on this square (seeds 1-3): after first contact, 20000 more grains add ~50
+    # grains with `down` (0.25 %) and ~4500 with `down-side` (23 %); the bounds sit a factor
+    # 4 and 2 away from them.
+    mask = np.ones((40, 40), bool)
+    grown = {}
+    for move in ("down", "down-side"):
+        a = lattice.run(mask, 2, move=move, stop="first-contact", seed=1)
+        b = lattice.run(mask, 2, move=move, stop=f"grains={a.grains_dropped + 20000}", seed=1)
+        check_invariants(a)
+        check_invariants(b)
+        assert np.all(b.height >= a.height)  # same seed: b continues a's history
+        grown[move] = (b.volume - a.volume) / 20000
+    assert grown["down"] < 0.01 and grown["down-side"] > 0.10
+
+
+def test_center_of_symmetric_fractal_is_its_middle():
+    mask = lattice.rasterise(meshes.parse_base("vicsek:3"), 81)
+    assert lattice.center_site(mask) == (40, 40)
+    mask = lattice.rasterise(meshes.parse_base("minkowski:2"), 160)
+    assert lattice.center_site(mask) == (79, 79)
