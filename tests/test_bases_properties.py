@@ -1,0 +1,56 @@
+"""Property tests of the validating constructor on random integer polygons."""
+
+import numpy as np
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import meshes
+
+coords = st.integers(min_value=-20, max_value=20)
+point_lists = st.lists(st.tuples(coords, coords), min_size=0, max_size=12)
+
+
+@settings(max_examples=300, deadline=None)
+@given(point_lists)
+def test_any_ring_is_a_valid_base_or_a_geometry_error(points):
+    try:
+        base = meshes.make_base(np.array(points, dtype=np.int64).reshape(-1, 2))
+    except meshes.GeometryError as exc:
+        assert str(exc) and "\n" not in str(exc)
+        return
+    poly = base.to_shapely()
+    assert poly.is_valid and shapely.LinearRing(base.shell).is_ccw
+    # The repairs never change the shape: same point set as the input polygon.
+    ref = shapely.Polygon(points)
+    side = max(np.ptp(np.array(points), axis=0))
+    np.testing.assert_allclose(base.area, abs(ref.area) / side**2, rtol=1e-12)
+    # Exact comparison in integers: the integer form is the input translated, up to repairs.
+    lo = np.array(points).min(axis=0)
+    assert shapely.equals(shapely.Polygon(base.integer.shell), shapely.affinity.translate(ref, *-lo))
+
+
+@st.composite
+def star_polygons(draw):
+    n = draw(st.integers(3, 24))
+    angles = draw(st.lists(st.integers(0, 359), min_size=n, max_size=n, unique=True))
+    radii = draw(st.lists(st.integers(5, 40), min_size=n, max_size=n))
+    t = np.radians(sorted(angles))
+    return np.rint(np.stack([np.cos(t), np.sin(t)], axis=1) * np.array(radii)[:, None] * 10).astype(np.int64)
+
+
+@settings(max_examples=200, deadline=None)
+@given(star_polygons(), st.integers(0, 3), st.booleans())
+def test_validation_is_invariant_under_lattice_symmetries(ring, quarter_turns, mirror):
+    rot = np.array([[0, -1], [1, 0]], dtype=np.int64)
+    other = ring @ np.linalg.matrix_power(rot, quarter_turns).T
+    if mirror:
+        other = other * np.array([-1, 1])
+    results = []
+    for r in (ring, other):
+        try:
+            b = meshes.make_base(r)
+            results.append((b.n_vertices, round(2 * b.area * b.integer.denominator**2)))  # 2 A is an integer
+        except meshes.GeometryError as exc:
+            results.append(type(exc))
+    assert results[0] == results[1]
