@@ -8,7 +8,7 @@ import numpy as np
 from compare.sweep.kinds import Kind, Param, choice, positive_int
 
 
-def noise(params, seed, folder):
+def noise(params, seed, folder, scratch):
     """Draw ``n`` normals from ``default_rng(seed)``; save them; return their mean and maximum.
 
     ``mode="raise"`` raises (a task failure), ``mode="die"`` kills the worker process (a crash),

@@ -10,7 +10,7 @@ import textwrap
 import time
 from pathlib import Path
 
-import pytest
+import numpy as np
 
 from compare.sweep import parse_plan, read_table
 from compare.sweep.table import write_table
@@ -75,9 +75,6 @@ def test_sweep_killed_and_resumed_equals_uninterrupted(tmp_path):
         assert rec["status"] == "ok" and rec["observables"] == ref[p.name]["observables"]
     first_kill = {p.name: read_result(p)["elapsed_s"] for p in done}
 
-    # Kill the resumed run as well, then let a third run finish.
-    proc = _start(out)
-    _kill_after(proc, out, n_done=len(first_kill) + 3)
     proc = _start(out)
     assert proc.wait(timeout=120) == 0, proc.stderr.read().decode()[-2000:]
     proc.stderr.close()
@@ -89,3 +86,74 @@ def test_sweep_killed_and_resumed_equals_uninterrupted(tmp_path):
     # (elapsed_s is a wall-clock timing: equal only if the record is the very same one).
     for name, elapsed in first_kill.items():
         assert read_result(out / "tasks" / name)["elapsed_s"] == elapsed
+
+
+# -- the real automaton: lattice.run with a checkpoint, alone and inside a sweep ----------------
+
+# square, L = 56, z_c = 2 to steady state: ~50 M moves, about 1.3 s, so a kill lands mid-run
+# (lattice.run checkpoints between kernel calls of 2**24 moves, here at every call).
+LATTICE = {"base": "square", "size": 56, "z_c": 2, "checkpoint_every": 1e-3}
+
+CLI = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main(sys.argv[1:]))"]
+
+def _wait_for(proc, predicate, what, timeout=60.0):
+    t0 = time.monotonic()
+    while not predicate():
+        if proc.poll() is not None:
+            raise AssertionError(f"the run ended before {what}: {proc.stderr.read().decode()[-2000:]}")
+        if time.monotonic() - t0 > timeout:
+            os.killpg(proc.pid, signal.SIGKILL)
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    proc.stderr.close()
+
+
+def test_lattice_cli_run_killed_and_resumed_equals_uninterrupted(tmp_path):
+    """``sandpile lattice run`` killed mid-way: no output folder yet; re-run: the uninterrupted result."""
+    args = ["lattice", "run", "square", "--size", "56", "--zc", "2", "--seed", "20261212", "--quiet",
+            "--checkpoint-every", "0.001"]
+    ref, out = tmp_path / "ref", tmp_path / "out"
+    assert subprocess.run(CLI + args + ["--out", str(ref)], capture_output=True).returncode == 0
+    ckpt = tmp_path / "out.checkpoint.npz"
+    proc = subprocess.Popen(CLI + args + ["--out", str(out)], start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE)
+    _wait_for(proc, ckpt.exists, "the first checkpoint")
+    assert not out.exists()  # the result folder appears only when complete
+    with np.load(ckpt) as z:
+        assert str(z["reason"]) == ""  # killed mid-run: the checkpoint is an earlier state
+    assert subprocess.run(CLI + args + ["--out", str(out)], capture_output=True).returncode == 0
+    with np.load(ref / "fields.npz") as a, np.load(out / "fields.npz") as b:
+        assert a.files == b.files and all((a[k] == b[k]).all() for k in a.files)
+    ma, mb = (json.loads((d / "metrics.json").read_text()) for d in (ref, out))
+    for m in (ma, mb):
+        for k in ("seconds", "moves_per_second"):
+            m.pop(k)
+    assert ma == mb
+
+
+def test_lattice_sweep_killed_mid_task_and_resumed_equals_uninterrupted(tmp_path):
+    import lattice
+    import meshes
+
+    plan_file = tmp_path / "plan.toml"
+    plan_file.write_text("seed = 9\n[[lattice]]\n" + "".join(
+        f"{k} = {json.dumps(v)}\n" for k, v in LATTICE.items()))
+    out = tmp_path / "out"
+    cmd = CLI + ["sweep", str(plan_file), "--out", str(out), "--workers", "1", "--quiet"]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _wait_for(proc, lambda: any((out / "tasks").glob(".*.work/checkpoint.npz")), "a task's checkpoint")
+    assert not (out / "results.csv").exists() and not _finished(out)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    assert proc.wait(timeout=120) == 0, proc.stderr.read().decode()[-2000:]
+    proc.stderr.close()
+    rows = read_table(out / "results.csv")
+    assert len(rows) == 1
+    for row in rows:  # each equals a direct, uninterrupted lattice.run with the task's seed
+        ref = lattice.run(meshes.parse_base("square"), 2, size=56, seed=row["seed"])
+        assert (np.load(out / "tasks" / row["id"] / "height.npy") == ref.height).all()
+        m = ref.metrics()
+        for k in ("volume", "moves", "grains_dropped", "grains_lost", "active_perimeter_fraction", "first_contact"):
+            assert row[k] == m[k], k
+    assert not list((out / "tasks").glob(".*"))

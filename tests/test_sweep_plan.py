@@ -162,17 +162,18 @@ def test_run_task_success_and_failure(tmp_path):
 def test_run_task_interrupted_leaves_nothing(tmp_path):
     (t,) = _plan(n=3).tasks
 
-    def interrupted(params, seed, folder):
+    def interrupted(params, seed, folder, scratch):
         (folder / "half.npy").write_bytes(b"12")
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
         run_task(t.record(), tmp_path, interrupted)
-    assert list(tmp_path.iterdir()) == []
+    # Only the (empty) scratch folder stays, for a resumed task's checkpoints; no partial result.
+    assert [p.name for p in tmp_path.iterdir()] == [f".{t.id}.work"]
 
 
 def test_non_finite_observable_is_a_failure(tmp_path):
     (t,) = _plan(n=3).tasks
-    rec = run_task(t.record(), tmp_path, lambda p, s, f: {"x": math.inf})
+    rec = run_task(t.record(), tmp_path, lambda p, s, f, c: {"x": math.inf})
     assert rec["status"] == "failed" and "not finite" in rec["error"]
     assert json.loads((tmp_path / t.id / RESULT).read_text())["status"] == "failed"

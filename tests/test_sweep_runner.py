@@ -118,3 +118,21 @@ def test_cli_pile_sweep_matches_full_pile(tmp_path, capsys):
     # a second call resumes: nothing to run, so no cluster is started
     assert main(["sweep", str(plan), "--out", str(out), "--quiet"]) == 0
     assert "4 tasks (4 skipped, 0 run, 0 failed)" in capsys.readouterr().out
+
+
+def test_lattice_tasks_identical_for_one_and_two_workers(clients, tmp_path):
+    from compare.sweep import KINDS as BUILTIN
+
+    plan = parse_plan({"seed": 3, "lattice": [{"base": "vicsek:2", "size": 27, "z_c": [1, 2], "seeds": 3}],
+                       "pile": [{"base": "vicsek:2", "size": 27, "z_c": [1, 2]}]}, BUILTIN)
+    r1 = run_sweep(plan, tmp_path / "w1", client=clients[1], kinds=BUILTIN, progress=False)
+    r2 = run_sweep(plan, tmp_path / "w2", client=clients[2], kinds=BUILTIN, progress=False)
+    assert r1.failed == 0 and r1.table.read_bytes() == r2.table.read_bytes()
+    base = parse_base("vicsek:2")
+    rows = [r for r in read_table(r1.table) if r["kind"] == "lattice"]
+    assert len(rows) == 6 and len({r["seed"] for r in rows}) == 6
+    for row in rows:  # the sweep adds nothing to a run: same as calling lattice.run with the task's seed
+        ref = lattice.run(base, row["z_c"], size=27, seed=row["seed"])
+        assert row["active_perimeter_fraction"] == ref.active_perimeter_fraction
+        assert row["moves"] == ref.moves and row["volume"] == ref.volume
+        assert (np.load(r2.out / "tasks" / row["id"] / "height.npy") == ref.height).all()

@@ -1,9 +1,11 @@
 """Task kinds: the parameters a plan may give each kind of task, and the function that runs one.
 
 A kind is the contract between a plan and the code it drives. Its function is called as
-``run(params, seed, folder) -> dict`` with the validated parameters of one task, the task's
-integer seed (``None`` for deterministic kinds) and a fresh folder for the task's files; it
-returns the task's scalar observables (``int``, ``float``, ``bool`` or ``str``).
+``run(params, seed, folder, scratch) -> dict`` with the validated parameters of one task, the
+task's integer seed (``None`` for deterministic kinds), a fresh folder for the task's files
+and a scratch folder that survives a kill (for checkpoints; deleted once the task is
+recorded); it returns the task's scalar observables (``int``, ``float``, ``bool``, ``str``
+or ``None``).
 """
 
 from __future__ import annotations
@@ -20,7 +22,10 @@ __all__ = [
     "Kind",
     "Param",
     "base_spec",
+    "boolean",
     "choice",
+    "fraction",
+    "non_negative_int",
     "positive_float",
     "positive_int",
     "text",
@@ -65,7 +70,7 @@ class Kind:
 
     name: str
     params: dict[str, Param]
-    run: Callable[[dict, int | None, Any], dict]
+    run: Callable[[dict, int | None, Any, Any], dict]
     random: bool = True
     doc: str = ""
     #: Parameters whose values name the task's folder, in order (the rest only enter its hash).
@@ -86,6 +91,27 @@ def positive_int(value, where: str) -> int:
     if value <= 0:
         raise InputError(f"{where}: expected a positive integer, got {value}")
     return int(value)
+
+
+def non_negative_int(value, where: str) -> int:
+    """An integer >= 0 (``bool`` and floats are refused)."""
+    if not _is_int(value) or value < 0:
+        raise InputError(f"{where}: expected a non-negative integer, got {value!r}")
+    return int(value)
+
+
+def boolean(value, where: str) -> bool:
+    """``true`` or ``false``."""
+    if not isinstance(value, bool):
+        raise InputError(f"{where}: expected true or false, got {value!r}")
+    return value
+
+
+def fraction(value, where: str) -> float:
+    """A number in [0, 1]."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 <= value <= 1:
+        raise InputError(f"{where}: expected a number in [0, 1], got {value!r}")
+    return float(value)
 
 
 def positive_float(value, where: str) -> float:

@@ -70,6 +70,7 @@ def prepare_out(out: str | os.PathLike) -> Path:
 def connect(scheduler: str | None = None, workers: int = 1):
     """A dask client: to ``scheduler`` (an address such as ``tcp://host:8786``) or to a new
     local cluster of ``workers`` single-threaded processes bound to 127.0.0.1."""
+    import dask
     from distributed import Client, LocalCluster
 
     for name in ("distributed", "tornado", "asyncio"):
@@ -90,8 +91,11 @@ def connect(scheduler: str | None = None, workers: int = 1):
         # Without a dashboard the scheduler still serves its health routes (on 127.0.0.1), on
         # port 8787 if free: another cluster holding it is not worth a warning.
         warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=None, silence_logs=logging.ERROR)
+        # worker-saturation 1: a worker holds only the task it runs, so a task that kills its
+        # worker takes no queued bystander down with it (tasks are long; prefetching buys nothing).
+        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=None, silence_logs=logging.ERROR)
     client = Client(cluster)
     try:
         yield client

@@ -96,24 +96,31 @@ def plot_screening(records: list[dict], path: str | os.PathLike, *, y: str = "ac
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    groups = [g for g in summarise([r for r in records if r["kind"] == kind])
+              if y in g["stats"] and x in g["params"]]
+    if not groups:
+        raise ValueError(f"no successful {kind!r} task has observable {y!r} and parameter {x!r}")
+    # Curves are labelled by the parameters that differ between them; the shared ones go in the title.
+    keys = sorted({k for g in groups for k in g["params"]} - {x})
+    varying = [k for k in keys if len({repr(g["params"].get(k)) for g in groups}) > 1]
+    shared = {k: groups[0]["params"].get(k) for k in keys if k not in varying}
     curves: dict[str, list] = {}
-    for g in summarise([r for r in records if r["kind"] == kind]):
-        if y not in g["stats"] or x not in g["params"]:
-            continue
-        label = ", ".join(f"{k}={v}" for k, v in sorted(g["params"].items()) if k != x)
+    for g in groups:
+        label = ", ".join(f"{k}={g['params'].get(k)}" for k in varying) or kind
         s = g["stats"][y]
         curves.setdefault(label, []).append((g["params"][x], s["mean"], s["std"] or 0.0, s["n"]))
-    if not curves:
-        raise ValueError(f"no successful {kind!r} task has observable {y!r} and parameter {x!r}")
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
     for label, pts in sorted(curves.items()):
         pts.sort()
         xs, ms, ss, ns = zip(*pts)
-        ax.errorbar(xs, ms, yerr=ss, marker="o", capsize=3, label=f"{label} (n={min(ns)}..{max(ns)})")
+        n = f"{min(ns)}" if min(ns) == max(ns) else f"{min(ns)}..{max(ns)}"
+        ax.errorbar(xs, ms, yerr=ss, marker="o", capsize=3, label=f"{label} ({n} runs per point)")
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    shown = ", ".join(f"{k}={shared[k]}" for k in ("base", "size", "source", "stop", "move") if k in shared)
     ax.set_xlabel(x)
     ax.set_ylabel(f"{y} (mean ± 1 s.d. over seeds)")
-    ax.set_title(title or f"{y} against {x}")
-    ax.legend(fontsize=7)
+    ax.set_title(title or f"{y} against {x}\n{shown}", fontsize=10)
+    ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     path = Path(path)

@@ -53,7 +53,7 @@ def scratch_dir(tasks_dir: str | os.PathLike, task_id: str) -> Path:
 
 
 def _scalar(name: str, value):
-    if isinstance(value, bool | str):
+    if value is None or isinstance(value, bool | str):
         return value
     if isinstance(value, numbers.Integral):
         return int(value)
@@ -90,7 +90,8 @@ def finish(tasks_dir: str | os.PathLike, record: dict, folder: Path | None = Non
 
 
 def run_task(task: dict, tasks_dir: str | os.PathLike, func) -> dict:
-    """Run one task with ``func(params, seed, folder)`` and record it; never raises for a task's error.
+    """Run one task with ``func(params, seed, folder, scratch)`` and record it; a task's error
+    is recorded, not raised.
 
     Parameters
     ----------
@@ -99,8 +100,8 @@ def run_task(task: dict, tasks_dir: str | os.PathLike, func) -> dict:
     tasks_dir : path
         The sweep's ``tasks/`` folder (shared by the client and every worker).
     func : callable
-        The kind's run function; it returns a dict of scalar observables and may write files
-        into the folder it is given, and may keep checkpoints in :func:`scratch_dir`.
+        The kind's run function (see :class:`compare.sweep.kinds.Kind`): it returns a dict of
+        scalar observables, may write files into ``folder`` and checkpoints into ``scratch``.
 
     Returns
     -------
@@ -112,7 +113,7 @@ def run_task(task: dict, tasks_dir: str | os.PathLike, func) -> dict:
     t0 = time.perf_counter()
     tmp = _partial(tasks_dir, task["id"])
     try:
-        obs = func(dict(task["params"]), task["seed"], tmp)
+        obs = func(dict(task["params"]), task["seed"], tmp, scratch_dir(tasks_dir, task["id"]))
         obs = {k: _scalar(k, v) for k, v in sorted(dict(obs).items())}
         record = dict(task, status="ok", observables=obs, error="", traceback="")
     except Exception as exc:  # a task's failure is data: record it and let the sweep go on
