@@ -55,7 +55,12 @@ class Ridge:
     angle: np.ndarray
     norm: str = "l2"
 
-    def heights(self, k: float = 1.0) -> np.ndarray:
+    @property
+    def heights(self) -> np.ndarray:
+        """Pile height along the ridge for slope k = 1 (i.e. ``distance``; scale by k)."""
+        return self.distance
+
+    def height(self, k: float = 1.0) -> np.ndarray:
         """Pile height :math:`h = k\\,d` along the ridge."""
         return k * self.distance
 
@@ -166,12 +171,16 @@ def ridges_l2(base: Base, max_step: float = 1e-3) -> list[Ridge]:
     # An edge never crosses the boundary, so its middle sample tells inside from outside.
     mids = np.array([0.5 * (p[len(p) // 2 - 1] + p[len(p) // 2]) if len(p) % 2 == 0 else p[len(p) // 2] for p, _ in cand])
     keep = base.contains(mids)
+    cand = [c for c, k in zip(cand, keep) if k]
+    if not cand:
+        return []
+    # One batched distance call for every ridge point (a call per ridge costs a thread launch).
+    allpts = np.concatenate([pts for pts, _ in cand])
+    dist = np.split(exact_distance(base, allpts, "l2"), np.cumsum([len(pts) for pts, _ in cand])[:-1])
     out = []
-    for (pts, (fa, fb)), k in zip(cand, keep):
-        if not k:
-            continue
+    for (pts, (fa, fb)), d in zip(cand, dist):
         ang = _turning_angle(_direction(fa, pts, segs, verts), _direction(fb, pts, segs, verts))
-        out.append(Ridge(pts, (fa, fb), exact_distance(base, pts, "l2"), ang, "l2"))
+        out.append(Ridge(pts, (fa, fb), d, ang, "l2"))
     return out
 
 

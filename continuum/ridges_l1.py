@@ -202,12 +202,12 @@ def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
     def feature(i):
         return Feature("vertex" if kind[i] else "segment", int(feat[i]))
 
+    dist = exact_distance(base, np.stack(ends, axis=1), "l1")  # (runs, 2), one batched call
+    ang = _turning_angle(g[I], g[J])
     out = []
-    for r, p0, p1 in zip(runs, *ends):
-        pts = np.array([p0, p1])
+    for n, (r, p0, p1) in enumerate(zip(runs, *ends)):
         if np.hypot(*(p1 - p0)) == 0.0:
             continue
         i, j = r[0], r[1]
-        ang = _turning_angle(np.broadcast_to(g[i], pts.shape), np.broadcast_to(g[j], pts.shape))
-        out.append(Ridge(pts, (feature(i), feature(j)), exact_distance(base, pts, "l1"), ang, "l1"))
+        out.append(Ridge(np.array([p0, p1]), (feature(i), feature(j)), dist[n], np.full(2, ang[n]), "l1"))
     return out

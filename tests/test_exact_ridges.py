@@ -41,7 +41,8 @@ def test_square_ridges_are_the_diagonals_with_slope_k_over_sqrt2(norm):
     assert shapely.hausdorff_distance(lines, diagonals) < ROUNDOFF
     k = 0.7  # any k: h = k d, so the slope along the ridge scales with k
     for r in ridges:
-        h = r.heights(k)
+        h = r.height(k)
+        assert_allclose(r.heights * k, h, rtol=ROUNDOFF)
         slope = abs(h[-1] - h[0]) / r.length
         assert_allclose(slope, k / np.sqrt(2), rtol=ROUNDOFF)
         assert_allclose(r.angle, np.pi / 2, rtol=ROUNDOFF)

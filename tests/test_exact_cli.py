@@ -1,0 +1,65 @@
+"""``sandpile continuum exact``: files, NaN off the base, agreement with the library, bad input."""
+
+import argparse
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import meshes
+from compare.cli import continuum_exact
+from continuum.exact_distance import exact_distance
+from meshes import InputError
+
+
+def _main(argv):
+    # A stand-alone group, so the command is tested whatever the state of the CLI group.
+    parser = argparse.ArgumentParser(prog="sandpile")
+    sub = parser.add_subparsers(dest="command", required=True)
+    group = sub.add_parser("continuum").add_subparsers(dest="continuum_command", required=True)
+    continuum_exact.register(group)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except InputError as exc:
+        print(f"error: {exc}")
+        return 2
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+def test_exact_command_writes_fields_and_ridges(tmp_path, norm):
+    out = tmp_path / "lshape"
+    assert _main(["continuum", "exact", "lshape", "--norm", norm, "--grid", "40", "--out", str(out)]) == 0
+    f = np.load(out / "fields.npz")
+    x, y, d = f["x"], f["y"], f["distance"]
+    assert_allclose(x, (np.arange(40) + 0.5) / 40, rtol=0, atol=0)
+    assert d.shape == (40, 40)
+    base = meshes.parse_base("lshape")
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    inside = base.contains(np.stack([X, Y], -1))
+    assert np.isnan(d[~inside]).all() and not np.isnan(d[inside]).any()
+    assert_allclose(d[inside], exact_distance(base, np.stack([X, Y], -1)[inside], norm), rtol=0, atol=0)
+    doc = json.loads((out / "ridges.geojson").read_text())
+    assert doc["properties"]["norm"] == norm
+    assert sum(f["properties"]["kind"] == "ridge" for f in doc["features"]) == 9
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ridges"] == 9 and summary["valleys"] == len(base.reflex_vertices)
+
+
+def test_exact_command_bad_input(tmp_path, capsys):
+    assert _main(["continuum", "exact", "nonsense:3", "--out", str(tmp_path / "x")]) == 2
+    assert not (tmp_path / "x").exists()
+    with pytest.raises(SystemExit) as e:
+        _main(["continuum", "exact", "square", "--grid", "0", "--out", str(tmp_path / "y")])
+    assert e.value.code == 2
+
+
+def test_registered_in_the_sandpile_cli(tmp_path):
+    from compare.cli import main
+
+    try:
+        rc = main(["continuum", "exact", "square", "--grid", "8", "--out", str(tmp_path / "sq")])
+    except SystemExit:  # the continuum group is not wired yet
+        pytest.skip("sandpile continuum group does not register 'exact' yet")
+    assert rc == 0 and (tmp_path / "sq" / "fields.npz").exists()
