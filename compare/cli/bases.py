@@ -55,7 +55,7 @@ def _draw(base, out: Path) -> None:
                            linewidth=0.6 if base.n_vertices > 2000 else 1.0))
     rv = base.reflex_vertices
     if len(rv):
-        size = float(np.clip(600 / np.sqrt(len(rv)), 2, 30))
+        size = float(np.clip(200 / np.sqrt(len(rv)), 1, 25))  # marker area in pt^2: smaller when crowded
         ax.scatter(rv[:, 0], rv[:, 1], s=size, color="#c0392b", zorder=3, linewidths=0,
                    label=f"reflex corners ({len(rv)})")
         ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
