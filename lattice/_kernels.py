@@ -178,7 +178,8 @@ def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, 
     thresholds of a species-``a`` grain on a column whose top is ``b`` (``b = 0`` bare).
     ``dirs[d]`` the flat offset of direction ``d`` (orthogonal first, then diagonal);
     ``offs[sel * nnb + r]`` is the flat offset of the ``r``-th set bit of the direction mask
-    ``sel``; ``cnt_tab[sel]`` its popcount. ``sites`` the base sites (rain when ``source < 0``).
+    ``sel``; ``cnt_tab[sel]`` its popcount. Offsets are uint64 (two's complement of negative
+    ones, so ``p + off`` wraps to the right index) to keep every hot-loop index unsigned. ``sites`` the base sites (rain when ``source < 0``).
     ``rng = [state, buffer, buffered]`` is the SplitMix64 stream with one buffered 32-bit half.
     Checks stop conditions between batches only, so every call resumes exactly.
     """

@@ -6,6 +6,7 @@ import pytest
 import lattice
 import meshes
 import naive_lattice as nl
+from tolerances import ROUNDOFF
 
 
 def masks():
@@ -185,7 +186,9 @@ def test_binary_observables():
     prof = r.species_profile()
     assert prof["grains"].sum() == r.volume
     m = r.metrics()
-    assert abs(m["species1_fraction"] - np.nansum(prof["fraction_all"] * prof["grains"]) / r.volume) < 1e-12
+    # The profile re-weighted by grains per distance is the overall fraction (a sum of O(1) terms).
+    np.testing.assert_allclose(np.nansum(prof["fraction_all"] * prof["grains"]) / r.volume, m["species1_fraction"],
+                               rtol=0, atol=ROUNDOFF)
 
 
 @pytest.mark.parametrize(

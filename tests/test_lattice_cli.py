@@ -37,6 +37,7 @@ def test_run_binary_writes_species(tmp_path):
     h, top, st, s0 = f["height"], f["top_species"], f["stack"], f["stack_start"]
     i, j = np.unravel_index(np.argmax(h), h.shape)
     assert st[s0[i, j] + h[i, j] - 1] == top[i, j]
+    assert f["section_middle_row"].shape[0] == 16 and f["profile_grains"].sum() == h.sum()
     assert json.loads((out / "metrics.json").read_text())["params"]["z"] == [5, 4, 3, 3]
 
 

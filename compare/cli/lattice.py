@@ -158,6 +158,10 @@ def run(args) -> int:
         fields.update({f"series_{k}": v for k, v in res.series.items()})
         if res.top_species is not None:
             fields.update(top_species=res.top_species, stack=res.stack, stack_start=res.stack_start)
+            prof = res.species_profile()
+            fields.update({f"profile_{k}": v for k, v in prof.items()})
+            # The stratification across the middle row of the lattice (0 = empty, else species).
+            fields["section_middle_row"] = res.section(res.height.shape[1] // 2)
         np.savez_compressed(tmp / "fields.npz", **fields)
         write_json(tmp / "metrics.json", metrics)
         zdesc = f"z={args.z}, mix={args.mix}" if args.species == 2 else f"z_c={args.zc}"
