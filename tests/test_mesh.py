@@ -183,3 +183,12 @@ def test_damaged_cache_entry_is_remeshed():
     m = meshes.mesh(base, 0.2)
     _check_tiles_base(base, m)
     assert gmsh_mesh.mesh_file(base, 0.2) == path and "garbage" not in path.read_text()
+
+
+@pytest.mark.slow
+def test_mesh_minkowski3_fine_and_refined():
+    base = meshes.parse_base("minkowski:3")
+    for refine in (False, True):
+        m = meshes.mesh(base, 0.005, refine=refine)
+        q = _check_tiles_base(base, m)
+        assert q["min_angle"] > 25 and q["h_max"] <= 1.5 * 0.005
