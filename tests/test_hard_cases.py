@@ -1,0 +1,150 @@
+"""Hard cases: each converges within its stated bound with no NaN, or stops naming the cause.
+
+Bounds are in units of the mesh size h (the schemes are first order, error <= C h): the
+constants below are the measured ones rounded up by about 30 %, so a regression that loses
+the first-order constant (or the order) fails.
+"""
+
+import numpy as np
+import pytest
+import skfem
+
+import meshes
+from continuum.errors import SolverError
+from continuum.fem_error import fem_errors
+from continuum.solve import solve
+from meshes.errors import InputError
+
+# Measured linf / h for hopf-lax on the cases below: 0.34 (dumbbell), 0.47 (1e-6 slit),
+# 0.50 (square with a hole, l2), 0.55 (same, l1), 0.44 / 1.45 (16-point star, l2 / l1),
+# 0.50 (vicsek:4), 0.58 (minkowski:3).
+C_L2 = 0.75
+C_L1 = 2.0
+
+
+def _check(base, h, norm="l2", method="hopf-lax", k=1.0):
+    sol = solve(meshes.mesh(base, h), norm, k, method)
+    assert np.all(np.isfinite(sol.h)) and np.all(np.isfinite(sol.grad))
+    err = fem_errors(sol, base)
+    bound = (C_L1 if norm == "l1" else C_L2) * h * k
+    assert err["linf"] <= bound, (base.name, norm, err, bound)
+    return sol, err
+
+
+def dumbbell(neck=1e-3):
+    """Two squares joined by a neck 0.1 long and ``neck`` wide."""
+    a, b, lo, hi = 0.45, 0.55, 0.5 - neck / 2, 0.5 + neck / 2
+    return meshes.make_base(np.array([[0, 0], [a, 0], [a, lo], [b, lo], [b, 0], [1, 0], [1, 1], [b, 1],
+                                      [b, hi], [a, hi], [a, 1], [0, 1]]), name="dumbbell")
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+def test_dumbbell_with_a_1e_3_neck(norm):
+    sol, _ = _check(dumbbell(), 0.02, norm)
+    # Inside the neck the pile is at most k * neck / 2: the neck's elements are resolved.
+    x, y = sol.mesh.p
+    neck = (x > 0.46) & (x < 0.54)
+    assert sol.h[neck].max() <= 0.5e-3 * (1 + 1e-9)
+
+
+def test_boundary_pieces_1e_6_apart():
+    # A slit 1e-6 wide from the top side down to y = 0.3: its two sides are 1e-6 apart.
+    w = 5e-7
+    slit = meshes.make_base(np.array([[0, 0], [1, 0], [1, 1], [0.5 + w, 1], [0.5 + w, 0.3], [0.5 - w, 0.3],
+                                      [0.5 - w, 1], [0, 1]]), name="slit")
+    sol, _ = _check(slit, 0.02)
+    assert sol.p1.areas.min() > 0
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+def test_hole_whose_vertices_are_all_reflex(norm):
+    # Seen from the domain, every vertex of a convex hole is a reflex corner; the ridge
+    # network is a loop around the hole, which thinning must keep.
+    from continuum.fem_ridges import fem_ridges
+
+    frame = meshes.make_base(np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]),
+                             [np.array([[0.3, 0.3], [0.7, 0.3], [0.7, 0.7], [0.3, 0.7]])], name="frame")
+    assert len(frame.reflex_vertices) == 4
+    sol, _ = _check(frame, 0.02, norm)
+    import networkx as nx
+
+    assert len(nx.cycle_basis(fem_ridges(sol).graph)) >= 1
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+def test_star_with_every_other_vertex_reflex(norm):
+    ang = np.arange(16) * np.pi / 8
+    r = np.where(np.arange(16) % 2 == 0, 1.0, 0.5)
+    star = meshes.make_base(np.column_stack([r * np.cos(ang), r * np.sin(ang)]), name="star")
+    assert len(star.reflex_vertices) == 8
+    _check(star, 0.02, norm)
+
+
+@pytest.mark.parametrize("k", [1e-3, 1e3])
+def test_extreme_slopes_scale_exactly(k):
+    b = meshes.parse_base("lshape")
+    _, err_k = _check(b, 0.05, "l2", k=k)
+    _, err_1 = _check(b, 0.05, "l2", k=1.0)
+    # The routes solve k = 1 and scale: errors scale with k to round-off.
+    np.testing.assert_allclose(err_k["linf"], k * err_1["linf"], rtol=1e-12)
+
+
+def test_very_coarse_mesh():
+    b = meshes.parse_base("square")
+    m = meshes.mesh(b, 1.0)
+    sol = solve(m, "l2")
+    assert np.all(np.isfinite(sol.h))
+    assert fem_errors(sol, b)["linf"] <= C_L2 * 1.0
+    # A mesh without interior nodes has no pile to solve for: a clear error.
+    tri = skfem.MeshTri(np.array([[0, 1, 0], [0, 0, 1.0]]), np.array([[0], [1], [2]]))
+    with pytest.raises(InputError, match="no interior node"):
+        solve(tri, "l2")
+
+
+def test_sliver_elements():
+    # Tensor mesh with one interior node moved to within 1e-9 (relative) of the midpoint of
+    # the opposite edge of one of its elements: a sliver of aspect ratio ~1e9, all other
+    # elements still valid (the node stays inside its convex star). The monotone scheme stays
+    # within its bound; the exactly flat element is refused, by number.
+    x = np.linspace(0, 1, 9)
+    m = skfem.MeshTri.init_tensor(x, x)
+    p = m.p.copy()
+    i = int(np.argmin(np.hypot(p[0] - 0.5, p[1] - 0.5)))
+    e = int(np.flatnonzero((m.t == i).any(axis=0))[0])
+    j, l = [int(v) for v in m.t[:, e] if v != i]
+    mid = 0.5 * (p[:, j] + p[:, l])
+    p[:, i] = mid + 1e-9 * (m.p[:, i] - mid)
+    sliver = skfem.MeshTri(p, m.t)
+    d = np.minimum(np.minimum(p[0], 1 - p[0]), np.minimum(p[1], 1 - p[1]))
+    for norm, c in (("l2", C_L2), ("l1", C_L1)):
+        sol = solve(sliver, norm)
+        assert np.all(np.isfinite(sol.h))
+        assert np.abs(sol.h - d).max() <= c * 0.125 * np.sqrt(2)  # h = the cells' diagonal
+    p[:, i] = mid
+    with pytest.raises(InputError, match=f"degenerate element {e} "):
+        solve(skfem.MeshTri(p, m.t), "l2")
+
+
+def test_solver_failures_are_errors():
+    m = meshes.mesh(meshes.parse_base("lshape"), 0.05)
+    with pytest.raises(SolverError, match="sweeps did not converge"):
+        solve(m, "l2", method="hopf-lax", max_sweeps=1)
+    with pytest.raises(SolverError, match="Newton"):
+        solve(m, "l1", method="viscosity", max_newton=2)
+
+
+@pytest.mark.slow
+def test_vicsek_4():
+    _check(meshes.parse_base("vicsek:4"), 0.004)
+
+
+@pytest.mark.slow
+def test_minkowski_3():
+    _check(meshes.parse_base("minkowski:3"), 0.004)
+
+
+@pytest.mark.slow
+def test_million_dofs():
+    # h = 0.0014 on the square: about 5.9e5 nodes, 1.2e6 elements.
+    sol, err = _check(meshes.parse_base("square"), 0.0014)
+    assert sol.dofs > 5e5
