@@ -177,3 +177,23 @@ def test_non_finite_observable_is_a_failure(tmp_path):
     rec = run_task(t.record(), tmp_path, lambda p, s, f, c: {"x": math.inf})
     assert rec["status"] == "failed" and "not finite" in rec["error"]
     assert json.loads((tmp_path / t.id / RESULT).read_text())["status"] == "failed"
+
+
+def test_convergence_orders_recover_a_power_law(rng):
+    from compare.sweep import convergence_orders
+
+    recs = []
+    for p_true, method in ((1.0, "hopf-lax"), (0.5, "lp")):
+        for level in range(4):
+            h = 0.1 * 0.5**level
+            recs.append({"id": f"{method}{level}", "kind": "continuum", "status": "ok",
+                         "params": {"base": "square", "method": method, "level": level},
+                         "observables": {"mesh_h": h, "linf_error": 3.0 * h**p_true}})
+    recs.append({"id": "x", "kind": "continuum", "status": "failed", "params": {"base": "square", "method": "lp",
+                 "level": 9}, "observables": {}})
+    fits = convergence_orders(recs)
+    assert [f["params"]["method"] for f in fits] == ["hopf-lax", "lp"]
+    # exact power laws: the fit is exact up to the round-off of a few logs of O(1) numbers
+    assert_allclose([f["order"] for f in fits], [1.0, 0.5], rtol=0, atol=1e-12)
+    assert_allclose([f["constant"] for f in fits], [3.0, 3.0], rtol=1e-12)
+    assert all(f["points"] == 4 for f in fits)

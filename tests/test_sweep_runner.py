@@ -136,3 +136,23 @@ def test_lattice_tasks_identical_for_one_and_two_workers(clients, tmp_path):
         assert row["active_perimeter_fraction"] == ref.active_perimeter_fraction
         assert row["moves"] == ref.moves and row["volume"] == ref.volume
         assert (np.load(r2.out / "tasks" / row["id"] / "height.npy") == ref.height).all()
+
+
+def test_continuum_tasks_match_a_direct_solve(clients, tmp_path):
+    import continuum
+    from compare.sweep import KINDS as BUILTIN
+
+    plan = parse_plan({"continuum": [{"base": "disk", "level": [0, 1, 2], "h0": 0.2}]}, BUILTIN)
+    res = run_sweep(plan, tmp_path / "c", client=clients[2], kinds=BUILTIN, progress=False)
+    assert res.failed == 0
+    rows = read_table(res.table)
+    base = parse_base("disk")
+    for row in rows:
+        m = __import__("meshes").mesh(base, 0.2 * 0.5 ** row["level"])
+        sol = continuum.solve(m, "l2", 1.0, "hopf-lax")
+        err = np.abs(sol.h - continuum.exact_distance(base, m.p.T, "l2"))
+        assert row["linf_error"] == float(err.max()) and row["nodes"] == m.p.shape[1]
+    (fit,) = read_table(res.out / "orders.csv")
+    logs = np.log([[r["mesh_h"], r["linf_error"]] for r in rows])
+    assert_allclose(fit["order"], np.polyfit(logs[:, 0], logs[:, 1], 1)[0], rtol=1e-12)
+    assert fit["points"] == 3 and "level" not in fit

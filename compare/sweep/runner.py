@@ -6,6 +6,7 @@ Output folder layout::
     OUT/tasks/<id>/    one folder per finished task (see :mod:`compare.sweep.tasks`)
     OUT/results.csv    one row per task of the plan, sorted by id (written last)
     OUT/summary.csv    mean and spread over replicates (see :mod:`compare.sweep.stats`)
+    OUT/orders.csv     fitted convergence orders of continuum tasks over mesh levels (if any)
 
 A re-run on the same folder skips tasks whose folder records success, deletes half-written
 ``.partial`` folders and runs everything else again (failed tasks included). Workers write
@@ -169,9 +170,10 @@ def run_sweep(plan: Plan, out: str | os.PathLike, *, scheduler: str | None = Non
             _run_pending(c, pending, tasks_dir, kinds, bar)
     records = [read_result(tasks_dir / t.id) for t in plan.tasks]
     write_table(records, out / "results.csv")
-    from compare.sweep.stats import write_summary
+    from compare.sweep.stats import write_orders, write_summary
 
     write_summary(records, out / "summary.csv")
+    write_orders(records, out / "orders.csv")
     return SweepResult(out, records, ran=len(pending), skipped=skipped,
                        failed=sum(r["status"] != "ok" for r in records))
 

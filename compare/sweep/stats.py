@@ -23,7 +23,7 @@ import numpy as np
 
 from compare.sweep.table import write_table
 
-__all__ = ["plot_screening", "summarise", "write_summary"]
+__all__ = ["convergence_orders", "plot_screening", "summarise", "write_orders", "write_summary"]
 
 
 def _numeric(v) -> bool:
@@ -82,6 +82,52 @@ def write_summary(records: list[dict], path: str | os.PathLike) -> list[dict]:
         flat.append({"id": f"{i:05d}", "kind": g["kind"], "params": g["params"], "observables": obs})
     write_table(flat, path)
     return groups
+
+
+def convergence_orders(records: list[dict], *, x: str = "mesh_h", y: str = "linf_error", over: str = "level",
+                       kind: str = "continuum") -> list[dict]:
+    r"""Fitted convergence order of ``y`` in ``x`` for every group of tasks differing only in ``over``.
+
+    The order :math:`p` is the least-squares slope of :math:`\log y` against :math:`\log x`
+    (:math:`y \approx C x^p`); groups with fewer than two positive points are left out.
+
+    Returns
+    -------
+    list of dict
+        ``{"params": ..., "order": p, "constant": C, "points": n}``, sorted by parameters.
+    """
+    groups: dict[str, dict] = {}
+    for rec in records:
+        if rec.get("kind") != kind or rec.get("status") != "ok":
+            continue
+        obs = rec.get("observables", {})
+        xv, yv = obs.get(x), obs.get(y)
+        if not (_numeric(xv) and _numeric(yv) and xv > 0 and yv > 0):
+            continue
+        params = {k: v for k, v in rec["params"].items() if k != over}
+        g = groups.setdefault(json.dumps(params, sort_keys=True), {"params": params, "pts": []})
+        g["pts"].append((math.log(xv), math.log(yv)))
+    out = []
+    for key in sorted(groups):
+        pts = np.asarray(sorted(groups[key]["pts"]))
+        if len(pts) < 2 or np.ptp(pts[:, 0]) == 0:
+            continue
+        p, c = np.polyfit(pts[:, 0], pts[:, 1], 1)
+        out.append({"params": groups[key]["params"], "order": float(p), "constant": float(math.exp(c)),
+                    "points": int(len(pts))})
+    return out
+
+
+def write_orders(records: list[dict], path: str | os.PathLike) -> list[dict]:
+    """Write :func:`convergence_orders` (defaults: ``linf_error`` against ``mesh_h`` over ``level``)
+    as a CSV, when there is any fit to write; returns the fits."""
+    fits = convergence_orders(records)
+    if fits:
+        flat = [{"id": f"{i:05d}", "kind": "continuum", "params": f["params"],
+                 "observables": {"order": f["order"], "constant": f["constant"], "points": f["points"]}}
+                for i, f in enumerate(fits)]
+        write_table(flat, path)
+    return fits
 
 
 def plot_screening(records: list[dict], path: str | os.PathLike, *, y: str = "active_perimeter_fraction",
