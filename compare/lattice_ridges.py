@@ -1,24 +1,31 @@
 r"""The ridge network of a lattice pile, read off its integer heights.
 
-A ridge is where the pile's gradient jumps with a concave kink, a crest that the surface
-falls away from on both sides. On the lattice a site :math:`p` is a **ridge site** when the
-pile has a strict local maximum at :math:`p` along one of the four lattice directions
-:math:`e \in \{(1,0), (0,1), (1,1), (1,-1)\}`, allowing a flat top of two sites along x or y:
+A ridge is a crest: the pile's gradient jumps there with a concave kink and the surface falls
+away on both sides. On the lattice a site :math:`p` is a **ridge site** when
 
-.. math:: h_{p-e} < h_p > h_{p+e} \quad\text{or}\quad
-          h_{p-e} < h_p = h_{p+e} > h_{p+2e} \;\;(\text{then } p+e \text{ too}),
+1. the pile has a strict local maximum at :math:`p` along an axis or a diagonal,
+   :math:`e \in \{(1,0), (0,1), (1,1), (1,-1)\}`, a flat top of two sites being allowed along
+   an axis:
 
-sinks counting as height 0. Why these directions: the square's diagonal ridge is a strict
-maximum only across it (along :math:`(1,-1)`), a ridge between two parallel edges is a maximum
-across the strip with a one- or two-site top (odd or even width). What is *not* a ridge: flat
-runs along contour lines, the staircases of a reflex-corner wedge (the pile rises along x and
-y at once), and the weak kinks a staircase boundary imprints (a rise then a long flat run,
-the lattice image of a polygon's many obtuse vertices, whose gradient jump vanishes as the
-boundary is refined). Connected groups (8-connectivity) of fewer than ``min_size`` ridge sites
-are dropped as noise; on a 1-site wide arm every site is a ridge site, as it must be.
+   .. math:: h_{p-e} < h_p > h_{p+e} \quad\text{or}\quad
+             h_{p-e} < h_p = h_{p+e} > h_{p+2e} \;\;(e \text{ an axis; then } p+e \text{ too});
 
-For counting junctions and end points the ridge mask is thinned to one site wide
-(Zhang–Suen) and read as a graph on the 8-neighbourhood.
+2. or, *weak* crests, where no site of (1) is adjacent: a strict maximum along a knight move
+   :math:`(2,\pm1), (1,\pm2)`, or a two-site top along a diagonal. A crest whose two uphill
+   gradients turn by less than 45 degrees is crossed by no axis or diagonal with a fall on
+   both sides, and on the integer pile it shows as a chain of such sites, one every few rows.
+
+Sinks count as height 0. Why so: the square's diagonal is a strict maximum only across it
+(along :math:`(1,-1)`); a ridge between two parallel edges is a maximum across the strip with
+a one- or two-site top (odd or even width); on a 1-site wide arm every site is a ridge site.
+What is *not* a ridge: flat runs along contour lines, the staircase of a reflex-corner wedge
+(the pile rises along x and y at once) and the rise-then-flat steps a staircase boundary
+imprints (the lattice image of a polygon's many obtuse vertices, whose gradient jump vanishes
+as the boundary is refined). Groups of fewer than ``min_size`` ridge sites (sites linked when
+at most two apart) are dropped as noise.
+
+For counting junctions and end points the ridge mask is thinned to one site wide (Zhang–Suen)
+and read as a graph on the 8-neighbourhood (a weak crest's chain of sites counts as pieces).
 """
 
 from __future__ import annotations
@@ -31,6 +38,9 @@ from meshes.errors import InputError
 __all__ = ["ridge_sites", "skeleton", "skeleton_counts"]
 
 _EIGHT = np.ones((3, 3), dtype=bool)
+#: Directions of the strong test (1) and the knight moves of the weak test (2).
+_DIRECTIONS = ((1, 0), (0, 1), (1, 1), (1, -1))
+_KNIGHT = ((2, 1), (1, 2), (2, -1), (1, -2))
 
 
 def _check(height, mask):
@@ -51,7 +61,7 @@ def ridge_sites(height, mask, min_size: int = 3) -> np.ndarray:
     mask : ndarray of bool, shape (L, M)
         True on the base.
     min_size : int
-        Groups of 8-connected ridge sites smaller than this are dropped.
+        Groups of ridge sites (linked when at most two sites apart) smaller than this are dropped.
 
     Returns
     -------
@@ -66,11 +76,12 @@ def ridge_sites(height, mask, min_size: int = 3) -> np.ndarray:
 
     c = h
     out = np.zeros_like(m)
-    for e in ((1, 0), (0, 1), (1, 1), (1, -1)):
-        lo, hi, hi2 = at(-1, e), at(1, e), at(2, e)
+    for e in _DIRECTIONS:
+        lo, hi = at(-1, e), at(1, e)
         out |= (c > lo) & (c > hi)
         if e[0] and e[1]:
-            continue  # a diagonal line crossing the ridge between two sites is not a 2-site top
+            continue  # an oblique line crossing the ridge between two sites is not a 2-site top
+        hi2 = at(2, e)
         top2 = (c > lo) & (c == hi) & (hi > hi2)
         out |= top2
         # The second site of a two-site top is p + e.
@@ -78,9 +89,22 @@ def ridge_sites(height, mask, min_size: int = 3) -> np.ndarray:
         src = top2[max(0, -e[0]):L - max(0, e[0]), max(0, -e[1]):M - max(0, e[1])]
         sh[max(0, e[0]):L - max(0, -e[0]), max(0, e[1]):M - max(0, -e[1])] = src
         out |= sh
+    # Weak crests (gradients turning by less than 45 degrees) are crossed by no axis or diagonal
+    # with a fall on both sides; add them where no strong site is adjacent (next to a strong
+    # ridge such a site is the same ridge seen one site off).
+    weak = np.zeros_like(m)
+    for e in _KNIGHT:
+        weak |= (c > at(-1, e)) & (c > at(1, e))
+    for e in ((1, 1), (1, -1)):
+        weak |= (c > at(-1, e)) & (c == at(1, e)) & (c > at(2, e))
+        weak |= (c > at(1, e)) & (c == at(-1, e)) & (c > at(-2, e))
+    out |= weak & ~ndimage.binary_dilation(out, structure=_EIGHT)
     out &= m
     if min_size > 1 and out.any():
-        lab, n = ndimage.label(out, structure=_EIGHT)
+        # Groups: sites linked when at most two sites apart (Chebyshev), so that a weak oblique
+        # ridge, found as a chain of knight-move maxima, is one group and is kept.
+        lab, n = ndimage.label(ndimage.binary_dilation(out, structure=_EIGHT), structure=_EIGHT)
+        lab = np.where(out, lab, 0)
         sizes = np.bincount(lab.ravel(), minlength=n + 1)
         keep = sizes >= min_size
         keep[0] = False

@@ -19,7 +19,22 @@ from scipy.spatial import cKDTree
 
 from meshes.errors import InputError
 
-__all__ = ["polyline_counts", "polyline_points", "ridge_metrics", "sample_polylines"]
+__all__ = [
+    "LATTICE_MIN_ANGLE",
+    "polyline_counts",
+    "polyline_points",
+    "ridge_comparison",
+    "ridge_metrics",
+    "sample_polylines",
+    "strong_parts",
+]
+
+#: Turning angle of the gradient (radians) below which the lattice cannot see a ridge: the
+#: extraction of :mod:`compare.lattice_ridges` tests strict maxima along directions 45 degrees
+#: apart, and a crest whose two uphill gradients turn by less than that is crossed by none of
+#: them (on the integer pile it shows as a plateau). Continuum ridges are compared where they
+#: turn by at least this much.
+LATTICE_MIN_ANGLE = np.pi / 4
 
 
 def polyline_points(ridge) -> np.ndarray:
@@ -31,6 +46,30 @@ def polyline_points(ridge) -> np.ndarray:
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise InputError(f"a ridge polyline must have shape (n, 2), got {pts.shape}")
     return pts
+
+
+def strong_parts(ridges, min_angle: float) -> list[np.ndarray]:
+    """The pieces of the ridge polylines along which the gradient turns by at least ``min_angle``.
+
+    Ridges without a per-point ``angle`` (plain arrays) are kept whole.
+    """
+    out = []
+    for r in ridges:
+        p = polyline_points(r)
+        ang = getattr(r, "angle", None)
+        if ang is None:
+            out.append(p)
+            continue
+        ok = np.asarray(ang) >= min_angle
+        if len(p) == 1:
+            if ok[0]:
+                out.append(p)
+            continue
+        # Runs of consecutive strong vertices (a run of one vertex is a point ridge).
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], ok.astype(np.int8), [0]])))
+        for a, b in zip(edges[::2], edges[1::2]):
+            out.append(p[a:b])
+    return out
 
 
 def sample_polylines(ridges, step: float) -> tuple[np.ndarray, np.ndarray]:
@@ -63,7 +102,7 @@ def sample_polylines(ridges, step: float) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(out), np.concatenate(w)
 
 
-def ridge_metrics(sites, ridges, size: int, tau: float = 1.0) -> dict:
+def ridge_metrics(sites, ridges, size: int, tau: float = 1.0, recall_ridges=None) -> dict:
     """Hausdorff, mean distance (lattice spacings), precision and recall within ``tau`` spacings.
 
     Parameters
@@ -76,6 +115,10 @@ def ridge_metrics(sites, ridges, size: int, tau: float = 1.0) -> dict:
         Lattice size L; distances are reported in units of :math:`a = 1/L`.
     tau : float
         Tolerance, in lattice spacings, of precision and recall.
+    recall_ridges : sequence of polylines, optional
+        The part of the network the lattice is expected to find (e.g. :func:`strong_parts` at
+        :data:`LATTICE_MIN_ANGLE`): distances from the continuum to the lattice (recall, and that
+        half of the Hausdorff and mean distances) use it; default ``ridges``.
 
     Returns
     -------
@@ -85,14 +128,15 @@ def ridge_metrics(sites, ridges, size: int, tau: float = 1.0) -> dict:
     """
     a = 1.0 / size
     sites = np.asarray(sites, dtype=float).reshape(-1, 2)
-    ref, w = sample_polylines(ridges, a / 8)
+    ref, _ = sample_polylines(ridges, a / 8)
+    rec, w = sample_polylines(ridges if recall_ridges is None else recall_ridges, a / 8)
     out = {"tau": float(tau), "n_sites": int(len(sites)), "ridge_length": float(w.sum())}
-    if len(sites) == 0 or len(ref) == 0:
+    if len(sites) == 0 or len(ref) == 0 or len(rec) == 0:
         out.update(hausdorff=float("nan"), mean_distance=float("nan"), precision=0.0, recall=0.0)
         return out
     # The polylines are sampled a/8 apart, so distances to them are exact within a/16.
     d_ab, _ = cKDTree(ref).query(sites)
-    d_ba, _ = cKDTree(sites).query(ref)
+    d_ba, _ = cKDTree(sites).query(rec)
     out["hausdorff"] = float(max(d_ab.max(), d_ba.max()) / a)
     out["mean_distance"] = float(0.5 * (d_ab.mean() + np.average(d_ba, weights=w)) / a)
     out["precision"] = float(np.mean(d_ab <= tau * a))
@@ -146,3 +190,60 @@ def polyline_counts(ridges, tol: float) -> dict:
         start += len(p)
     deg = np.array([d for _, d in g.degree()])
     return {"junctions": int((deg >= 3).sum()), "end_points": int((deg == 1).sum())}
+
+
+def ridge_comparison(base, size: int, z_c: int, height=None, mask=None, *, tau: float = 1.0,
+                     min_angle: float = LATTICE_MIN_ANGLE, weak_angle: float = np.radians(10.0),
+                     norms=("l1", "l2"), continuum_ridges=None) -> dict:
+    """Lattice ridge sites of a pile against the exact continuum ridges, ``l1`` and ``l2``.
+
+    The ``l1`` network (the automaton's limit) is the reference of the ``ridge_*`` numbers; the
+    ``l2`` medial axis (isotropic sand) is reported beside it as ``l2_ridge_*``. Precision is
+    measured against the continuum ridges turning by at least ``weak_angle`` (a finely
+    polygonised curve's spokes turn by less and are not ridges of the curve), recall against
+    the parts turning by at least ``min_angle`` (what the lattice can resolve, see
+    :data:`LATTICE_MIN_ANGLE`). ``norms`` selects the references; ``continuum_ridges`` may hold
+    ``{norm: exact_ridges(base, norm)}`` already computed (they do not depend on L).
+
+    Returns
+    -------
+    dict
+        ``ridge_hausdorff``, ``ridge_mean_distance`` (lattice spacings), ``ridge_precision``,
+        ``ridge_recall``, ``ridge_tau``, junction and end-point counts of both networks
+        (``lattice_junctions``, ``lattice_end_points``, ``continuum_junctions``,
+        ``continuum_end_points``), the same with prefix ``l2_``; and ``ridge_mask``,
+        ``ridges_l1``, ``ridges_l2`` (the strong parts) for figures.
+    """
+    import lattice
+    from continuum import exact_ridges
+
+    from compare.conventions import site_centres
+    from compare.lattice_ridges import ridge_sites, skeleton_counts
+
+    if mask is None:
+        mask = lattice.rasterise(base, size)
+    if height is None:
+        height = lattice.full_pile(mask, z_c)
+    rmask = ridge_sites(height, mask)
+    sites = site_centres(size, rmask.shape)[rmask]
+    out = {"ridge_tau": float(tau), "ridge_sites": int(rmask.sum())}
+    sk = skeleton_counts(rmask)
+    out["lattice_junctions"], out["lattice_end_points"] = sk["junctions"], sk["end_points"]
+    for prefix, norm in (("", "l1"), ("l2_", "l2")):
+        if norm not in norms:
+            continue
+        all_r = (continuum_ridges or {}).get(norm)
+        if all_r is None:
+            all_r = exact_ridges(base, norm)
+        weak = strong_parts(all_r, weak_angle)
+        strong = strong_parts(all_r, min_angle)
+        m = ridge_metrics(sites, weak, size, tau, recall_ridges=strong)
+        out[f"{prefix}ridge_hausdorff"] = m["hausdorff"]
+        out[f"{prefix}ridge_mean_distance"] = m["mean_distance"]
+        out[f"{prefix}ridge_precision"] = m["precision"]
+        out[f"{prefix}ridge_recall"] = m["recall"]
+        c = polyline_counts(strong, 0.25 / size)
+        out[f"{prefix}continuum_junctions"], out[f"{prefix}continuum_end_points"] = c["junctions"], c["end_points"]
+        out[f"ridges_{norm}"] = strong
+    out["ridge_mask"] = rmask
+    return out

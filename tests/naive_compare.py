@@ -64,13 +64,15 @@ def distance(base, points, norm):
 
 
 def ridge_sites(h, mask):
-    """Strict maximum (top of one or two sites) along x, y or a diagonal, by loops (no pruning)."""
+    """Strong crests (axis/diagonal maxima, axis two-site tops), then weak ones where no strong
+    site is adjacent (knight-move maxima, diagonal two-site tops); by loops, no pruning."""
     L, M = h.shape
 
     def H(i, j):
         return int(h[i, j]) if 0 <= i < L and 0 <= j < M and mask[i, j] else 0
 
-    out = np.zeros((L, M), bool)
+    strong = np.zeros((L, M), bool)
+    weak = np.zeros((L, M), bool)
     for i in range(L):
         for j in range(M):
             if not mask[i, j]:
@@ -79,9 +81,20 @@ def ridge_sites(h, mask):
             for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
                 lo, hi = H(i - di, j - dj), H(i + di, j + dj)
                 if lo < c > hi:
-                    out[i, j] = True
-                if di + dj == 1 and lo < c == hi > H(i + 2 * di, j + 2 * dj):
-                    out[i, j] = True
+                    strong[i, j] = True
+                if di * dj == 0 and lo < c == hi > H(i + 2 * di, j + 2 * dj):
+                    strong[i, j] = True
                     if 0 <= i + di < L and 0 <= j + dj < M:
-                        out[i + di, j + dj] = True
-    return out & mask
+                        strong[i + di, j + dj] = True
+                if di * dj != 0 and (lo < c == hi > H(i + 2 * di, j + 2 * dj) or hi < c == lo > H(i - 2 * di, j - 2 * dj)):
+                    weak[i, j] = True
+            for di, dj in ((2, 1), (1, 2), (2, -1), (1, -2)):
+                if H(i - di, j - dj) < c > H(i + di, j + dj):
+                    weak[i, j] = True
+    strong &= mask
+    out = strong.copy()
+    for i in range(L):
+        for j in range(M):
+            if weak[i, j] and not strong[max(0, i - 1):i + 2, max(0, j - 1):j + 2].any():
+                out[i, j] = True
+    return out

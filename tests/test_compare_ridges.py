@@ -1,5 +1,7 @@
 """Ridge extraction from integer heights, and the ridge metrics."""
 
+import functools
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
@@ -75,3 +77,44 @@ def test_polyline_counts_of_a_cross_and_skeleton_of_a_thick_line():
     sk = skeleton(thick)
     assert sk.sum() >= 6 and (sk & ~thick).sum() == 0
     assert skeleton_counts(thick) == {"junctions": 0, "end_points": 2, "skeleton_sites": int(sk.sum())}
+
+
+# Lattice-aligned bases: the pile is z_c L d_1 of the grown polygon at the centres (exact, see
+# compare.conventions), whose l1 ridges are those of the base, so every ridge site is within a
+# site's half-diagonal of a continuum ridge and vice versa: sqrt(2)/2 spacings, plus 1/16 for the
+# a/8 sampling of the polylines. In base units the bound (sqrt2/2 + 1/16)/L shrinks like 1/L.
+HALF_DIAGONAL = np.sqrt(2) / 2 + 1 / 16
+
+
+@functools.lru_cache(maxsize=None)
+def _l1_ridges(spec):
+    # The exact ridges do not depend on L: one computation per base for both sizes.
+    import continuum
+
+    return meshes.parse_base(spec), {"l1": continuum.exact_ridges(meshes.parse_base(spec), "l1")}
+
+
+@pytest.mark.parametrize("spec,L", [("lshape", 32), ("lshape", 64), ("vicsek:2", 54), ("vicsek:2", 108)])
+def test_ridges_agree_on_axis_aligned_bases(spec, L):
+    from compare.ridges import ridge_comparison
+
+    base, ref = _l1_ridges(spec)
+    r = ridge_comparison(base, L, 2, norms=("l1",), continuum_ridges=ref)
+    assert r["ridge_hausdorff"] <= HALF_DIAGONAL
+    assert r["ridge_precision"] == 1.0 and r["ridge_recall"] == 1.0  # tau = 1 > sqrt2/2
+    assert (r["lattice_junctions"], r["lattice_end_points"]) == (r["continuum_junctions"], r["continuum_end_points"])
+
+
+@pytest.mark.parametrize("L", [52, 104])
+def test_ridges_agree_on_minkowski(L):
+    from compare.ridges import ridge_comparison
+
+    base, ref = _l1_ridges("minkowski:2")
+    r = ridge_comparison(base, L, 2, norms=("l1",), continuum_ridges=ref)
+    # minkowski:2 has weak crests along knight directions (slope 1/2) between its reflex corners;
+    # the integer pile marks them at every other column, so a crest point is at most one knight
+    # move, sqrt(5) spacings, from a marked site (+1/16 sampling). Strong crests: as above.
+    assert r["ridge_hausdorff"] <= np.sqrt(5) + 1 / 16
+    assert r["ridge_precision"] >= 1.0 - 1e-12
+    # Recall within tau = 1 misses the middle of each knight gap: measured 0.94 (52), 0.97 (104).
+    assert r["ridge_recall"] >= 0.9

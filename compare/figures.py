@@ -1,0 +1,228 @@
+"""Figures of the comparisons, drawn like the paper's: black perimeter, grey ridges, top views.
+
+Every function draws into a new figure and saves it to ``path`` (PNG); arrays indexed
+``[i, j]`` with ``i`` along x are shown with x to the right and y up.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from compare.ridges import polyline_points
+
+__all__ = [
+    "plot_binary",
+    "plot_convergence",
+    "plot_height_difference",
+    "plot_outflow",
+    "plot_ridge_overlay",
+    "plot_ridge_panels",
+    "plot_screening",
+]
+
+_LATTICE_GREY = "0.55"
+_CONTINUUM = "tab:red"
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _perimeter(ax, base, lw=1.2):
+    for r in base.rings:
+        c = np.vstack([r, r[:1]])
+        ax.plot(c[:, 0], c[:, 1], color="k", lw=lw)
+
+
+def _square_axes(ax):
+    ax.set_aspect("equal")
+    ax.set_xlim(-0.02, 1.02)
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _sites(ax, ridge_mask, size, color=_LATTICE_GREY):
+    L = size
+    img = np.ma.masked_where(~ridge_mask.T, np.ones(ridge_mask.T.shape))
+    ax.imshow(img, origin="lower", extent=(0, ridge_mask.shape[0] / L, 0, ridge_mask.shape[1] / L),
+              cmap=_single(color), vmin=0, vmax=1, interpolation="nearest")
+
+
+def _single(color):
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap([color])
+
+
+def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None):
+    _sites(ax, ridge_mask, size)
+    for r in ridges or ():
+        p = polyline_points(r)
+        if len(p) == 1:
+            ax.plot(p[:, 0], p[:, 1], "o", color=_CONTINUUM, ms=3)
+        else:
+            ax.plot(p[:, 0], p[:, 1], color=_CONTINUUM, lw=0.7)
+    _perimeter(ax, base)
+    _square_axes(ax)
+    if metrics:
+        title += "\n" + ", ".join(f"{k} {v:.2f}" for k, v in metrics.items())
+    ax.set_title(title, fontsize=8)
+
+
+def plot_ridge_overlay(path, base, ridge_mask, size, ridges, title="", metrics=None):
+    """One base: lattice ridge sites (grey squares) and continuum ridges (red lines), perimeter black."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5, 5))
+    _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def plot_ridge_panels(path, panels, suptitle=""):
+    """Several bases side by side; ``panels`` is a list of dicts with the arguments of one panel."""
+    plt = _plt()
+    n = len(panels)
+    fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.6))
+    for ax, p, letter in zip(np.atleast_1d(axes), panels, "abcdefgh"):
+        _draw_ridge_panel(ax, p["base"], p["ridge_mask"], p["size"], p["ridges"], f"({letter}) {p['title']}",
+                          p.get("metrics"))
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def plot_height_difference(path, base, comparison, size, title=""):
+    """Maps of the lattice pile minus z_c L d_1 and minus z_c L d_2 (grains)."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4.2))
+    ext = (0, comparison["mask"].shape[0] / size, 0, comparison["mask"].shape[1] / size)
+    for ax, key, label in zip(axes, ("delta_l1", "delta_l2"), ("h - z_c L d_1", "h - z_c L d_2")):
+        d = comparison[key]
+        im = ax.imshow(np.ma.masked_invalid(d.T), origin="lower", extent=ext, cmap="magma", interpolation="nearest")
+        _perimeter(ax, base, lw=0.8)
+        _square_axes(ax)
+        ax.set_title(f"{label} (grains), max {np.nanmax(np.abs(d)):.2f}", fontsize=9)
+        fig.colorbar(im, ax=ax, shrink=0.8)
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def plot_outflow(path, comparisons, title=""):
+    """Outflow fraction per perimeter bin: lattice against the continuum prediction, one row per base."""
+    plt = _plt()
+    n = len(comparisons)
+    fig, axes = plt.subplots(n, 1, figsize=(8, 2.2 * n), squeeze=False)
+    for ax, (name, o) in zip(axes[:, 0], comparisons):
+        e = o["edges"]
+        x = 0.5 * (e[1:] + e[:-1])
+        ax.step(x, o["lattice"], where="mid", color="k", lw=0.8, label="lattice (steady rain)")
+        ax.step(x, o["continuum"], where="mid", color=_CONTINUUM, lw=0.8, label="continuum (normal rays, corner atoms)")
+        ax.set_title(f"{name}: correlation {o['outflow_correlation']:.3f}, L1 {o['outflow_l1']:.3f}, "
+                     f"KS {o['outflow_ks']:.3f}", fontsize=8)
+        ax.set_ylabel("fraction per bin", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[-1, 0].set_xlabel("perimeter coordinate s (base units)", fontsize=8)
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def plot_screening(path, study, cone=None, title=""):
+    """Active perimeter fraction and footprint against grains per site, one line per z_c."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3 if cone is not None else 2, figsize=(12 if cone is not None else 8.5, 3.6))
+    g = np.array(study["grains_per_site"])
+    for a, z in enumerate(study["zcs"]):
+        axes[0].plot(g, study["active_fraction"][a], "o-", ms=3, label=f"z_c = {z}")
+        axes[1].plot(g, study["footprint_fraction"][a], "o-", ms=3, label=f"z_c = {z}")
+    for ax, lab in zip(axes[:2], ("active perimeter fraction", "footprint / base sites")):
+        ax.set_xscale("log")
+        ax.set_xlabel("grains dropped per base site", fontsize=8)
+        ax.set_ylabel(lab, fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0].legend(fontsize=7)
+    if cone is not None:
+        h, c = cone["height"], cone["cone"]
+        i0 = int(np.argmax(c.max(axis=1)))
+        axes[2].plot(h[i0], "k-", lw=1, label="lattice, first contact")
+        axes[2].plot(c[i0], "--", color=_CONTINUUM, lw=1, label="inscribed l1 cone")
+        axes[2].set_xlabel("site j along the section through the source", fontsize=8)
+        axes[2].set_ylabel("height (grains)", fontsize=8)
+        axes[2].legend(fontsize=7)
+        axes[2].tick_params(labelsize=7)
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def plot_binary(path, base, example, size, title=""):
+    """Top view of the species (species 1 dark, species 2 white, base grey) and a vertical section."""
+    from matplotlib.colors import ListedColormap
+
+    plt = _plt()
+    top = example["top_species"].astype(float)
+    mask = example["mask"]
+    img = np.where(mask, np.where(top == 0, 1, np.where(top == 1, 2, 0)), np.nan)
+    cmap = ListedColormap(["white", "0.85", "saddlebrown"])  # species 2, bare base, species 1
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), gridspec_kw={"width_ratios": [1, 1.3]})
+    ext = (0, mask.shape[0] / size, 0, mask.shape[1] / size)
+    axes[0].set_facecolor("0.3")
+    axes[0].imshow(np.ma.masked_invalid(img.T), origin="lower", extent=ext, cmap=cmap, vmin=0, vmax=2,
+                   interpolation="nearest")
+    _perimeter(axes[0], base, lw=0.8)
+    _square_axes(axes[0])
+    y = (example["section_row"] + 0.5) / size
+    axes[0].axhline(y, color="tab:blue", lw=0.6)
+    axes[0].set_title("top view: species 1 brown (z11=5, z12=4), species 2 white (z21=z22=3)", fontsize=7)
+    sec = example["section"].astype(float)
+    simg = np.where(sec == 0, np.nan, np.where(sec == 1, 2, 0))
+    axes[1].imshow(np.ma.masked_invalid(simg.T), origin="lower", aspect="auto", cmap=cmap, vmin=0, vmax=2,
+                   interpolation="nearest")
+    axes[1].set_facecolor("0.3")
+    axes[1].set_xlabel("site i along the blue row", fontsize=8)
+    axes[1].set_ylabel("grain layer", fontsize=8)
+    axes[1].set_title("vertical section (stratification)", fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
+def plot_convergence(path, rows, title=""):
+    """Error against wall time of the continuum methods (log-log), one line per method."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    methods = sorted({r["method"] for r in rows})
+    for m in methods:
+        rr = [r for r in rows if r["method"] == m]
+        axes[0].loglog([r["seconds"] for r in rr], [r["linf"] for r in rr], "o-", ms=3, label=m)
+        axes[1].loglog([r["h"] for r in rr], [r["linf"] for r in rr], "o-", ms=3, label=m)
+    axes[0].set_xlabel("solve time (s)", fontsize=8)
+    axes[1].set_xlabel("mesh size h", fontsize=8)
+    for ax in axes:
+        ax.set_ylabel("L-infinity error of h", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0].legend(fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
