@@ -86,6 +86,7 @@ def _check_connected(base, mask, L):
         raise InputError(f"size {L} too small for base {base.name!r}: no site centre lies inside it")
     labels, n = ndimage.label(mask)
     if n == 1:
+        _check_covered(base, mask, L)
         return
     x, y = _locate_neck(base, labels, L)
     raise InputError(
@@ -116,3 +117,27 @@ def _locate_neck(base, labels, L, refine=4):
     d = np.where(labels == order[1] + 1, dist, np.inf)
     k = np.unravel_index(np.argmin(d), d.shape)
     return (k[0] + idx[0][k] + 1) / (2 * L), (k[1] + idx[1][k] + 1) / (2 * L)
+
+
+#: A part of the base farther than this (in sites) from every base site means the lattice misses it.
+#: Measured on the families at L = 7..160 when the raster is adequate: at most 1.12 sites.
+_UNCOVERED_SITES = 2.0
+
+
+def _check_covered(base, mask, L, refine=2):
+    """Refuse a raster that misses a whole part of the base (an arm narrower than a site)."""
+    from scipy import ndimage
+
+    if L > 256:  # the check costs a (2L)^2 distance transform (0.1 s at L = 256); small L is where it matters
+        return
+    fine = rasterise(base, refine * L, check=False)
+    up = np.repeat(np.repeat(mask, refine, 0), refine, 1)
+    d = ndimage.distance_transform_edt(~up)
+    d = np.where(fine, d, 0.0)
+    k = np.unravel_index(np.argmax(d), d.shape)
+    if d[k] / refine > _UNCOVERED_SITES:
+        x, y = (k[0] + 0.5) / (refine * L), (k[1] + 0.5) / (refine * L)
+        raise InputError(
+            f"size {L} too small for base {base.name!r}: the part of the base near ({x:.4g}, {y:.4g}) "
+            f"holds no site (narrower than a site); use a larger size"
+        )

@@ -68,6 +68,12 @@ def dumbbell():
     return integer_base("dumbbell-test", shell, 20)
 
 
+def spike():
+    """A square with an arm 1/40 wide along y in (8/40, 9/40) reaching x = 1."""
+    shell = [[0, 0], [20, 0], [20, 8], [40, 8], [40, 9], [20, 9], [20, 20], [0, 20]]
+    return integer_base("spike-test", shell, 40)
+
+
 def triangle():
     return integer_base("triangle-test", [[0, 0], [13, 4], [5, 13]], 13)
 

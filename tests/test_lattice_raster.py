@@ -46,6 +46,10 @@ def test_neck_narrower_than_a_site_is_reported():
     assert lattice.rasterise(base, 20).sum() > 0
     with pytest.raises(meshes.InputError, match=r"neck narrower than a site near \(0\.5, 0\.1"):
         lattice.rasterise(base, 10)
+    # An arm narrower than a site that no centre hits: the raster is whole but misses it.
+    assert lattice.rasterise(nl.spike(), 40).sum() > 0
+    with pytest.raises(meshes.InputError, match=r"part of the base near \(0\.[6-9]\d*, 0\.21\d*\) holds no site"):
+        lattice.rasterise(nl.spike(), 20)
     with pytest.raises(meshes.InputError, match="no site centre"):
         lattice.rasterise(nl.integer_base("tiny", [[0, 0], [9, 0], [9, 1], [0, 1]], 9), 4)
 
