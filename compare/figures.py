@@ -22,6 +22,7 @@ __all__ = [
 
 _LATTICE_GREY = "0.55"
 _CONTINUUM = "tab:red"
+_L2 = "tab:blue"
 
 
 def _plt():
@@ -60,14 +61,16 @@ def _single(color):
     return ListedColormap([color])
 
 
-def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None):
-    _sites(ax, ridge_mask, size)
-    for r in ridges or ():
-        p = polyline_points(r)
-        if len(p) == 1:
-            ax.plot(p[:, 0], p[:, 1], "o", color=_CONTINUUM, ms=3)
-        else:
-            ax.plot(p[:, 0], p[:, 1], color=_CONTINUUM, lw=0.7)
+def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None, ridges_l2=None):
+    if ridge_mask is not None:
+        _sites(ax, ridge_mask, size)
+    for rr, color, ls, lw in ((ridges_l2, _L2, ":", 0.9), (ridges, _CONTINUUM, "-", 0.7)):
+        for r in rr or ():
+            p = polyline_points(r)
+            if len(p) == 1:
+                ax.plot(p[:, 0], p[:, 1], "o", color=color, ms=3)
+            else:
+                ax.plot(p[:, 0], p[:, 1], color=color, lw=lw, ls=ls)
     _perimeter(ax, base)
     _square_axes(ax)
     if metrics:
@@ -75,11 +78,11 @@ def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None):
     ax.set_title(title, fontsize=8)
 
 
-def plot_ridge_overlay(path, base, ridge_mask, size, ridges, title="", metrics=None):
-    """One base: lattice ridge sites (grey squares) and continuum ridges (red lines), perimeter black."""
+def plot_ridge_overlay(path, base, ridge_mask, size, ridges, title="", metrics=None, ridges_l2=None):
+    """One base: lattice ridge sites (grey squares), exact l1 ridges (red), l2 (blue dotted), perimeter black."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 5))
-    _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics)
+    _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics, ridges_l2)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
@@ -92,7 +95,7 @@ def plot_ridge_panels(path, panels, suptitle=""):
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.6))
     for ax, p, letter in zip(np.atleast_1d(axes), panels, "abcdefgh"):
         _draw_ridge_panel(ax, p["base"], p["ridge_mask"], p["size"], p["ridges"], f"({letter}) {p['title']}",
-                          p.get("metrics"))
+                          p.get("metrics"), p.get("ridges_l2"))
     if suptitle:
         fig.suptitle(suptitle, fontsize=9)
     fig.tight_layout()

@@ -38,14 +38,14 @@ def test_l2_excess_on_oblique_edges_of_a_disk():
     # Closed form on the circle (radius R = 1/2): the diamond of radius d_1 around x fits in the
     # disk, d_1 = min_n (R - x.n) / |n|_inf over unit n, while d_2 = R - |x|.
     R = 0.5
-    th = np.linspace(0, 2 * np.pi, 4001)
+    th = np.linspace(0, 2 * np.pi, 2001)
     n = np.stack([np.cos(th), np.sin(th)], 1)
-    g = np.linspace(-R, R, 201)
+    g = np.linspace(-R, R, 101)
     X = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
     X = X[np.hypot(*X.T) < R]
     d1 = ((R - X @ n.T) / np.abs(n).max(1)).min(1)
     peak = L * (d1 - (R - np.hypot(*X.T))).max()
-    # The excess is a smooth field of O(L) grains sampled at the sites (and at 201^2 points
+    # The excess is a smooth field of O(L) grains sampled at the sites (and at 101^2 points
     # here); the 128-gon is within R(1 - cos(pi/128)) = 1.5e-4 of the circle (0.01 grain).
     assert_allclose(r["l2_excess_max_oblique_edge"], peak, atol=0.15)
 

@@ -1,0 +1,38 @@
+"""``sandpile compare SPEC --size L --zc Z --out DIR``: the lattice against the continuum on one base."""
+
+from __future__ import annotations
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("compare", help="compare the lattice pile with the continuum on one base",
+                              description=__doc__)
+    p.add_argument("spec", help="base spec, e.g. square, lshape, vicsek:2, minkowski:2, disk:64")
+    p.add_argument("--size", type=int, default=64, help="lattice size L (sites along the longer side)")
+    p.add_argument("--zc", type=int, default=2, help="critical height difference z_c (positive integer)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the rain run (outflow)")
+    p.add_argument("--out", required=True, help="output folder (replaced when it exists)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import sys
+
+    import meshes
+    from compare.cli._io import atomic_dir, write_json
+    from compare.report import compare_base, jsonable
+    from lattice.full import check_zc
+    from meshes.errors import InputError
+
+    base = meshes.parse_base(args.spec)
+    if args.size < 4:
+        raise InputError(f"--size must be an integer >= 4, got {args.size}")
+    z = check_zc(args.zc, "--zc")
+    with atomic_dir(args.out) as tmp:
+        m = compare_base(base, args.size, z, seed=args.seed, out_dir=tmp, progress=True)
+        write_json(tmp / "metrics.json", jsonable(m))
+    print(f"sandpile compare: {base.name} L={args.size} z_c={z}: height_linf_l1 {m['height_linf_l1']:.3g} grains, "
+          f"ridge_hausdorff {m['ridge_hausdorff']:.3g} spacings, outflow_correlation "
+          f"{m['outflow_correlation']:.3f}; wrote {args.out}/metrics.json, report.md", file=sys.stderr)
+    return 0

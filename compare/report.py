@@ -1,0 +1,128 @@
+"""All comparisons for one base (``sandpile compare``), and the markdown they are reported in."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["METRIC_KEYS", "compare_base", "jsonable", "markdown_table", "metrics_markdown"]
+
+#: The scalar metrics ``sandpile compare`` always writes, with their units.
+METRIC_KEYS = {
+    "height_linf_l1": "grains, max |h - z_c L d_1| at the site centres",
+    "height_linf_l1_offset": "grains, the same after the half-site offset z_c/2",
+    "height_linf_l2": "grains, max |h - z_c L d_2|",
+    "l2_excess_in_wedges_and_oblique": "fraction of z_c L (d_1 - d_2) on reflex-wedge and oblique-edge sites",
+    "ridge_hausdorff": "lattice spacings, symmetric Hausdorff to the exact l1 ridges",
+    "ridge_mean_distance": "lattice spacings, symmetric mean distance",
+    "ridge_precision": "fraction of ridge sites within tau of an exact ridge",
+    "ridge_recall": "fraction of exact ridge length within tau of a ridge site",
+    "l2_ridge_hausdorff": "lattice spacings, against the exact l2 medial axis",
+    "outflow_correlation": "Pearson, lattice outflow vs normal-ray prediction per perimeter bin",
+    "outflow_l1": "sum of |p - q| over the perimeter bins (0 equal, 2 disjoint)",
+    "outflow_ks": "largest gap of the cumulative outflow along the perimeter",
+}
+
+
+def jsonable(obj):
+    """Scalars and nested containers with NaN and infinities turned into None (strict JSON)."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items() if not isinstance(v, np.ndarray)}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "–"
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        if not math.isfinite(v):
+            return "–"
+        a = abs(v)
+        return f"{v:.3g}" if a == 0 or 1e-3 <= a < 1e4 else f"{v:.2e}"
+    return str(v)
+
+
+def markdown_table(rows: list[dict], columns: list[str], headers: list[str] | None = None) -> str:
+    """A markdown table of ``rows`` (dicts) restricted to ``columns``."""
+    headers = headers or columns
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(columns)]
+    for r in rows:
+        lines.append("| " + " | ".join(_fmt(r.get(c)) for c in columns) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def metrics_markdown(metrics: dict) -> str:
+    """The :data:`METRIC_KEYS` of ``metrics`` as a two-column table with their units."""
+    rows = [{"metric": k, "value": metrics.get(k), "meaning": v} for k, v in METRIC_KEYS.items()]
+    return markdown_table(rows, ["metric", "value", "meaning"])
+
+
+def _log(progress, msg):
+    if progress:
+        print(msg, file=sys.stderr, flush=True)
+
+
+def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, progress: bool = False,
+                 outflow_grains_per_site: float = 20.0) -> dict:
+    """Heights, ridges and outflow of one base at one size; figures and report.md into ``out_dir``.
+
+    Heights and ridges use the exact maximal pile (``lattice.full_pile``, which rain reaches);
+    the outflow uses a rain run to the steady state and ``outflow_grains_per_site`` more grains.
+
+    Returns
+    -------
+    dict
+        Every scalar of :data:`METRIC_KEYS` and more (counts, timings, parameters).
+    """
+    from compare import figures
+    from compare.heights import height_comparison
+    from compare.outflow import outflow_comparison, steady_outflow
+    from compare.ridges import ridge_comparison
+
+    t0 = time.perf_counter()
+    out = {"base": base.name, "size": int(size), "z_c": int(z_c), "seed": int(seed)}
+    _log(progress, f"[compare] {base.name}: heights (L={size}, z_c={z_c})")
+    hc = height_comparison(base, size, z_c)
+    out.update({k: v for k, v in hc.items() if not isinstance(v, np.ndarray)})
+    _log(progress, f"[compare] {base.name}: ridges")
+    rc = ridge_comparison(base, size, z_c, hc["height"], hc["mask"])
+    out.update({k: v for k, v in rc.items() if isinstance(v, (int, float, np.integer, np.floating))})
+    _log(progress, f"[compare] {base.name}: outflow under rain")
+    flow, res = steady_outflow(base, z_c, size, seed=seed, grains_per_site=outflow_grains_per_site)
+    oc = outflow_comparison(base, flow, size)
+    out.update({k: v for k, v in oc.items() if isinstance(v, (int, float, np.integer, np.floating))})
+    out["rain_reached_full_pile"] = bool(np.array_equal(res.height, hc["height"]))
+    out["seconds"] = time.perf_counter() - t0
+    if out_dir is not None:
+        d = Path(out_dir)
+        figures.plot_ridge_overlay(d / "ridges.png", base, rc["ridge_mask"], size, rc["ridges_l1"],
+                                   title=f"{base.name}, L={size}, z_c={z_c}: lattice ridge sites (grey), "
+                                         f"exact l1 ridges (red)", ridges_l2=rc["ridges_l2"])
+        figures.plot_height_difference(d / "heights.png", base, hc, size, title=f"{base.name}, L={size}, z_c={z_c}")
+        figures.plot_outflow(d / "outflow.png", [(base.name, oc)])
+        text = [f"# Lattice against continuum: `{base.name}`, L = {size}, z_c = {z_c}", "",
+                "Conventions: spacing a = 1/L, grain height a, z_c plays k = tan(theta); heights in grains, "
+                "distances in lattice spacings. Heights and ridges from the exact maximal pile "
+                "(`lattice.full_pile`); outflow from rain at steady state "
+                f"(rain reached the full pile: {out['rain_reached_full_pile']}).", "",
+                metrics_markdown(out), "",
+                f"Ridge counts: lattice {out['lattice_junctions']} junctions / {out['lattice_end_points']} end points; "
+                f"exact l1 {out['continuum_junctions']} / {out['continuum_end_points']}.", "",
+                "![ridges](ridges.png)", "", "![heights](heights.png)", "", "![outflow](outflow.png)", ""]
+        (d / "report.md").write_text("\n".join(text))
+    return out

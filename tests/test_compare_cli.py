@@ -1,0 +1,39 @@
+"""``sandpile compare``: the metrics file, the report, and bad input."""
+
+import json
+
+import pytest
+
+from compare.cli import main
+from compare.report import METRIC_KEYS
+
+REQUIRED = ("height_linf_l1", "height_linf_l2", "ridge_hausdorff", "ridge_mean_distance", "ridge_precision",
+            "ridge_recall", "outflow_correlation")
+
+
+def test_compare_writes_metrics_and_report(tmp_path):
+    out = tmp_path / "cmp"
+    assert main(["compare", "lshape", "--size", "32", "--zc", "2", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert set(REQUIRED) <= set(m) and set(METRIC_KEYS) <= set(m)
+    # lshape at L = 32 is lattice-aligned: the l1 difference is the offset z_c (reflex wedges),
+    # the ridges agree within a half-diagonal (see tests/test_compare_ridges.py).
+    assert m["height_linf_l1"] == pytest.approx(2.0, abs=1e-9)
+    assert m["ridge_hausdorff"] <= 2**0.5 / 2 + 1 / 16
+    assert m["outflow_correlation"] > 0.5
+    for f in ("report.md", "ridges.png", "heights.png", "outflow.png"):
+        assert (out / f).stat().st_size > 0
+    assert "ridges.png" in (out / "report.md").read_text()
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["compare", "nosuchbase", "--out", "X"], "nosuchbase"),
+    (["compare", "square", "--zc", "0", "--out", "X"], "--zc"),
+    (["compare", "square", "--size", "2", "--out", "X"], "--size"),
+])
+def test_compare_bad_input_exit_2(tmp_path, capsys, argv, needle):
+    argv = [a if a != "X" else str(tmp_path / "o") for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and "\n" not in err
+    assert not (tmp_path / "o").exists()
