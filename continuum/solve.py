@@ -16,8 +16,9 @@ __all__ = ["METHODS", "FemSolution", "solve"]
 #: Routes to the critical-slope pile on a P1 mesh:
 #: ``hopf-lax`` -- the local variational scheme, monotone sweeps (numba), O(n) per sweep;
 #: ``lp`` -- the discrete maximal pile, LP (HiGHS) for l1, SOCP (Clarabel) for l2;
-#: ``viscosity`` -- vanishing viscosity, Newton continuation (scikit-fem assembly).
-METHODS = ("hopf-lax", "lp", "viscosity")
+#: ``viscosity`` -- vanishing viscosity, Newton continuation (scikit-fem assembly);
+#: ``heat`` -- the heat method, two linear solves (scikit-fem assembly), ``l2`` only.
+METHODS = ("heat", "hopf-lax", "lp", "viscosity")
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,7 +74,7 @@ def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", **op
         ``l2``: :math:`|\nabla h|_2 \le k`; ``l1``: :math:`\max(|h_x|, |h_y|) \le k`.
     k : float
         The slope bound :math:`\tan\theta`, finite and > 0.
-    method : {"hopf-lax", "lp", "viscosity"}
+    method : {"hopf-lax", "lp", "viscosity", "heat"}
     **options
         Passed to the route (``rtol``, ``max_sweeps``, ``c_eps``, ...).
 
@@ -100,6 +101,8 @@ def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", **op
     # k = 1e-3 or 1e3 cannot under- or overflow anything inside the solvers.
     if method == "hopf-lax":
         from continuum.hopf_lax import hopf_lax as route
+    elif method == "heat":
+        from continuum.heat_method import heat_method as route
     elif method == "lp":
         from continuum.maximal_pile import maximal_pile_lp as route
     else:

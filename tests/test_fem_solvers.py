@@ -132,3 +132,17 @@ def test_degenerate_element_is_named():
     t = np.array([[0, 1, 3], [1, 2, 3], [0, 1, 2]]).T
     with pytest.raises(InputError, match="degenerate element 1"):
         P1Mesh.from_mesh(skfem.MeshTri(p, t))
+
+
+def test_heat_method_is_euclidean_only_and_converges_slowly():
+    with pytest.raises(InputError, match="Euclidean"):
+        solve(square_tensor(4), "l1", method="heat")
+    errs = []
+    for n in (16, 32, 64):
+        m = square_tensor(n)
+        errs.append(np.abs(solve(m, "l2", method="heat").h - square_distance(m.p, "l2")).max())
+    # t = h^2: the error falls, slower than first order (measured slope 0.5-0.7 in h), and
+    # stays above the Hopf-Lax error on the same mesh.
+    order = _order([1 / 16, 1 / 32, 1 / 64], errs)
+    assert 0.3 < order < 1.0, errs
+    assert errs[-1] > np.abs(solve(square_tensor(64), "l2").h - square_distance(square_tensor(64).p, "l2")).max()

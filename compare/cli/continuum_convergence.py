@@ -25,8 +25,8 @@ def register(subparsers) -> None:
                               description="Halve h level by level and measure L-infinity, L2 and ridge errors "
                               "against the exact references, and wall time, for every method.")
     add_fem_options(p)
-    p.add_argument("--method", type=_methods, default=("hopf-lax", "lp", "viscosity"),
-                   help="comma list of hopf-lax, lp, viscosity (default all)")
+    p.add_argument("--method", type=_methods, default=None,
+                   help="comma list of heat, hopf-lax, lp, viscosity (default all that apply to the norm)")
     p.add_argument("--levels", type=int, default=5, help="number of meshes (default 5)")
     p.add_argument("--h0", type=_positive_float, default=0.1, help="coarsest target edge length (default 0.1)")
     p.add_argument("--k", type=_positive_float, default=1.0)
@@ -43,6 +43,10 @@ def run(args) -> int:
 
     if args.levels < 1:
         raise InputError(f"--levels must be >= 1, got {args.levels}")
+    from continuum.solve import METHODS
+
+    if args.method is None:
+        args.method = tuple(m for m in METHODS if not (m == "heat" and args.norm == "l1"))
     base = meshes.parse_base(args.spec)
     print(f"continuum convergence: {base.name}, {args.norm}, {', '.join(args.method)}, {args.levels} levels",
           file=sys.stderr, flush=True)

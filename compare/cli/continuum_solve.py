@@ -34,7 +34,8 @@ def register(subparsers) -> None:
     add_fem_options(p)
     p.add_argument("--h", type=_positive_float, required=True, help="target mesh edge length")
     p.add_argument("--k", type=_positive_float, default=1.0, help="slope tan(theta) (default 1)")
-    p.add_argument("--method", choices=("hopf-lax", "lp", "viscosity"), default="hopf-lax")
+    p.add_argument("--method", choices=("heat", "hopf-lax", "lp", "viscosity"), default="hopf-lax",
+                   help="hopf-lax (default, fastest), lp (exact maximal pile), viscosity, heat (l2 only)")
     p.add_argument("--adapt", type=int, default=0, metavar="N",
                    help="N steps of adaptive refinement of marked elements after the first solve")
     p.set_defaults(func=run)

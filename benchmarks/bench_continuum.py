@@ -1,0 +1,115 @@
+"""Speed against error: the FEM routes beside scikit-fmm (fast marching, orders 1 and 2) on one base.
+
+    python benchmarks/bench_continuum.py [SPEC] [--norm l2] [--levels 5] [--h0 0.05] [--out DIR]
+
+Every error is the L-infinity error of the distance against ``continuum.exact_distance``,
+measured at the method's own sample points inside the base: nodes, edge midpoints and
+centroids for a P1 pile, cell centres for the grid. scikit-fmm gets the exact signed distance
+as its level-set function (its best case: only the re-marching error remains) on N x N grids
+with N = 1 / h of the FEM level, so both columns share the same h. scikit-fmm is optional:
+without it (it is not a project dependency) its curve is skipped with a message.
+Timings: medians of ``--repeat`` runs; meshing is excluded, as for the grid the set-up.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+
+import numpy as np
+
+
+def _fmm_rows(base, hs, repeat):
+    try:
+        import skfmm
+    except ImportError:
+        print("scikit-fmm is not installed: its curve is skipped (pip install scikit-fmm)", file=sys.stderr)
+        return []
+    from continuum.exact_distance import exact_distance
+
+    rows = []
+    for h in hs:
+        n = int(round(1.0 / h))
+        c = (np.arange(n) + 0.5) / n
+        x, y = np.meshgrid(c, c, indexing="ij")
+        pts = np.column_stack([x.ravel(), y.ravel()])
+        inside = base.contains(pts).reshape(n, n)
+        d = exact_distance(base, pts, "l2").reshape(n, n)
+        phi = np.where(inside, d, -d)
+        for order in (1, 2):
+            times = []
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                out = skfmm.distance(phi, dx=1.0 / n, order=order)
+                times.append(time.perf_counter() - t0)
+            err = float(np.abs(out[inside] - d[inside]).max())
+            rows.append({"method": f"scikit-fmm order {order}", "h": 1.0 / n, "dofs": int(inside.sum()),
+                         "linf": err, "seconds": statistics.median(times)})
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("spec", nargs="?", default="vicsek:3")
+    ap.add_argument("--norm", choices=("l2", "l1"), default="l2")
+    ap.add_argument("--levels", type=int, default=5)
+    ap.add_argument("--h0", type=float, default=0.05)
+    ap.add_argument("--methods", default="heat,hopf-lax,lp,viscosity")
+    ap.add_argument("--lp-max-dofs", type=int, default=40_000, help="skip lp above this (its cost is superlinear)")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", default=None, help="folder for bench_continuum.md / .png (default: print only)")
+    args = ap.parse_args(argv)
+
+    import meshes
+    from continuum.convergence import fitted_orders, plot_error_vs_time
+    from continuum.fem_error import fem_errors
+    from continuum.solve import solve
+
+    base = meshes.parse_base(args.spec)
+    methods = [m for m in args.methods.split(",") if m and not (m == "heat" and args.norm == "l1")]
+    hs = [args.h0 / 2**i for i in range(args.levels)]
+    rows = []
+    for h in hs:
+        mesh = meshes.mesh(base, h)
+        for method in methods:
+            if method == "lp" and mesh.p.shape[1] > args.lp_max_dofs:
+                continue
+            times, sol = [], None
+            for _ in range(args.repeat if mesh.p.shape[1] < 20_000 else 1):
+                sol = solve(mesh, args.norm, 1.0, method)
+                times.append(sol.seconds)
+            err = fem_errors(sol, base)
+            rows.append({"method": method, "h": h, "dofs": sol.dofs, "linf": err["linf"], "l2": err["l2"],
+                         "ridge_hausdorff": float("nan"), "seconds": statistics.median(times)})
+            print(f"{method:10s} h={h:.4g} dofs={sol.dofs:7d} linf={err['linf']:.3e} {rows[-1]['seconds']:.3f} s",
+                  file=sys.stderr, flush=True)
+    fmm = _fmm_rows(base, hs, args.repeat) if args.norm == "l2" else []
+    if args.norm == "l1":
+        print("scikit-fmm computes Euclidean distances only: no grid curve for l1", file=sys.stderr)
+    lines = [f"## {args.spec}, norm {args.norm}: L∞ error against time", "",
+             "| method | h | DOFs / cells | L∞ | seconds |", "|---|---|---|---|---|"]
+    for r in rows + fmm:
+        lines.append(f"| {r['method']} | {r['h']:.4g} | {r['dofs']} | {r['linf']:.3e} | {r['seconds']:.4f} |")
+    lines += ["", "| method | L∞ order in h |", "|---|---|"]
+    for m, fit in fitted_orders(rows + [dict(r, l2=np.nan, ridge_hausdorff=np.nan) for r in fmm]).items():
+        lines.append(f"| {m} | {fit['linf']:.2f} |")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.out:
+        from pathlib import Path
+
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "bench_continuum.md").write_text(text)
+        extra = {}
+        for m in dict.fromkeys(r["method"] for r in fmm):
+            sel = [r for r in fmm if r["method"] == m]
+            extra[m] = (np.array([r["seconds"] for r in sel]), np.array([r["linf"] for r in sel]))
+        plot_error_vs_time(rows, out / "bench_continuum.png", f"{args.spec} ({args.norm})", extra=extra)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
