@@ -173,7 +173,7 @@ def _load(path: Path, st: _State, params):
             if a.shape != getattr(st, k).shape and k != "series":
                 raise InputError(f"checkpoint {path.name!r} is corrupt ({k} has shape {a.shape})")
             setattr(st, k, a.astype(getattr(st, k).dtype))
-        return float(z["seconds"])
+        return float(z["seconds"]), str(z["reason"]) or None
 
 
 def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, batch, stop, window,
@@ -232,19 +232,13 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     sink = pad(mask).ravel()
     sites = np.flatnonzero(~sink.astype(bool)).astype(np.int64)
     ckpt = Path(checkpoint) if checkpoint is not None else None
-    seconds = 0.0
+    seconds, reason = 0.0, None
     if ckpt is not None and ckpt.exists():
-        seconds = _load(ckpt, st, params)
+        # A finished run stored in its checkpoint resumes to the same result without rolling.
+        seconds, reason = _load(ckpt, st, params)
     series = [tuple(r) for r in st.series]
     t_start = time.perf_counter()
     t_ckpt = t_start
-    reason = None
-    big = np.iinfo(np.int64).max
-    code = None
-    if ckpt is not None and ckpt.exists():
-        with np.load(ckpt) as z:
-            # A finished run stored in its checkpoint resumes to the same result without rolling.
-            reason = str(z["reason"]) or None
     while reason is None:
         c = st.cnt
         target = (int(c[K.DROPPED]) // k_series + 1) * k_series
@@ -277,7 +271,8 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
         now = time.perf_counter()
         if ckpt is not None and (reason is not None or now - t_ckpt >= checkpoint_every):
             st.series = np.array(series, np.int64).reshape(-1, 5)
-            _save(ckpt, st, params, seconds, reason)
+            # A time budget is not an end: started again, the run goes on from here.
+            _save(ckpt, st, params, seconds, None if reason == "seconds" else reason)
             t_ckpt = now
         if progress is not None:
             progress(dropped, max_grains, reason)
@@ -325,7 +320,8 @@ _DOC_PARAMS = """
         number of base sites), ``"first-contact"`` (after the batch that lost the first grain),
         ``"grains=G"`` (after ``G`` grains; a batch is never split, so up to ``batch - 1`` more),
         or ``"budget"`` (only the budgets). ``max_moves``/``max_seconds`` stop any rule early,
-        checked between batches (``max_seconds`` between kernel calls, so not reproducible).
+        checked between batches (``max_seconds``, of this call, between kernel calls, so not
+        reproducible; a run stopped by it continues from its checkpoint when started again).
     seed : int
         The SplitMix64 seed; same seed, same bits.
     series_every : int, optional

@@ -70,3 +70,13 @@ def test_checkpoint_of_another_run_is_refused(tmp_path):
     lattice.run(_mask(), 2, checkpoint=ckpt, **{**KW, "stop": "grains=100"})
     with pytest.raises(meshes.InputError, match="another run"):
         lattice.run(_mask(), 3, checkpoint=ckpt, **{**KW, "stop": "grains=100"})
+
+
+def test_seconds_budget_pieces_continue_to_the_same_end(tmp_path, monkeypatch):
+    kw = {**KW, "stop": "grains=30000"}
+    ref = lattice.run(_mask(), 2, **kw)
+    monkeypatch.setattr(automaton, "_CHUNK_MOVES", 5000)
+    ckpt = tmp_path / "c.npz"
+    part = lattice.run(_mask(), 2, checkpoint=ckpt, max_seconds=1e-9, **kw)
+    assert part.stop_reason == "seconds" and part.grains_dropped < 30000
+    _same(ref, lattice.run(_mask(), 2, checkpoint=ckpt, **kw))
