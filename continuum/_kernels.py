@@ -13,21 +13,40 @@ NORM_CODES = {"l2": 0, "l1": 1, "linf": 2}
 
 
 @njit
-def seg_dist_l2(px, py, ax, ay, bx, by):
-    # GEOS's formula (projection parameter, then endpoint or perpendicular distance), so
-    # that results agree with shapely to round-off.
+def seg_dist2_l2(px, py, ax, ay, bx, by):
+    # Squared l2 distance, same branches as seg_dist_l2 (the search compares squares and
+    # takes one square root at the end; sqrt(x*x + y*y) is GEOS's point distance too).
     ux = bx - ax
     uy = by - ay
     len2 = ux * ux + uy * uy
+    wx = px - ax
+    wy = py - ay
     if len2 == 0.0:
-        return np.hypot(px - ax, py - ay)
-    r = ((px - ax) * ux + (py - ay) * uy) / len2
+        return wx * wx + wy * wy
+    r = (wx * ux + wy * uy) / len2
     if r <= 0.0:
-        return np.hypot(px - ax, py - ay)
+        return wx * wx + wy * wy
     if r >= 1.0:
-        return np.hypot(px - bx, py - by)
+        vx = px - bx
+        vy = py - by
+        return vx * vx + vy * vy
     s = ((ay - py) * ux - (ax - px) * uy) / len2
-    return abs(s) * np.sqrt(len2)
+    return s * s * len2
+
+
+@njit
+def seg_dist_l2(px, py, ax, ay, bx, by):
+    return np.sqrt(seg_dist2_l2(px, py, ax, ay, bx, by))
+
+
+@njit
+def seg_key(norm, px, py, ax, ay, bx, by):
+    """What the search minimises: the squared distance for l2, the distance otherwise."""
+    if norm == 0:
+        return seg_dist2_l2(px, py, ax, ay, bx, by)
+    if norm == 1:
+        return seg_dist_l1(px, py, ax, ay, bx, by)
+    return seg_dist_linf(px, py, ax, ay, bx, by)
 
 
 @njit
@@ -134,7 +153,7 @@ def bucket_segments(segs, x0, y0, cell, nx, ny, pad):
 def _scan_cell(norm, px, py, segs, start, items, k, best, arg):
     for q in range(start[k], start[k + 1]):
         s = items[q]
-        d = seg_dist(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+        d = seg_key(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
         if d < best or (d == best and s < arg):
             best = d
             arg = s
@@ -148,7 +167,7 @@ def query(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, out, arg):
     After the rings ``0..r`` around the point's cell, every segment not yet seen lies outside
     that block of cells, hence at l-infinity distance (a lower bound of all three norms) at
     least the point's distance to the block's border; the search stops once the best
-    distance found is within that bound. ``skip[cell]`` is the chessboard distance to the
+    distance found is within that bound. For l2 squared distances are compared. ``skip[cell]`` is the chessboard distance to the
     nearest non-empty cell, so the empty rings in between are not visited.
     """
     npts = pts.shape[0]
@@ -180,12 +199,12 @@ def query(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, out, arg):
                 min(px - (x0 + (ci - r) * cell), x0 + (ci + r + 1) * cell - px),
                 min(py - (y0 + (cj - r) * cell), y0 + (cj + r + 1) * cell - py),
             )
-            if best <= lb:
+            if best <= (lb * lb if norm == 0 else lb):
                 break
             if ci - r <= 0 and ci + r >= nx - 1 and cj - r <= 0 and cj + r >= ny - 1:
                 break
             r += 1
-        out[p] = best
+        out[p] = np.sqrt(best) if norm == 0 else best
         arg[p] = a
 
 
@@ -196,11 +215,11 @@ def brute_force(norm, pts, segs, out, arg):
         best = np.inf
         a = -1
         for s in range(segs.shape[0]):
-            d = seg_dist(norm, pts[p, 0], pts[p, 1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+            d = seg_key(norm, pts[p, 0], pts[p, 1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
             if d < best:
                 best = d
                 a = s
-        out[p] = best
+        out[p] = np.sqrt(best) if norm == 0 else best
         arg[p] = a
 
 
