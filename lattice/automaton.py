@@ -237,6 +237,7 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
         # A finished run stored in its checkpoint resumes to the same result without rolling.
         seconds, reason = _load(ckpt, st, params)
     series = [tuple(r) for r in st.series]
+    final = series
     t_start = time.perf_counter()
     t_ckpt = t_start
     while reason is None:
@@ -266,17 +267,20 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
             reason = "moves"
         elif max_seconds is not None and time.perf_counter() - t_start >= max_seconds:
             reason = "seconds"
+        final = series
         if reason is not None and (not series or series[-1][0] != dropped):
-            series.append(sample)
+            final = series + [sample]
         now = time.perf_counter()
         if ckpt is not None and (reason is not None or now - t_ckpt >= checkpoint_every):
-            st.series = np.array(series, np.int64).reshape(-1, 5)
-            # A time budget is not an end: started again, the run goes on from here.
-            _save(ckpt, st, params, seconds, None if reason == "seconds" else reason)
+            # A time budget is not an end: started again, the run goes on from here (so its
+            # off-period last sample is not stored).
+            end = None if reason == "seconds" else reason
+            st.series = np.array(final if end else series, np.int64).reshape(-1, 5)
+            _save(ckpt, st, params, seconds, end)
             t_ckpt = now
         if progress is not None:
             progress(dropped, max_grains, reason)
-    return _finish(mask, st, params, series, reason, seconds, binary, zo, neighbours)
+    return _finish(mask, st, params, final, reason, seconds, binary, zo, neighbours)
 
 
 def _finish(mask, st, params, series, reason, seconds, binary, zo, neighbours):
