@@ -17,7 +17,8 @@ COLUMNS = ("method", "norm", "h", "dofs", "linf", "l2", "ridge_hausdorff", "seco
 
 def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscosity"), levels: int = 5,
                       h0: float = 0.1, refine: bool = False, k: float = 1.0, angle: float = 30.0,
-                      ridges: bool = True, progress: bool = False, mesher=None) -> list[dict]:
+                      ridges: bool = True, progress: bool = False, mesher=None,
+                      max_dofs: dict | None = None) -> list[dict]:
     """Rows of :data:`COLUMNS` for every method on meshes of size ``h0 / 2**level``.
 
     Parameters
@@ -42,6 +43,9 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
         One line per solve on stderr.
     mesher : callable, optional
         ``mesher(base, h, refine) -> skfem.MeshTri``; default :func:`meshes.mesh`.
+    max_dofs : dict, optional
+        ``{method: n}``: skip that method's rows on meshes with more than n nodes (``lp``'s
+        cost grows faster than linearly).
 
     Returns
     -------
@@ -68,6 +72,11 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
         h = h0 / 2**level
         mesh = mesher(base, h, refine)
         for method in methods:
+            if max_dofs and mesh.p.shape[1] > max_dofs.get(method, np.inf):
+                if progress:
+                    print(f"  level {level + 1}/{levels} h={h:.4g} {method}: skipped ({mesh.p.shape[1]} nodes "
+                          f"> {max_dofs[method]})", file=sys.stderr, flush=True)
+                continue
             t0 = time.perf_counter()
             sol = solve(mesh, norm, k, method)
             seconds = time.perf_counter() - t0
