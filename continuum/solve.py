@@ -38,6 +38,8 @@ class FemSolution:
         Wall time of the solve (mesh preparation included, meshing not).
     info : dict
         Solver details (iterations, sweeps, status).
+    geometry : P1Mesh, optional
+        The mesh's P1 arrays, kept so that ridges and refinement do not recompute them.
     """
 
     mesh: object
@@ -48,6 +50,7 @@ class FemSolution:
     method: str
     seconds: float
     info: dict = field(default_factory=dict)
+    geometry: P1Mesh | None = field(default=None, repr=False)
 
     @property
     def dofs(self) -> int:
@@ -55,7 +58,7 @@ class FemSolution:
 
     @property
     def p1(self) -> P1Mesh:
-        return P1Mesh.from_mesh(self.mesh)
+        return self.geometry if self.geometry is not None else P1Mesh.from_mesh(self.mesh)
 
     def slope(self) -> np.ndarray:
         """The gradient's norm on each element (Euclidean for ``l2``, max-norm for ``l1``)."""
@@ -113,4 +116,4 @@ def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", **op
     h = k * u
     seconds = time.perf_counter() - t0
     return FemSolution(mesh=p1.mesh, h=h, grad=p1.element_gradients(h), norm=norm, k=k, method=method,
-                       seconds=seconds, info=info)
+                       seconds=seconds, info=info, geometry=p1)

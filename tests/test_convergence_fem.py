@@ -7,10 +7,7 @@ import meshes
 from continuum.adapt import adaptive_vs_uniform
 from continuum.convergence import convergence_study, fitted_orders
 
-# Four Gmsh meshes h = 0.1 ... 0.0125. On unstructured meshes the least-squares slope over
-# four points wanders by about +-0.15 from one mesh family to the next (measured: 0.95-1.15 for
-# hopf-lax on square, lshape and vicsek:3); 0.25 leaves room for that and still rejects 1/2 or 2.
-ORDER_TOL = 0.25
+from tolerances import FEM_ORDER_TOL as ORDER_TOL
 
 
 # (spec, norm, h0, levels, lowest L-infinity order, lowest L2 order), from the measurements

@@ -11,3 +11,11 @@ ROUNDOFF = 1e-12
 #: Exact l2 distance against shapely (GEOS): same closed form, different operation order;
 #: the issue asks for agreement to 1e-12 on coordinates of size O(1).
 EXACT_VS_SHAPELY = 1e-12
+
+# --- continuum: finite elements ----------------------------------------------------------
+
+#: Fitted convergence orders over four Gmsh meshes (h halved each time): on unstructured
+#: meshes the least-squares slope wanders by about +-0.15 from one mesh family to the next
+#: (measured 0.95-1.15 for hopf-lax, l2, on square and lshape); 0.25 allows that and still
+#: tells order 1 from orders 1/2 and 2.
+FEM_ORDER_TOL = 0.25
