@@ -238,3 +238,30 @@ def test_center_of_symmetric_fractal_is_its_middle():
     assert lattice.center_site(mask) == (40, 40)
     mask = lattice.rasterise(meshes.parse_base("minkowski:2"), 160)
     assert lattice.center_site(mask) == (79, 79)
+
+
+@pytest.mark.parametrize("case", range(6))
+def test_kernel_matches_twin_on_random_masks(rng, case):
+    # Random masks (holes, islands, corridors), random thresholds and options: the kernel and
+    # the twin must agree grain for grain.
+    for _ in range(case + 1):  # a different draw per case from the seeded generator
+        mask = rng.random((9, 11)) < 0.75
+        binary = bool(rng.integers(2))
+        move = ("down", "down-side")[rng.integers(2)]
+        nb = (4, 8)[rng.integers(2)]
+        batch = int(rng.integers(1, 4))
+        seed = int(rng.integers(2**63))
+        z = rng.integers(1, 5, size=4).tolist()
+        mix = float(rng.random())
+    src = "rain"
+    kw = dict(source=src, move=move, neighbours=nb, batch=batch, stop="grains=300", seed=seed, series_every=64)
+    if binary:
+        res = lattice.run_binary(mask, z, mix, **kw)
+        tw = nl.naive_run(mask, [z[:2], z[2:]], mix=mix, source=src, move=move, neighbours=nb, batch=batch,
+                          n_batches=-(-300 // batch), seed=seed)
+    else:
+        res = lattice.run(mask, z[0], **kw)
+        tw = nl.naive_run(mask, z[0], source=src, move=move, neighbours=nb, batch=batch,
+                          n_batches=-(-300 // batch), seed=seed)
+    check_invariants(res)
+    compare_with_twin(res, tw)
