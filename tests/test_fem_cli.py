@@ -26,6 +26,18 @@ def test_solve_writes_vtu_geojson_metrics(tmp_path):
     assert doc["type"] == "FeatureCollection" and any(f["geometry"]["type"] == "LineString" for f in doc["features"])
 
 
+def test_solve_refined_and_adapted(tmp_path):
+    out = tmp_path / "ad"
+    assert main(["continuum", "solve", "lshape", "--h", "0.1", "--refine", "--adapt", "2", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    base = json.loads((tmp_path / "ad" / "metrics.json").read_text())
+    assert m["adapt_steps"] == 2 and m["refine"] is True
+    # Two refinement steps of the marked elements: more elements, error below the h = 0.1 mesh's.
+    assert main(["continuum", "solve", "lshape", "--h", "0.1", "--out", str(tmp_path / "plain")]) == 0
+    plain = json.loads((tmp_path / "plain" / "metrics.json").read_text())
+    assert base["elements"] > plain["elements"] and base["linf"] < plain["linf"]
+
+
 def test_convergence_csv_columns_and_table(tmp_path):
     out = tmp_path / "conv"
     rc = main(["continuum", "convergence", "square", "--norm", "l2", "--method", "hopf-lax,lp",

@@ -69,7 +69,7 @@ def run(args) -> int:
     rh = ridge_hausdorff(ridges, base, args.norm, args.angle, step=args.h / 4)
     from continuum.exact_distance import exact_distance
 
-    nodal_error = sol.h - args.k * exact_distance(base, mesh.p.T if not args.adapt else sol.mesh.p.T, args.norm)
+    nodal_error = sol.h - args.k * exact_distance(base, sol.mesh.p.T, args.norm)
     metrics = {"spec": args.spec, "base": base.name, "norm": args.norm, "k": args.k, "method": sol.method,
                "h": args.h, "refine": bool(args.refine), "adapt_steps": int(args.adapt), "dofs": sol.dofs,
                "elements": int(sol.mesh.t.shape[1]), "linf": err["linf"], "l2": err["l2"],
