@@ -27,8 +27,6 @@ and picks the ``((r * c) >> 32)``-th allowed direction (``c`` allowed, in the or
 
 from __future__ import annotations
 
-import json
-import os
 import time
 from pathlib import Path
 
@@ -37,6 +35,7 @@ import numpy as np
 from lattice import _kernels as K
 from lattice.full import check_zc, diagonal_threshold, full_pile, pad
 from lattice.raster import rasterise
+from lattice.checkpoint import State, load, save
 from lattice.result import LatticeResult
 from lattice.sources import RAIN, parse_source
 from meshes.errors import InputError
@@ -117,65 +116,6 @@ def _as_mask(base_or_mask, size):
     return rasterise(base_or_mask, size), getattr(base_or_mask, "name", None)
 
 
-class _State:
-    """Everything that evolves, in the kernel's padded flat layout (and checkpointable)."""
-
-    ARRAYS = ("h", "top", "stack", "outflow", "cnt", "rng", "series")
-
-    def __init__(self, mask, zmat, nnb, batch, source, seed):
-        L, M = mask.shape
-        n = (L + 2) * (M + 2)
-        self.h = np.zeros(n, np.int32)
-        self.top = np.zeros(n, np.uint8)
-        self.outflow = np.zeros(n, np.int64)
-        self.cnt = np.zeros(K.N_COUNTERS, np.int64)
-        self.cnt[K.FIRST] = -1
-        self.rng = np.array([np.uint64(seed), 0, 0], np.uint64)
-        self.series = np.zeros((0, 5), np.int64)
-        if zmat is not None:
-            # The slope invariant bounds every column by the full pile of the largest threshold;
-            # a batch adds up to N grains on its column.
-            cap = full_pile(mask, int(zmat.max()), nnb).astype(np.int64)
-            if source == RAIN:
-                cap[mask] += batch
-            else:
-                cap[source] += batch
-            capp = np.zeros((L + 2, M + 2), np.int64)
-            capp[1:-1, 1:-1] = cap
-            self.start = np.concatenate([[0], np.cumsum(capp.ravel())]).astype(np.int64)
-            self.stack = np.zeros(max(1, int(self.start[-1])), np.uint8)
-        else:
-            self.start = np.zeros(n + 1, np.int64)
-            self.stack = np.zeros(1, np.uint8)
-
-
-def _fingerprint(params):
-    return json.dumps(params, sort_keys=True)
-
-
-def _save(path: Path, st: _State, params, seconds, reason):
-    tmp = path.with_name(path.name + ".tmp")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(tmp, "wb") as f:
-        np.savez(f, **{k: getattr(st, k) for k in _State.ARRAYS}, params=np.array(_fingerprint(params)),
-                 seconds=np.array(seconds), reason=np.array(reason or ""))
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def _load(path: Path, st: _State, params):
-    with np.load(path) as z:
-        if str(z["params"]) != _fingerprint(params):
-            raise InputError(f"checkpoint {path.name!r} belongs to another run (parameters differ)")
-        for k in _State.ARRAYS:
-            a = z[k]
-            if a.shape != getattr(st, k).shape and k != "series":
-                raise InputError(f"checkpoint {path.name!r} is corrupt ({k} has shape {a.shape})")
-            setattr(st, k, a.astype(getattr(st, k).dtype))
-        return float(z["seconds"]), str(z["reason"]) or None
-
-
 def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, batch, stop, window,
               max_moves, max_seconds, seed, series_every, checkpoint, checkpoint_every, progress):
     if move not in _MOVES:
@@ -223,7 +163,7 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
         "source": source, "move": move, "neighbours": neighbours, "batch": int(batch), "stop": stop,
         "window": win or None, "max_moves": max_moves, "seed": int(seed), "series_every": k_series,
     }
-    st = _State(mask, zmat, neighbours, batch, src, seed)
+    st = State(mask, zmat, neighbours, batch, src, seed)
     sel_dir, cnt_tab = _tables(neighbours)
     # Unsigned offsets (two's complement) so that flat indices are uint64: numba then skips the
     # negative-index wraparound test on every array access of the hot loop.
@@ -235,7 +175,7 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     seconds, reason = 0.0, None
     if ckpt is not None and ckpt.exists():
         # A finished run stored in its checkpoint resumes to the same result without rolling.
-        seconds, reason = _load(ckpt, st, params)
+        seconds, reason = load(ckpt, st, params)
     series = [tuple(r) for r in st.series]
     final = series
     t_start = time.perf_counter()
@@ -276,7 +216,7 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
             # off-period last sample is not stored).
             end = None if reason == "seconds" else reason
             st.series = np.array(final if end else series, np.int64).reshape(-1, 5)
-            _save(ckpt, st, params, seconds, end)
+            save(ckpt, st, params, seconds, end)
             t_ckpt = now
         if progress is not None:
             progress(dropped, max_grains, reason)

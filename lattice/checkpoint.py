@@ -1,0 +1,80 @@
+"""Atomic checkpoints of a lattice run: the evolving arrays, the counters and the RNG state."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from lattice import _kernels as K
+from lattice.full import full_pile
+from lattice.sources import RAIN
+from meshes.errors import InputError
+
+__all__ = ["State", "load", "save"]
+
+
+class State:
+    """Everything that evolves, in the kernel's padded flat layout (and checkpointable)."""
+
+    ARRAYS = ("h", "top", "stack", "outflow", "cnt", "rng", "series")
+
+    def __init__(self, mask, zmat, nnb, batch, source, seed):
+        L, M = mask.shape
+        n = (L + 2) * (M + 2)
+        self.h = np.zeros(n, np.int32)
+        self.top = np.zeros(n, np.uint8)
+        self.outflow = np.zeros(n, np.int64)
+        self.cnt = np.zeros(K.N_COUNTERS, np.int64)
+        self.cnt[K.FIRST] = -1
+        self.rng = np.array([np.uint64(seed), 0, 0], np.uint64)
+        self.series = np.zeros((0, 5), np.int64)
+        if zmat is not None:
+            # The slope invariant bounds every column by the full pile of the largest threshold;
+            # a batch adds up to N grains on its column.
+            cap = full_pile(mask, int(zmat.max()), nnb).astype(np.int64)
+            if source == RAIN:
+                cap[mask] += batch
+            else:
+                cap[source] += batch
+            capp = np.zeros((L + 2, M + 2), np.int64)
+            capp[1:-1, 1:-1] = cap
+            self.start = np.concatenate([[0], np.cumsum(capp.ravel())]).astype(np.int64)
+            self.stack = np.zeros(max(1, int(self.start[-1])), np.uint8)
+        else:
+            self.start = np.zeros(n + 1, np.int64)
+            self.stack = np.zeros(1, np.uint8)
+
+
+def _fingerprint(params):
+    return json.dumps(params, sort_keys=True)
+
+
+def save(path: Path, st: State, params: dict, seconds: float, reason: str | None) -> None:
+    """Write the state atomically: a temporary file, fsync, then ``os.replace`` onto ``path``.
+
+    ``reason`` is the stop reason of a finished run (None while it may go on).
+    """
+    tmp = path.with_name(path.name + ".tmp")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(tmp, "wb") as f:
+        np.savez(f, **{k: getattr(st, k) for k in State.ARRAYS}, params=np.array(_fingerprint(params)),
+                 seconds=np.array(seconds), reason=np.array(reason or ""))
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def load(path: Path, st: State, params: dict) -> tuple[float, str | None]:
+    """Fill ``st`` from ``path``; returns ``(seconds, reason)``. Refuses another run's checkpoint."""
+    with np.load(path) as z:
+        if str(z["params"]) != _fingerprint(params):
+            raise InputError(f"checkpoint {path.name!r} belongs to another run (parameters differ)")
+        for k in State.ARRAYS:
+            a = z[k]
+            if a.shape != getattr(st, k).shape and k != "series":
+                raise InputError(f"checkpoint {path.name!r} is corrupt ({k} has shape {a.shape})")
+            setattr(st, k, a.astype(getattr(st, k).dtype))
+        return float(z["seconds"]), str(z["reason"]) or None
