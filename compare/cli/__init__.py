@@ -12,7 +12,7 @@ __all__ = ["main"]
 
 #: Subcommand modules of this package; each defines ``register(subparsers)``, which adds its
 #: parser and sets ``func`` to a callable ``func(args) -> int``. Heavy imports live inside ``func``.
-COMMANDS = ("bases", "compare", "continuum", "lattice", "mesh", "sweep")
+COMMANDS = ("bases", "compare", "continuum", "lattice", "mesh", "reproduce", "sweep")
 
 
 class _Parser(argparse.ArgumentParser):

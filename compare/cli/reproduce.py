@@ -1,0 +1,27 @@
+"""``sandpile reproduce [--quick] [--out DIR]``: the paper's figures and every agreement number in one folder."""
+
+from __future__ import annotations
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("reproduce", help="reproduce and extend the paper: figures and report.md",
+                              description=__doc__)
+    p.add_argument("--quick", action="store_true", help="small sizes, under a minute")
+    p.add_argument("--out", default="out/reproduce", help="output folder, relative to the current folder "
+                                                          "(default out/reproduce; replaced when it exists)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import sys
+    from pathlib import Path
+
+    from compare.cli._io import atomic_dir
+    from compare.reproduce import reproduce
+
+    with atomic_dir(args.out) as tmp:
+        reproduce(Path(tmp), quick=args.quick, progress=True)
+    print(f"sandpile reproduce: wrote {Path(args.out) / 'report.md'}", file=sys.stderr)
+    return 0
