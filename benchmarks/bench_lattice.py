@@ -34,13 +34,15 @@ def main(argv=None):
         return lattice.run(mask, a.zc, stop=f"grains={g}", **kw)
 
     go(1000)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     r = go(a.grains)
-    wall = time.perf_counter() - t
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
     full = lattice.full_pile(mask, max(lattice.PAPER_Z) if a.binary else a.zc, a.neighbours)
     print(f"{a.spec} L={a.size} z_c={a.zc} {a.move} {a.source} nb={a.neighbours} binary={a.binary}: "
           f"{r.grains_dropped:.3g} grains, {r.moves:.4g} moves in {r.seconds:.2f} s kernel ({wall:.2f} s wall)")
-    print(f"  {r.moves / r.seconds / 1e6:.1f} M moves/s, {r.moves_per_grain:.1f} moves/grain, "
+    # On a shared machine the CPU-time figure is the one-core speed; the wall figure includes waiting.
+    print(f"  {r.moves / r.seconds / 1e6:.1f} M moves/s wall, {r.moves / cpu / 1e6:.1f} M moves per CPU second, "
+          f"{r.moves_per_grain:.1f} moves/grain, "
           f"volume {r.volume / full.sum():.1%} of the full pile, footprint {r.footprint / mask.sum():.1%}, "
           f"first contact at {r.first_contact}")
 
