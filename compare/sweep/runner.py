@@ -35,6 +35,8 @@ from meshes.errors import InputError
 
 __all__ = ["SweepResult", "connect", "prepare_out", "run_sweep"]
 
+#: How long to try reaching a ``--scheduler`` before giving up (bad input, exit code 2).
+CONNECT_TIMEOUT = "10s"
 #: The marker file of a sweep folder; a non-empty folder without it is never written into.
 MARKER = "sweep.json"
 
@@ -78,7 +80,7 @@ def connect(scheduler: str | None = None, workers: int = 1):
         logging.getLogger(name).setLevel(logging.ERROR)
     if scheduler:
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(f"cannot reach the dask scheduler at {scheduler!r}: {exc}") from None
         try:
@@ -155,19 +157,25 @@ def run_sweep(plan: Plan, out: str | os.PathLike, *, scheduler: str | None = Non
         from compare.sweep.builtin import KINDS as kinds
     out = prepare_out(out)
     tasks_dir = out / "tasks"
-    tasks_dir.mkdir(parents=True, exist_ok=True)
-    write_json(out / MARKER, {"name": plan.name, "seed": plan.seed, "n_tasks": len(plan),
-                              "tasks": [t.record() for t in plan.tasks]})
-    _clean_partials(tasks_dir)
     pending = [t for t in plan.tasks if not is_finished(tasks_dir, t.id)]
     skipped = len(plan) - len(pending)
-    if progress:
-        print(f"sweep {plan.name}: {len(plan)} tasks, {skipped} already finished", file=sys.stderr, flush=True)
-    bar = _Progress(plan.name, len(pending), progress)
+
+    def start():
+        # Written only once the cluster is reachable: a bad --scheduler leaves nothing behind.
+        tasks_dir.mkdir(parents=True, exist_ok=True)
+        write_json(out / MARKER, {"name": plan.name, "seed": plan.seed, "n_tasks": len(plan),
+                                  "tasks": [t.record() for t in plan.tasks]})
+        _clean_partials(tasks_dir)
+        if progress:
+            print(f"sweep {plan.name}: {len(plan)} tasks, {skipped} already finished", file=sys.stderr, flush=True)
+
     if pending:
         ctx = contextlib.nullcontext(client) if client is not None else connect(scheduler, workers)
         with ctx as c:
-            _run_pending(c, pending, tasks_dir, kinds, bar)
+            start()
+            _run_pending(c, pending, tasks_dir, kinds, _Progress(plan.name, len(pending), progress))
+    else:
+        start()
     records = [read_result(tasks_dir / t.id) for t in plan.tasks]
     write_table(records, out / "results.csv")
     from compare.sweep.stats import write_orders, write_summary
