@@ -265,3 +265,17 @@ def test_kernel_matches_twin_on_random_masks(rng, case):
                           n_batches=-(-300 // batch), seed=seed)
     check_invariants(res)
     compare_with_twin(res, tw)
+
+
+@pytest.mark.slow
+def test_anchor_minkowski_centre_down_side_grows_logarithmically():
+    # The measured anchor (notes): minkowski:2, L = 160, z_c = 2, centre, down-side: volume
+    # 34 % -> 36 % of the full pile between 1e6 and 4e6 grains; rain reaches the full pile.
+    mask = lattice.rasterise(meshes.parse_base("minkowski:2"), 160)
+    F = lattice.full_pile(mask, 2).sum()
+    r = lattice.run(mask, 2, stop="grains=4000000", seed=1, series_every=1_000_000)
+    check_invariants(r)
+    v = r.series["volume"] / F
+    assert 0.33 < v[0] < 0.36 and 0.35 < v[-1] < 0.37 and np.all(np.diff(v) > 0)
+    rain = lattice.run(mask, 2, source="rain", stop="steady", seed=1)
+    np.testing.assert_array_equal(rain.height, lattice.full_pile(mask, 2))
