@@ -89,10 +89,14 @@ def segregation_study(base, size: int, z=(5, 4, 3, 3), mix: float = 0.5, *, seed
             progress()
     v = np.array([p["valley"] for p in per])
     g = np.array([p["ridge"] for p in per])
+
+    def mean_std(x):  # over the seeds whose region was covered at all
+        x = x[np.isfinite(x)]
+        return (float(x.mean()), float(x.std())) if len(x) else (float("nan"), float("nan"))
+
+    (vm, vs), (gm, gs), (cm, cs) = mean_std(v), mean_std(g), mean_std(v - g)
     return {
-        "valley_mean": float(np.nanmean(v)), "valley_std": float(np.nanstd(v)),
-        "ridge_mean": float(np.nanmean(g)), "ridge_std": float(np.nanstd(g)),
-        "contrast_mean": float(np.nanmean(v - g)), "contrast_std": float(np.nanstd(v - g)),
+        "valley_mean": vm, "valley_std": vs, "ridge_mean": gm, "ridge_std": gs, "contrast_mean": cm, "contrast_std": cs,
         "per_seed": per, "z": list(map(int, z)), "mix": float(mix), "size": int(size),
         "grains_per_site": float(grains_per_site), "source": source, "example": example,
     }
