@@ -89,6 +89,20 @@ def test_a_worker_crash_is_recorded_and_the_sweep_goes_on(clients, tmp_path):
     assert sum(r["status"] == "ok" for r in rows) == 4
 
 
+def test_an_existing_scheduler_by_address(clients, tmp_path, monkeypatch):
+    import compare.sweep.runner as runner
+
+    plan = parse_plan(PLAN, KINDS)
+    ref = run_sweep(plan, tmp_path / "ref", client=clients[1], kinds=KINDS, progress=False)
+    res = run_sweep(plan, tmp_path / "s", scheduler=clients[2].scheduler.address, kinds=KINDS, progress=False)
+    assert res.table.read_bytes() == ref.table.read_bytes()
+    # Nobody listens on port 1: refused as bad input, and nothing is written.
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT", "1s")
+    with pytest.raises(InputError, match="cannot reach the dask scheduler at 'tcp://127.0.0.1:1'"):
+        run_sweep(plan, tmp_path / "none", scheduler="tcp://127.0.0.1:1", kinds=KINDS, progress=False)
+    assert not (tmp_path / "none").exists()
+
+
 def test_output_folder_checks_write_nothing(tmp_path):
     plan = parse_plan(PLAN, KINDS)
     f = tmp_path / "afile"
@@ -124,6 +138,7 @@ def test_lattice_tasks_identical_for_one_and_two_workers(clients, tmp_path):
     from compare.sweep import KINDS as BUILTIN
 
     plan = parse_plan({"seed": 3, "lattice": [{"base": "vicsek:2", "size": 27, "z_c": [1, 2], "seeds": 3}],
+                       "binary": [{"base": "lshape", "size": 16, "mix": [0.25, 0.75], "seeds": 2}],
                        "pile": [{"base": "vicsek:2", "size": 27, "z_c": [1, 2]}]}, BUILTIN)
     r1 = run_sweep(plan, tmp_path / "w1", client=clients[1], kinds=BUILTIN, progress=False)
     r2 = run_sweep(plan, tmp_path / "w2", client=clients[2], kinds=BUILTIN, progress=False)
@@ -136,6 +151,12 @@ def test_lattice_tasks_identical_for_one_and_two_workers(clients, tmp_path):
         assert row["active_perimeter_fraction"] == ref.active_perimeter_fraction
         assert row["moves"] == ref.moves and row["volume"] == ref.volume
         assert (np.load(r2.out / "tasks" / row["id"] / "height.npy") == ref.height).all()
+    rows = [r for r in read_table(r1.table) if r["kind"] == "binary"]
+    assert len(rows) == 4
+    for row in rows:
+        ref = lattice.run_binary(parse_base("lshape"), [5, 4, 3, 3], row["mix"], size=16, seed=row["seed"])
+        assert row["species1_fraction"] == ref.metrics()["species1_fraction"] and row["moves"] == ref.moves
+        assert (np.load(r1.out / "tasks" / row["id"] / "top_species.npy") == ref.top_species).all()
 
 
 def test_continuum_tasks_match_a_direct_solve(clients, tmp_path):
