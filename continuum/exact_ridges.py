@@ -184,7 +184,9 @@ def ridges_l2(base: Base, max_step: float = 1e-3) -> list[Ridge]:
     return out
 
 
-def exact_ridges(base: Base, norm: str = "l2", *, max_step: float = 1e-3, min_angle: float = 0.0) -> list[Ridge]:
+def exact_ridges(
+    base: Base, norm: str = "l2", *, max_step: float = 1e-3, min_angle: float = 0.0, grid: int = 512
+) -> list[Ridge]:
     """The ridge network of :math:`h = k\\,d` over ``base`` as polylines.
 
     Parameters
@@ -198,6 +200,9 @@ def exact_ridges(base: Base, norm: str = "l2", *, max_step: float = 1e-3, min_an
     min_angle : float
         Drop ridges whose turning angle of :math:`\\nabla d` never exceeds this (radians):
         the spokes of a finely polygonised curve turn by the polygon's exterior angle only.
+    grid : int
+        ``l1`` only: samples per side of the grid that finds the ridges (see
+        :func:`continuum.ridges_l1.ridges_l1`; pieces shorter than about ``1 / grid`` are missed).
 
     Returns
     -------
@@ -215,7 +220,7 @@ def exact_ridges(base: Base, norm: str = "l2", *, max_step: float = 1e-3, min_an
     elif norm == "l1":
         from continuum.ridges_l1 import ridges_l1
 
-        ridges = ridges_l1(base)
+        ridges = ridges_l1(base, grid)
     else:
         raise InputError(f"exact_ridges: norm must be 'l2' or 'l1', got {norm!r}")
     if min_angle > 0:

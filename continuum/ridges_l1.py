@@ -11,12 +11,18 @@ face of the unit ball :math:`\\max(|p_x|, |p_y|) = 1`.)
 Construction: sample the active piece (gradient, offset, feature) at the centres of a
 fine grid; on every grid edge whose two ends carry different pieces with a concave jump,
 solve :math:`A = B` exactly on the edge and keep the point if :math:`d_1` there equals
-:math:`A`; group the points by piece pair, so each group lies on the straight line
-:math:`A = B`; split it where consecutive points are more than one grid step apart; and
-move each end outward along the line by bisection to where :math:`A = B = d_1` stops
-holding. Ridge lines are then exact to round-off and their ends to the bisection
-tolerance; a ridge piece that no grid edge crosses (shorter than about one grid step, or
-within one grid step of the boundary) is missed.
+both; group the points by piece pair (each group lies on the straight line :math:`A = B`);
+split a group where consecutive points are more than 1.5 grid steps apart; extend each end
+outward along its line while it stays on the ridge (a test point is on it when
+:math:`d_1 = A = B` there and :math:`d_1 = \min(A, B)` a probe of 1e-9 to either side), bisect
+the last step, and snap the end to the exact vertex of the arrangement (the corner where
+:math:`A = B = 0`, or the junction :math:`A = B = C` with the piece found just past it); merge
+runs of one line that now overlap. Ridge lines and snapped ends are exact to round-off
+(unsnapped ends to ~1e-9); a ridge piece that no grid edge crosses (shorter than about one
+grid step) is missed, and the result does not change with the grid once every piece is
+crossed (tested between 128 and 512 samples per side). Where several features give the same
+affine piece over a region (two vertices on one diagonal), a ridge is tagged with the
+commonest pair whose own distances hold at both of its ends.
 """
 
 from __future__ import annotations
@@ -34,14 +40,20 @@ from meshes.errors import InputError
 
 __all__ = ["ridges_l1"]
 
-# Pieces are identified by their feature and their gradient and offset rounded to this
-# many digits (the gradients are ratios of integer-coordinate differences, the offsets O(1)).
+# Pieces are identified by their gradient and offset rounded to this many digits (the
+# gradients are ratios of integer-coordinate differences, the offsets O(1)). Not by feature:
+# different features can give the same piece over a whole region (two vertices on one
+# diagonal), and the sample labels flip between them there.
 _KEY_DIGITS = 9
 # A gradient jump smaller than this along a unit step is no kink (round-off of g).
 _JUMP_TOL = 1e-9
-# Equality of d and a piece on a ridge: a few ulps of O(1) values (it also bounds how far a
-# bisected ridge end can overshoot, over the slope difference of the two pieces).
+# Equality of d and a piece on a ridge: a few ulps of O(1) values.
 _ON_TOL = 1e-14
+# Sideways probe of the ridge test; a ridge end is located to about this over the sine of
+# the angle at which the next ridge meets it.
+_PROBE = 1e-9
+# Longest stretch (in grid steps) a ridge end may be extended past its last detected point.
+_MAX_STEPS = 64
 # Off-centre shift of the sample grid, in grid steps: keeps samples off the lines x, y = j/2^m
 # and j/3^m and the diagonals, where the active piece is ambiguous.
 _SHIFT = 0.5 + 0.0137
@@ -78,25 +90,54 @@ def _prepared(base):
     return poly
 
 
-def _feature_distance(base, x, kind, feat, arg):
-    """l1 distance from x to the feature of a piece (a vertex, or the whole segment)."""
-    out = np.empty(len(x))
-    _kernels.dist_to_chosen(1, np.ascontiguousarray(x), _index(base).segs, np.ascontiguousarray(arg), out)
-    verts = np.concatenate(base.rings)
-    vd = np.abs(x - verts[feat]).sum(axis=1)
-    return np.where(kind > 0, vd, out)
-
-
-def _on_ridge(base, x, pa, pb):
-    """x is on the ridge of pieces pa, pb (each ``(g, c, kind, feat, arg)`` arrays): d equals
-    both affine pieces there, and each piece is still its own feature's distance (beyond a
-    convex kink of one feature's field the affine extension undercuts it)."""
-    d = exact_distance(base, x, "l1")
+def _on_ridge(base, x, ga, ca, gb, cb, nrm):
+    """x is on the ridge of the affine pieces A, B (row-wise arrays): d = A = B at x, and a
+    step of _PROBE to either side along the normal ``nrm`` finds d = min(A, B). The probes
+    reject the points past the ridge's end, where a third piece undercuts min(A, B) or one
+    feature's own field rises above its affine extension (beyond a convex kink)."""
     ok = shapely.contains_xy(_prepared(base), x[:, 0], x[:, 1])
-    for g, c, kind, feat, arg in (pa, pb):
-        a = np.einsum("ij,ij->i", g, x) + c
-        ok &= (np.abs(d - a) <= _ON_TOL) & (np.abs(_feature_distance(base, x, kind, feat, arg) - a) <= _ON_TOL)
+    probes = np.concatenate([x, x + _PROBE * nrm, x - _PROBE * nrm])
+    d = exact_distance(base, probes, "l1").reshape(3, -1)
+    for k, q in enumerate(np.split(probes, 3)):
+        a = np.einsum("ij,ij->i", ga, q) + ca
+        b = np.einsum("ij,ij->i", gb, q) + cb
+        ok &= np.abs(d[k] - (a if k == 0 else np.minimum(a, b))) <= _ON_TOL
+        if k == 0:
+            ok &= np.abs(d[k] - b) <= _ON_TOL
     return ok
+
+
+def _solve2(g1, c1, g2, c2):
+    # Row-wise solution of g1 . x = -c1, g2 . x = -c2 (nan where singular).
+    det = g1[:, 0] * g2[:, 1] - g1[:, 1] * g2[:, 0]
+    good = np.abs(det) > 1e-12
+    det = np.where(good, det, 1.0)
+    x = (-c1 * g2[:, 1] + c2 * g1[:, 1]) / det
+    y = (-g1[:, 0] * c2 + g2[:, 0] * c1) / det
+    return np.column_stack([x, y]), good
+
+
+def _snap(base, end, out, nrm, ga, ca, gb, cb):
+    """Replace bisected ends (exact to ~_PROBE) by the exact vertex of the piece arrangement:
+    the corner where A = B = 0, or the junction A = B = C with the piece C found just past
+    the end. An end moves only if the exact point is within a few probes and on the ridge."""
+    near = 16 * _PROBE
+    best = end.copy()
+    done = np.zeros(len(end), dtype=bool)
+    cands = [_solve2(ga, ca, gb, cb)]  # the corner: both pieces vanish
+    for off in (0.0, 1.0, -1.0):
+        q = end + 8 * _PROBE * (out + off * nrm)
+        _, gq, cq, *_ = _pieces(base, q)
+        cands.append(_solve2(ga - gb, ca - cb, ga - gq, ca - cq))
+    for x, good in cands:
+        x = np.where(good[:, None], x, end)
+        a = np.einsum("ij,ij->i", ga, x) + ca
+        b = np.einsum("ij,ij->i", gb, x) + cb
+        d = exact_distance(base, x, "l1")
+        ok = good & ~done & (np.hypot(*(x - end).T) <= near) & (np.abs(a - b) <= _ON_TOL) & (np.abs(d - a) <= _ON_TOL)
+        best[ok] = x[ok]
+        done |= ok
+    return best
 
 
 def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
@@ -125,9 +166,6 @@ def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
     inside = shapely.contains_xy(_prepared(base), P[:, 0], P[:, 1])
     d, g, c, kind, feat, arg = _pieces(base, P)
 
-    def piece(i):
-        return g[i], c[i], kind[i], feat[i], arg[i]
-
     ids = np.arange(nx * ny).reshape(nx, ny)
 
     hits = []
@@ -142,7 +180,9 @@ def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
         ok = (s >= 0) & (s <= 1)
         a, b = a[ok], b[ok]
         x = P[a] + s[ok, None] * e[ok]
-        on = _on_ridge(base, x, piece(a), piece(b))
+        nrm = g[a] - g[b]
+        nrm /= np.hypot(nrm[:, 0], nrm[:, 1])[:, None]
+        on = _on_ridge(base, x, g[a], c[a], g[b], c[b], nrm)
         hits.append((a[on], b[on], x[on]))
     a = np.concatenate([t[0] for t in hits])
     b = np.concatenate([t[1] for t in hits])
@@ -151,10 +191,8 @@ def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
         return []
 
     # Unordered piece pair -> group id.
-    # The feature is part of the key: collinear sides, or vertices on one diagonal, share
-    # the same affine piece but bound different ridges.
-    ka = np.column_stack([np.round(np.column_stack([g[a], c[a]]), _KEY_DIGITS), kind[a] > 0, feat[a]])
-    kb = np.column_stack([np.round(np.column_stack([g[b], c[b]]), _KEY_DIGITS), kind[b] > 0, feat[b]])
+    ka = np.round(np.column_stack([g[a], c[a]]), _KEY_DIGITS)
+    kb = np.round(np.column_stack([g[b], c[b]]), _KEY_DIGITS)
     differ = ka != kb
     first = np.argmax(differ, axis=1)
     rows = np.arange(len(ka))
@@ -164,11 +202,12 @@ def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
     key = np.column_stack([np.where(swap[:, None], kb, ka), np.where(swap[:, None], ka, kb)])
     _, group = np.unique(key, axis=0, return_inverse=True)
     group = group.ravel()
+    fid = np.where(kind > 0, -1 - feat, feat)  # one integer per feature: vertices negative
 
     runs = []
     by_group = np.argsort(group, kind="stable")
     bounds = np.flatnonzero(np.diff(group[by_group])) + 1
-    for sel in np.split(by_group, bounds):
+    for gi, sel in enumerate(np.split(by_group, bounds)):
         i, j = lo[sel[0]], hi[sel[0]]
         tdir = np.array([-(g[i, 1] - g[j, 1]), g[i, 0] - g[j, 0]])
         tdir /= np.hypot(*tdir)
@@ -177,37 +216,82 @@ def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
         t, pts = t[order], x[sel][order]
         cuts = np.flatnonzero(np.diff(t) > 1.5 * h) + 1
         for seg in np.split(np.arange(len(t)), cuts):
-            runs.append((i, j, pts[seg[0]], pts[seg[-1]], tdir))
+            # Tag the run with the feature pair most of its samples saw (ties flip labels).
+            pairs = np.column_stack([fid[lo[sel[order[seg]]]], fid[hi[sel[order[seg]]]]])
+            u, first, cnt = np.unique(pairs, axis=0, return_index=True, return_counts=True)
+            reps = [(lo[sel[order[seg[f]]]], hi[sel[order[seg[f]]]]) for f in first[np.argsort(-cnt)]]
+            i, j = reps[0]
+            runs.append((i, j, pts[seg[0]], pts[seg[-1]], tdir, gi, reps))
     if not runs:
         return []
 
-    # Bisection outward from both ends of every run, all runs at once.
+    # Outward from both ends of every run, all runs at once: step by h while still on the
+    # ridge (a stretch no grid edge crossed), then bisect the last step.
     I = np.array([r[0] for r in runs])
     J = np.array([r[1] for r in runs])
     T = np.array([r[4] for r in runs])
+    N = np.column_stack([T[:, 1], -T[:, 0]])
+    args = (g[I], c[I], g[J], c[J], N)
     ends = []
     for start, sign in ((np.array([r[2] for r in runs]), -1.0), (np.array([r[3] for r in runs]), 1.0)):
         lo_s = np.zeros(len(runs))
-        hi_s = np.full(len(runs), 1.5 * h)
-        far = start + sign * hi_s[:, None] * T
-        good = _on_ridge(base, far, piece(I), piece(J))
-        lo_s[good] = hi_s[good]
+        going = np.ones(len(runs), dtype=bool)
+        for _ in range(_MAX_STEPS):
+            going &= _on_ridge(base, start + sign * (lo_s + h)[:, None] * T, *args)
+            if not going.any():
+                break
+            lo_s = np.where(going, lo_s + h, lo_s)
+        hi_s = lo_s + h
         for _ in range(60):
             mid = 0.5 * (lo_s + hi_s)
-            ok = _on_ridge(base, start + sign * mid[:, None] * T, piece(I), piece(J))
+            ok = _on_ridge(base, start + sign * mid[:, None] * T, *args)
             lo_s = np.where(ok, mid, lo_s)
             hi_s = np.where(ok, hi_s, mid)
-        ends.append(start + sign * lo_s[:, None] * T)
+        ends.append(_snap(base, start + sign * lo_s[:, None] * T, sign * T, N, *args[:4]))
 
     def feature(i):
         return Feature("vertex" if kind[i] else "segment", int(feat[i]))
 
-    dist = exact_distance(base, np.stack(ends, axis=1), "l1")  # (runs, 2), one batched call
-    ang = _turning_angle(g[I], g[J])
+    # Runs of one line that the extension made overlap (a gap with no grid crossing between
+    # two detected stretches) are one ridge: merge them, keeping the first run's features.
+    line = np.array([r[5] for r in runs])
+    t0 = np.einsum("ij,ij->i", ends[0], T)
+    t1 = np.einsum("ij,ij->i", ends[1], T)
+    keep = []
+    for ln in np.unique(line):
+        idx = np.flatnonzero(line == ln)
+        idx = idx[np.argsort(t0[idx])]
+        cur = idx[0]
+        for k in idx[1:]:
+            if t0[k] <= t1[cur] + _ON_TOL:
+                if t1[k] > t1[cur]:
+                    ends[1][cur], t1[cur] = ends[1][k], t1[k]
+            else:
+                keep.append(cur)
+                cur = k
+        keep.append(cur)
+    keep = np.sort(np.array(keep))
+
+    dist = exact_distance(base, np.stack([ends[0][keep], ends[1][keep]], axis=1), "l1")  # one batched call
+    ang = _turning_angle(g[I[keep]], g[J[keep]])
+    verts = np.concatenate(base.rings)
+    segs = _index(base).segs
+
+    def fdist(i, x):
+        if kind[i]:
+            return np.abs(x - verts[feat[i]]).sum(axis=1)
+        return np.array([_kernels.seg_dist_l1(*p, *segs[arg[i]]) for p in x])
+
     out = []
-    for n, (r, p0, p1) in enumerate(zip(runs, *ends)):
+    for n, k in enumerate(keep):
+        p0, p1 = ends[0][k], ends[1][k]
         if np.hypot(*(p1 - p0)) == 0.0:
             continue
-        i, j = r[0], r[1]
-        out.append(Ridge(np.array([p0, p1]), (feature(i), feature(j)), dist[n], np.full(2, ang[n]), "l1"))
+        pts = np.array([p0, p1])
+        # Tag with the commonest feature pair whose own distances hold at both ends (where
+        # features tie over a region the samples' labels flip between them).
+        reps = runs[k][6]
+        i, j = next(((i, j) for i, j in reps[:8] if all(np.abs(fdist(f, pts) - dist[n]).max() <= _ON_TOL for f in (i, j))),
+                    reps[0])
+        out.append(Ridge(pts, (feature(i), feature(j)), dist[n], np.full(2, ang[n]), "l1"))
     return out

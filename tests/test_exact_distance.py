@@ -158,3 +158,16 @@ def test_degenerate_extent():
     assert_array_equal(arg, [0, 0])
     base = Base("sliver", np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1e-9], [0.0, 1e-9]]))
     assert_allclose(exact_distance(base, [0.5, 5e-10]), 5e-10, rtol=1e-6)
+
+
+@pytest.mark.parametrize("spec", ["vicsek:3", "minkowski:3", "disk", "koch:3", "convex:9:4"])
+def test_parsed_families_agree_with_shapely(rng, spec):
+    # The real families (integer and float forms) through the spec parser.
+    import meshes
+
+    base = meshes.parse_base(spec)
+    pts = rng.uniform(-0.1, 1.1, size=(20000, 2))
+    want = shapely.distance(shapely.points(pts), base.to_shapely().boundary)
+    assert_allclose(exact_distance(base, pts, "l2"), want, rtol=0, atol=EXACT_VS_SHAPELY)
+    d, arg = nearest_segment(base, pts[:2000], "l1")
+    assert_array_equal(d, _brute(base, pts[:2000], "l1")[0])

@@ -105,9 +105,8 @@ def test_lshape_l1_network():
         [(0.5, 0.25), (0.75, 0.25)], [(0.75, 0.25), (1, 0)], [(0.75, 0.25), (1, 0.5)],
         [(0.25, 0.5), (0.25, 0.75)], [(0.25, 0.75), (0, 1)], [(0.25, 0.75), (0.5, 1)],
     ])
-    # The ends come from a bisection with predicate tolerance 1e-12 on d; the error of an
-    # end is that over the slope difference of the two pieces (>= 1/2 here).
-    assert shapely.hausdorff_distance(_ridge_lines(ridges), want) < 4 * ROUNDOFF
+    # The ends are snapped to the exact corners / triple points of the affine pieces.
+    assert shapely.hausdorff_distance(_ridge_lines(ridges), want) < ROUNDOFF
     assert len(ridges) == 9
     wedge = [r for r in ridges if Feature("vertex", 3) in r.features]
     assert len(wedge) == 2
@@ -177,3 +176,34 @@ def test_bad_input():
     clash = Base("clash", np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1e-12], [1.0, 1.0], [0.0, 1.0]]))
     with pytest.raises(InputError, match="coincide"):
         exact_ridges(clash)
+
+
+@pytest.mark.parametrize("norm", RIDGE_NORMS)
+@pytest.mark.parametrize("spec", ["vicsek:2", "disk:48", "koch:2"])
+def test_parsed_families_ridges_are_sound(norm, spec):
+    # Float bases (disk, koch) take the rounded-to-2**-28 path for l2.
+    import meshes
+
+    base = meshes.parse_base(spec)
+    ridges = exact_ridges(base, norm)
+    tol = ROUNDOFF if base.integer is not None else 8 * 2.0**-29
+    pts = np.concatenate([r.points[[0, -1]] for r in ridges])
+    assert_allclose(np.concatenate([r.distance[[0, -1]] for r in ridges]), exact_distance(base, pts, norm),
+                    rtol=0, atol=ROUNDOFF)
+    for r in ridges[:: max(1, len(ridges) // 25)]:
+        for f in r.features:
+            assert_allclose(_feature_distance(base, f, r.points[[0, -1]], norm), r.distance[[0, -1]], rtol=0, atol=tol)
+
+
+@pytest.mark.parametrize("spec", ["minkowski:1", "koch:2", "disk:48"])
+def test_l1_network_does_not_depend_on_the_sample_grid(spec):
+    # The sample grid only finds the ridges; their lines are solved exactly and their ends
+    # bisected, so two grids that both cross every ridge give the same network.
+    import meshes
+
+    base = meshes.parse_base(spec)
+    coarse, fine = (exact_ridges(base, "l1", grid=n) for n in (128, 512))
+    assert len(coarse) == len(fine)
+    a, b = _ridge_lines(coarse), _ridge_lines(fine)
+    assert shapely.hausdorff_distance(a, b) < ROUNDOFF
+    assert_allclose(a.length, b.length, rtol=ROUNDOFF)
