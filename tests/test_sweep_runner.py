@@ -3,6 +3,7 @@
 import shutil
 
 import dask
+import distributed  # noqa: F401 - loads its config defaults before dask.config.set below (see clients)
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -22,6 +23,8 @@ PLAN = {"seed": 11, "noise": [{"n": [1, 5, 50], "seeds": 4}, {"n": 7, "mode": "r
 def clients():
     # allowed-failures=0: a task that kills its worker is reported at once instead of being retried
     # three times on fresh workers (the scheduler of a LocalCluster lives in this process).
+    # distributed is imported first: otherwise leaving config.set would delete its whole
+    # "distributed" section, defaults included, for every later test.
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
         with connect(workers=1) as c1, connect(workers=2) as c2:
             yield {1: c1, 2: c2}
