@@ -7,22 +7,33 @@ import os
 
 import numpy as np
 
-__all__ = ["network_nodes", "ridges_to_geojson", "write_geojson"]
+__all__ = ["NODE_TOL", "network_nodes", "ridges_to_geojson", "write_geojson"]
 
-# Ridge ends closer than this are one node of the network (Boost's vertices are exact to
-# round-off; the l1 ends to the bisection tolerance).
-_NODE_DIGITS = 9
+# Ridge ends closer than this are one node of the network: Boost's vertices are exact to
+# round-off on integer bases, but a float base rounded to the 2**-28 grid splits a vertex
+# where four or more ridges meet into a few nearby ones (the sub-grid edges are dropped).
+NODE_TOL = 1e-7
 
 
-def network_nodes(ridges) -> tuple[np.ndarray, np.ndarray]:
-    """Junctions (three or more ridge ends meet) and end points (one end) of the network."""
+def network_nodes(ridges, tol: float = NODE_TOL) -> tuple[np.ndarray, np.ndarray]:
+    """Junctions (three or more ridge ends meet) and end points (one end) of the network.
+
+    Ends within ``tol`` of each other (transitively) are one node, placed at the first.
+    """
     if not ridges:
         return np.empty((0, 2)), np.empty((0, 2))
+    from scipy.cluster.hierarchy import DisjointSet
+    from scipy.spatial import cKDTree
+
     ends = np.array([r.points[i] for r in ridges for i in (0, -1)])
-    keys, inv, count = np.unique(np.round(ends, _NODE_DIGITS), axis=0, return_inverse=True, return_counts=True)
-    first = np.zeros(len(keys), dtype=int)
-    first[inv.ravel()[::-1]] = np.arange(len(ends))[::-1]
-    pts = ends[first]
+    ds = DisjointSet(range(len(ends)))
+    for i, j in cKDTree(ends).query_pairs(tol):
+        ds.merge(i, j)
+    groups = ds.subsets()
+    first = np.array([min(g) for g in groups])
+    count = np.array([len(g) for g in groups])
+    order = np.argsort(first)
+    pts, count = ends[first[order]], count[order]
     return pts[count >= 3], pts[count == 1]
 
 
