@@ -61,9 +61,14 @@ def _single(color):
     return ListedColormap([color])
 
 
-def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None, ridges_l2=None):
+def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None, ridges_l2=None, height=None,
+                      zoom=None, site_color=_LATTICE_GREY):
+    if height is not None:
+        h = np.ma.masked_where(np.asarray(height).T <= 0, np.asarray(height, float).T)
+        ax.imshow(h, origin="lower", extent=(0, h.shape[1] / size, 0, h.shape[0] / size), cmap="Oranges",
+                  interpolation="nearest", alpha=0.6)
     if ridge_mask is not None:
-        _sites(ax, ridge_mask, size)
+        _sites(ax, ridge_mask, size, site_color)
     for rr, color, ls, lw in ((ridges_l2, _L2, ":", 0.9), (ridges, _CONTINUUM, "-", 0.7)):
         for r in rr or ():
             p = polyline_points(r)
@@ -73,6 +78,9 @@ def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None, r
                 ax.plot(p[:, 0], p[:, 1], color=color, lw=lw, ls=ls)
     _perimeter(ax, base)
     _square_axes(ax)
+    if zoom is not None:
+        ax.set_xlim(*zoom[0])
+        ax.set_ylim(*zoom[1])
     if metrics:
         title += "\n" + ", ".join(f"{k} {v:.2f}" for k, v in metrics.items())
     ax.set_title(title, fontsize=8)
@@ -95,7 +103,8 @@ def plot_ridge_panels(path, panels, suptitle=""):
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.6))
     for ax, p, letter in zip(np.atleast_1d(axes), panels, "abcdefgh"):
         _draw_ridge_panel(ax, p["base"], p["ridge_mask"], p["size"], p["ridges"], f"({letter}) {p['title']}",
-                          p.get("metrics"), p.get("ridges_l2"))
+                          p.get("metrics"), p.get("ridges_l2"), p.get("height"), p.get("zoom"),
+                          p.get("site_color", _LATTICE_GREY))
     if suptitle:
         fig.suptitle(suptitle, fontsize=9)
     fig.tight_layout()
@@ -146,7 +155,11 @@ def plot_outflow(path, comparisons, title=""):
 
 
 def plot_screening(path, study, cone=None, title=""):
-    """Active perimeter fraction and footprint against grains per site, one line per z_c."""
+    """Active perimeter fraction and footprint against grains per site, one line per z_c.
+
+    ``cone``: a :func:`compare.screening.cone_comparison` result, or a list of ``(label, result)``
+    sharing one cone, drawn as sections through the source.
+    """
     plt = _plt()
     fig, axes = plt.subplots(1, 3 if cone is not None else 2, figsize=(12 if cone is not None else 8.5, 3.6))
     g = np.array(study["grains_per_site"])
@@ -160,13 +173,17 @@ def plot_screening(path, study, cone=None, title=""):
         ax.tick_params(labelsize=7)
     axes[0].legend(fontsize=7)
     if cone is not None:
-        h, c = cone["height"], cone["cone"]
-        i0 = int(np.argmax(c.max(axis=1)))
-        axes[2].plot(h[i0], "k-", lw=1, label="lattice, first contact")
-        axes[2].plot(c[i0], "--", color=_CONTINUUM, lw=1, label="inscribed l1 cone")
-        axes[2].set_xlabel("site j along the section through the source", fontsize=8)
+        cones = cone if isinstance(cone, list) else [("lattice, first contact", cone)]
+        c = cones[0][1]["cone"]
+        i0, j0 = np.unravel_index(int(np.argmax(c)), c.shape)
+        # The diagonal through the apex: where the l1 cone (a diamond) and a rounder pile differ most.
+        k = np.arange(-min(i0, j0), min(c.shape[0] - i0, c.shape[1] - j0))
+        for (label, cc), color in zip(cones, ("k", "tab:green", "tab:purple")):
+            axes[2].plot(k, cc["height"][i0 + k, j0 + k], "-", color=color, lw=1, label=label)
+        axes[2].plot(k, c[i0 + k, j0 + k], "--", color=_CONTINUUM, lw=1, label="inscribed l1 cone")
+        axes[2].set_xlabel("sites along the diagonal through the source", fontsize=8)
         axes[2].set_ylabel("height (grains)", fontsize=8)
-        axes[2].legend(fontsize=7)
+        axes[2].legend(fontsize=6, loc="upper left")
         axes[2].tick_params(labelsize=7)
     if title:
         fig.suptitle(title, fontsize=9)
@@ -191,6 +208,14 @@ def plot_binary(path, base, example, size, title=""):
                    interpolation="nearest")
     _perimeter(axes[0], base, lw=0.8)
     _square_axes(axes[0])
+    cov = np.argwhere(np.asarray(example.get("height", top)) > 0)
+    if len(cov):
+        # Zoom on the pile: its bounding box, doubled about its centre (a centre-fed pile on a
+        # fractal base covers a small part of it: the screening).
+        lo, hi = cov.min(axis=0) / size, (cov.max(axis=0) + 1) / size
+        mid, half = (lo + hi) / 2, np.maximum(hi - lo, 8 / size)
+        axes[0].set_xlim(max(-0.02, mid[0] - half.max()), min(1.02, mid[0] + half.max()))
+        axes[0].set_ylim(max(-0.02, mid[1] - half.max()), min(1.02, mid[1] + half.max()))
     y = (example["section_row"] + 0.5) / size
     axes[0].axhline(y, color="tab:blue", lw=0.6)
     axes[0].set_title("top view: species 1 brown (z11=5, z12=4), species 2 white (z21=z22=3)", fontsize=7)
@@ -199,6 +224,9 @@ def plot_binary(path, base, example, size, title=""):
     axes[1].imshow(np.ma.masked_invalid(simg.T), origin="lower", aspect="auto", cmap=cmap, vmin=0, vmax=2,
                    interpolation="nearest")
     axes[1].set_facecolor("0.3")
+    cols = np.flatnonzero((sec > 0).any(axis=1))
+    if len(cols):
+        axes[1].set_xlim(cols[0] - 3, cols[-1] + 3)
     axes[1].set_xlabel("site i along the blue row", fontsize=8)
     axes[1].set_ylabel("grain layer", fontsize=8)
     axes[1].set_title("vertical section (stratification)", fontsize=8)

@@ -113,8 +113,8 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
         base, ref = ridges_of(spec)
         L = cfg.fractal_size if spec.startswith("vicsek") else cfg.fig1_size
         rc = ridge_comparison(base, L, z, continuum_ridges=ref)
-        panels.append({"base": base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": rc["ridges_l1"],
-                       "ridges_l2": rc["ridges_l2"], "title": f"{title}, L={L}"})
+        panels.append({"base": base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": rc["ridges_l1_all"],
+                       "ridges_l2": rc["ridges_l2_all"], "title": f"{title}, L={L}"})
         rows.append({"base": spec, "L": L, **{k: v for k, v in rc.items() if np.isscalar(v)}})
     figures.plot_ridge_panels(out / "fig1_bases.png", panels,
                               "Figure 1: perimeter (black), lattice ridge sites of the maximal pile z_c=2 (grey), "
@@ -142,11 +142,15 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     centre = lattice.run(base, z, size=L, source="center", stop=f"grains={20 * n_sites}", seed=0)
     r_centre = ridge_sites(centre.height, centre.mask)
     figures.plot_ridge_panels(out / "fig5_fractal_ridges.png", [
-        {"base": base, "ridge_mask": rc_rain["ridge_mask"], "size": L, "ridges": rc_rain["ridges_l1"],
-         "title": f"rain to steady state, L={L}"},
-        {"base": base, "ridge_mask": r_centre, "size": L, "ridges": None,
-         "title": f"centre source, {20 * n_sites} grains (active perimeter {centre.active_perimeter_fraction:.2f})"},
-    ], "Figure 5: ridge network of the pile on vicsek:3 at z_c = 2 (lattice grey, exact l1 red)")
+        {"base": base, "ridge_mask": rc_rain["ridge_mask"], "size": L, "ridges": None, "site_color": "0.35",
+         "title": f"lattice ridges, rain to steady state, L={L}"},
+        {"base": base, "ridge_mask": rc_rain["ridge_mask"], "size": L, "ridges": rc_rain["ridges_l1_all"],
+         "zoom": ((0.0, 0.5), (0.25, 0.75)),
+         "title": "left arm: lattice (grey) and exact l1 (red)"},
+        {"base": base, "ridge_mask": r_centre, "size": L, "ridges": None, "height": centre.height, "site_color": "0.2",
+         "title": f"centre source, {20 * n_sites} grains: pile (orange), ridges"},
+    ], f"Figure 5: ridge network of the pile on vicsek:3 at z_c = 2; the centre-fed pile reaches "
+       f"{centre.active_perimeter_fraction:.2f} of the perimeter sinks")
     summary["fig5"] = {"L": L, "rain_grains": rain.grains_dropped,
                        "rain_is_full_pile": bool(np.array_equal(rain.height, lattice.full_pile(rain.mask, z))),
                        **{k: v for k, v in rc_rain.items() if np.isscalar(v)},
@@ -198,17 +202,17 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     b = meshes.parse_base("minkowski:2")
     st = screening_study(b, cfg.screening_size, grains_per_site=cfg.screening_grains)
     st_v = screening_study(meshes.parse_base("vicsek:3"), cfg.fractal_size, grains_per_site=cfg.screening_grains)
-    cone_rows, cone_plot = [], None
+    cone_rows, cone_plot = [], []
     for spec, L in (("square", 41), ("disk", 64), ("vicsek:3", cfg.screening_size)):
         for move in ("down", "down-side"):
             c = cone_comparison(meshes.parse_base(spec), L, z, move=move)
             cone_rows.append({"base": spec, "L": L, "move": move,
                               **{k: v for k, v in c.items() if np.isscalar(v)}})
-            if spec == "square" and move == "down":
-                cone_plot = c
+            if spec == "square":
+                cone_plot.append((f"lattice at first contact, {move} moves", c))
     figures.plot_screening(out / "screening.png", st, cone_plot,
                            f"Screening on minkowski:2 (L={cfg.screening_size}, centre source, down-side moves); "
-                           "right: pile at first contact vs inscribed l1 cone (square, L=41, down moves)")
+                           "right: pile at first contact vs inscribed l1 cone (square, L=41)")
     summary["screening"] = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in st.items()}
     summary["screening_vicsek"] = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in st_v.items()}
     summary["cone"] = cone_rows

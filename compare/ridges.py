@@ -212,7 +212,8 @@ def ridge_comparison(base, size: int, z_c: int, height=None, mask=None, *, tau: 
         ``ridge_recall``, ``ridge_tau``, junction and end-point counts of both networks
         (``lattice_junctions``, ``lattice_end_points``, ``continuum_junctions``,
         ``continuum_end_points``), the same with prefix ``l2_``; and ``ridge_mask``,
-        ``ridges_l1``, ``ridges_l2`` (the strong parts) for figures.
+        ``ridges_l1``, ``ridges_l2`` (the strong parts), ``ridges_l1_all``, ``ridges_l2_all``
+        (turning by at least ``weak_angle``) for figures.
     """
     import lattice
     from continuum import exact_ridges
@@ -245,5 +246,6 @@ def ridge_comparison(base, size: int, z_c: int, height=None, mask=None, *, tau: 
         c = polyline_counts(strong, 0.25 / size)
         out[f"{prefix}continuum_junctions"], out[f"{prefix}continuum_end_points"] = c["junctions"], c["end_points"]
         out[f"ridges_{norm}"] = strong
+        out[f"ridges_{norm}_all"] = weak
     out["ridge_mask"] = rmask
     return out
