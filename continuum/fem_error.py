@@ -4,8 +4,8 @@ r"""Errors of a FEM pile against the exact pile :math:`k\,d(x, \partial\Omega)`.
   P1 function between nodes counts, which is where a ridge cutting an element is missed);
 * ``l2``: :math:`\big(\int_\Omega (h_h - k d)^2\big)^{1/2}` by a degree-4 quadrature on every
   element;
-* ``ridge_hausdorff``: symmetric Hausdorff distance between the FEM ridges and the exact
-  ridges whose gradient turn exceeds the same angle threshold.
+* ``ridge_hausdorff``: symmetric Hausdorff distance between the FEM ridges and the stretches
+  of the exact ridges whose gradient turn exceeds the same angle threshold.
 """
 
 from __future__ import annotations
@@ -43,4 +43,12 @@ def ridge_hausdorff(ridges, base, norm: str, angle: float, step: float) -> float
     from continuum.fem_ridges import hausdorff
 
     exact = exact_ridges(base, norm, max_step=step, min_angle=np.radians(angle))
-    return hausdorff([r.points for r in ridges.ridges], [r.points for r in exact], step)
+    # Keep only the stretches that turn by more than the threshold: a ridge kept by
+    # min_angle may fade out (e.g. the parabola ending at a reflex corner, where d is C1),
+    # and the FEM detector cannot see that part either.
+    pieces = []
+    for r in exact:
+        on = np.asarray(r.angle) > np.radians(angle)
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
+        pieces += [r.points[a:b] for a, b in zip(edges[::2], edges[1::2])]
+    return hausdorff([r.points for r in ridges.ridges], pieces, step)

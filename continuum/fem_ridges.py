@@ -22,13 +22,16 @@ Four steps turn the marked edges into polylines (networkx):
    joined by at most ``band`` other marked edges. Short cycles (the band) go, long cycles
    (a ridge loop around a hole) stay.
 2. *pruning* -- terminal branches (end point to junction) are removed, repeatedly, when
-   (a) they end inside (height above :math:`2 k h_{max}`) and are shorter than
+   (a) they end inside (height above :math:`k h_{max}`, more than an element from the
+   boundary) and are shorter than
    :math:`5 h_{max}`: every true ridge ends at a convex boundary vertex, so these are spurs
    of a thick band; or (b) they are shorter than ``min_branch``. Near a wiggly boundary every
    small convex bump spawns a short branch that does reach the boundary: real medial axis,
    but describing boundary detail below ``min_branch``; (c) components shorter in total than
-   ``min_branch`` (the ridges between two bumps, detached from the network) go too. The default (twice the longest edge)
-   only removes what the mesh cannot resolve; a larger value coarse-grains the boundary.
+   ``min_branch`` (the ridges between two bumps, detached from the network) go too. The
+   default (the longest edge) only removes what the mesh cannot resolve (twice that already
+   cut the real 0.026-long branches at the arm tips of vicsek:3); a larger value
+   coarse-grains the boundary.
    Junctions joined by a chain shorter than :math:`5 h_{max}` are then merged.
 3. *splitting* -- the graph is cut at junctions (degree >= 3) and end points (degree 1) into
    polylines; a cycle without junctions becomes a closed polyline.
@@ -140,7 +143,7 @@ def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: 
     angle : float
         Turn angle threshold in degrees, in (0, 180).
     min_branch : float, optional
-        Terminal branches shorter than this are pruned; default twice the longest mesh edge.
+        Terminal branches shorter than this are pruned; default the longest mesh edge.
     band : int
         Thinning removes an edge while its ends stay joined by at most this many edges.
 
@@ -157,7 +160,7 @@ def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: 
     p = mesh.p
     h_max = sol.p1.h_max
     if min_branch is None:
-        min_branch = 2.0 * h_max
+        min_branch = h_max
     g = nx.Graph()
     for f, t in zip(facets, turn):
         u, v = int(mesh.facets[0, f]), int(mesh.facets[1, f])
@@ -187,7 +190,7 @@ def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: 
     g.remove_nodes_from([n for n in list(g.nodes) if g.degree(n) == 0])
     # 2. pruning: interior spurs (band artefacts) and branches shorter than min_branch.
     pruned = 0
-    spur_height, spur_length = 2.0 * sol.k * h_max, 5.0 * h_max
+    spur_height, spur_length = sol.k * h_max, 5.0 * h_max
     while True:
         cut = []
         for path in _terminal_branches(g):

@@ -106,3 +106,20 @@ def test_bad_angle():
     sol = solve(skfem.MeshTri.init_sqsymmetric(), "l2")
     with pytest.raises(InputError, match="angle"):
         fem_ridges(sol, angle=0.0)
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+def test_vicsek_ridges_end_at_convex_corners(norm):
+    import meshes
+    from scipy.spatial import cKDTree
+
+    # Every ridge of a polygon's pile ends at a convex vertex. vicsek:3 has 104 of them.
+    b = meshes.parse_base("vicsek:3")
+    sol = solve(meshes.mesh(b, 0.00625), norm)
+    r = fem_ridges(sol)
+    tol = 2 * sol.p1.h_max  # the last marked edge stops within an element or two of the corner
+    cv = b.convex_vertices
+    # Each corner is reached (measured: all of them) ...
+    assert np.all(cKDTree(r.endpoints).query(cv)[0] < tol)
+    # ... and nearly every end point is at a corner (measured 97 %, the rest are band spurs).
+    assert np.mean(cKDTree(cv).query(r.endpoints)[0] < tol) > 0.9
