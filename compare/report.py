@@ -22,6 +22,7 @@ METRIC_KEYS = {
     "ridge_precision": "fraction of ridge sites within tau of an exact ridge",
     "ridge_recall": "fraction of exact ridge length within tau of a ridge site",
     "l2_ridge_hausdorff": "lattice spacings, against the exact l2 medial axis",
+    "fem_ridge_hausdorff": "lattice spacings, against the FEM (l1, h = a) ridges",
     "outflow_correlation": "Pearson, lattice outflow vs normal-ray prediction per perimeter bin",
     "outflow_l1": "sum of |p - q| over the perimeter bins (0 equal, 2 disjoint)",
     "outflow_ks": "largest gap of the cumulative outflow along the perimeter",
@@ -92,7 +93,7 @@ def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, prog
     from compare import figures
     from compare.heights import height_comparison
     from compare.outflow import outflow_comparison, steady_outflow
-    from compare.ridges import ridge_comparison
+    from compare.ridges import fem_ridge_comparison, ridge_comparison
 
     t0 = time.perf_counter()
     out = {"base": base.name, "size": int(size), "z_c": int(z_c), "seed": int(seed)}
@@ -102,6 +103,9 @@ def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, prog
     _log(progress, f"[compare] {base.name}: ridges")
     rc = ridge_comparison(base, size, z_c, hc["height"], hc["mask"])
     out.update({k: v for k, v in rc.items() if isinstance(v, (int, float, np.integer, np.floating))})
+    _log(progress, f"[compare] {base.name}: FEM ridges (scikit-fem, l1, h = 1/L)")
+    fc = fem_ridge_comparison(base, size, rc["ridge_mask"])
+    out.update({k: v for k, v in fc.items() if isinstance(v, (int, float, str, np.integer, np.floating))})
     _log(progress, f"[compare] {base.name}: outflow under rain")
     flow, res = steady_outflow(base, z_c, size, seed=seed, grains_per_site=outflow_grains_per_site)
     oc = outflow_comparison(base, flow, size)
@@ -110,9 +114,9 @@ def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, prog
     out["seconds"] = time.perf_counter() - t0
     if out_dir is not None:
         d = Path(out_dir)
-        figures.plot_ridge_overlay(d / "ridges.png", base, rc["ridge_mask"], size, rc["ridges_l1"],
+        figures.plot_ridge_overlay(d / "ridges.png", base, rc["ridge_mask"], size, rc["ridges_l1_all"],
                                    title=f"{base.name}, L={size}, z_c={z_c}: lattice ridge sites (grey), "
-                                         f"exact l1 ridges (red)", ridges_l2=rc["ridges_l2"])
+                                         f"exact l1 ridges (red), l2 (blue dotted)", ridges_l2=rc["ridges_l2_all"])
         figures.plot_height_difference(d / "heights.png", base, hc, size, title=f"{base.name}, L={size}, z_c={z_c}")
         figures.plot_outflow(d / "outflow.png", [(base.name, oc)])
         text = [f"# Lattice against continuum: `{base.name}`, L = {size}, z_c = {z_c}", "",

@@ -86,7 +86,7 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     from compare.lattice_ridges import ridge_sites
     from compare.outflow import outflow_comparison, steady_outflow
     from compare.report import jsonable, markdown_table
-    from compare.ridges import ridge_comparison
+    from compare.ridges import fem_ridge_comparison, ridge_comparison
     from compare.screening import cone_comparison, screening_study
     from compare.segregation import segregation_study
     from continuum import exact_ridges
@@ -128,7 +128,9 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
         base, ref = ridges_of(spec)
         for L in sizes:
             rc = ridge_comparison(base, L, z, continuum_ridges=ref)
+            fc = fem_ridge_comparison(base, L, rc["ridge_mask"])
             conv_rows.append({"base": spec, "L": L, **{k: v for k, v in rc.items() if np.isscalar(v)},
+                              **{k: v for k, v in fc.items() if np.isscalar(v)},
                               "hausdorff_base_units": rc["ridge_hausdorff"] / L})
     summary["ridge_convergence"] = conv_rows
 
@@ -315,6 +317,12 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
           table(s["ridge_convergence"], ["base", "L", "ridge_hausdorff", "hausdorff_base_units", "ridge_mean_distance",
                                          "ridge_precision", "ridge_recall", "lattice_junctions", "continuum_junctions",
                                          "lattice_end_points", "continuum_end_points"]),
+          "Against the FEM ridges (scikit-fem `hopf-lax`, l1, mesh size h = a, gradient turn > 30 degrees; "
+          "`compare.ridges.fem_ridge_comparison`). Tolerance asserted on lshape: sqrt(2)/2 + 1 + 1/16 = 1.77 "
+          "spacings (lattice within half a diagonal of the exact ridge, FEM ridge edges within one element).", "",
+          table(s["ridge_convergence"], ["base", "L", "fem_ridge_hausdorff", "fem_ridge_mean_distance",
+                                         "fem_ridge_precision", "fem_ridge_recall", "fem_junctions", "fem_end_points",
+                                         "fem_dofs", "fem_seconds"]),
           "## Figure 5: the fractal base's ridge network at z_c = 2", "",
           "![Figure 5](fig5_fractal_ridges.png)", "",
           f"Rain to the steady state on vicsek:3 at L = {s['fig5']['L']} ({s['fig5']['rain_grains']} grains; "

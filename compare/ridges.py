@@ -21,6 +21,7 @@ from meshes.errors import InputError
 
 __all__ = [
     "LATTICE_MIN_ANGLE",
+    "fem_ridge_comparison",
     "polyline_counts",
     "polyline_points",
     "ridge_comparison",
@@ -249,3 +250,35 @@ def ridge_comparison(base, size: int, z_c: int, height=None, mask=None, *, tau: 
         out[f"ridges_{norm}_all"] = weak
     out["ridge_mask"] = rmask
     return out
+
+
+def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", method: str = "hopf-lax",
+                         angle: float = 30.0, tau: float = 1.0) -> dict:
+    """Lattice ridge sites against the ridges of a scikit-fem solution on a mesh of size ``h = a``.
+
+    The mesh edge length equals the lattice spacing, so both discretisations resolve the same
+    scale; ``norm="l1"`` is the automaton's limit. FEM ridges: interior edges where the element
+    gradients turn by more than ``angle`` degrees (``continuum.fem_ridges``).
+
+    Returns
+    -------
+    dict
+        ``fem_ridge_hausdorff``, ``fem_ridge_mean_distance``, ``fem_ridge_precision``,
+        ``fem_ridge_recall`` (lattice spacings / fractions), ``fem_dofs``, ``fem_seconds``,
+        ``fem_junctions``, ``fem_end_points``, and ``fem_ridges`` (polylines).
+    """
+    import meshes
+    from continuum import solve
+    from continuum.fem_ridges import fem_ridges
+
+    from compare.conventions import site_centres
+
+    mesh = meshes.mesh(base, 1.0 / size)
+    sol = solve(mesh, norm, 1.0, method)
+    fr = fem_ridges(sol, angle)
+    polys = [r.points for r in fr.ridges]
+    m = ridge_metrics(site_centres(size, ridge_mask.shape)[ridge_mask], polys, size, tau)
+    return {"fem_ridge_hausdorff": m["hausdorff"], "fem_ridge_mean_distance": m["mean_distance"],
+            "fem_ridge_precision": m["precision"], "fem_ridge_recall": m["recall"], "fem_dofs": int(mesh.p.shape[1]),
+            "fem_seconds": float(sol.seconds), "fem_junctions": int(len(fr.junctions)),
+            "fem_end_points": int(len(fr.endpoints)), "fem_norm": norm, "fem_method": method, "fem_ridges": polys}

@@ -118,3 +118,19 @@ def test_ridges_agree_on_minkowski(L):
     assert r["ridge_precision"] >= 1.0 - 1e-12
     # Recall within tau = 1 misses the middle of each knight gap: measured 0.94 (52), 0.97 (104).
     assert r["ridge_recall"] >= 0.9
+
+
+@pytest.mark.parametrize("L", [32, 64])
+def test_lattice_ridges_against_fem_ridges(L):
+    from compare.ridges import fem_ridge_comparison
+
+    base = meshes.parse_base("lshape")
+    mask = lattice.rasterise(base, L)
+    r = ridge_sites(lattice.full_pile(mask, 2), mask)
+    f = fem_ridge_comparison(base, L, r)
+    # Lattice sites lie within sqrt(2)/2 spacings of the exact l1 ridges (above); the FEM ridge is
+    # a chain of mesh edges of length ~h = a crossing the elements the exact ridge crosses, so
+    # within one element of it: sqrt(2)/2 + 1 spacings, plus 1/16 for sampling.
+    assert f["fem_ridge_hausdorff"] <= np.sqrt(2) / 2 + 1 + 1 / 16
+    assert f["fem_ridge_precision"] == 1.0 and f["fem_ridge_recall"] >= 0.95
+    assert (f["fem_junctions"], f["fem_end_points"]) == (3, 5)
