@@ -180,3 +180,12 @@ def test_continuum_tasks_match_a_direct_solve(clients, tmp_path):
     logs = np.log([[r["mesh_h"], r["linf_error"]] for r in rows])
     assert_allclose(fit["order"], np.polyfit(logs[:, 0], logs[:, 1], 1)[0], rtol=1e-12)
     assert fit["points"] == 3 and "level" not in fit
+
+
+def test_local_clusters_listen_on_loopback_only(clients):
+    import psutil
+
+    me = psutil.Process()
+    procs = [me, *me.children(recursive=True)]
+    listening = [c.laddr for p in procs for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN]
+    assert listening and all(a.ip == "127.0.0.1" for a in listening), listening

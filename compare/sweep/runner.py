@@ -23,7 +23,6 @@ import shutil
 import sys
 import time
 import uuid
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -90,15 +89,13 @@ def connect(scheduler: str | None = None, workers: int = 1):
         return
     if not isinstance(workers, int) or workers < 1:
         raise InputError(f"--workers must be a positive integer, got {workers!r}")
-    with warnings.catch_warnings():
-        # Without a dashboard the scheduler still serves its health routes (on 127.0.0.1), on
-        # port 8787 if free: another cluster holding it is not worth a warning.
-        warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
-        # worker-saturation 1: a worker holds only the task it runs, so a task that kills its
-        # worker takes no queued bystander down with it (tasks are long; prefetching buys nothing).
-        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=logging.ERROR)
+    # worker-saturation 1: a worker holds only the task it runs, so a task that kills its
+    # worker takes no queued bystander down with it (tasks are long; prefetching buys nothing).
+    # No dashboard; the scheduler's remaining HTTP routes (health) on a free port of 127.0.0.1.
+    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None, silence_logs=logging.ERROR,
+                               scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
     client = Client(cluster)
     try:
         yield client
