@@ -185,7 +185,7 @@ def ridges_l2(base: Base, max_step: float = 1e-3) -> list[Ridge]:
 
 
 def exact_ridges(
-    base: Base, norm: str = "l2", *, max_step: float = 1e-3, min_angle: float = 0.0, grid: int = 512
+    base: Base, norm: str = "l2", *, max_step: float = 1e-3, min_angle: float = 0.0, grid: int | None = None
 ) -> list[Ridge]:
     """The ridge network of :math:`h = k\\,d` over ``base`` as polylines.
 
@@ -200,9 +200,10 @@ def exact_ridges(
     min_angle : float
         Drop ridges whose turning angle of :math:`\\nabla d` never exceeds this (radians):
         the spokes of a finely polygonised curve turn by the polygon's exterior angle only.
-    grid : int
-        ``l1`` only: samples per side of the grid that finds the ridges (see
-        :func:`continuum.ridges_l1.ridges_l1`; pieces shorter than about ``1 / grid`` are missed).
+    grid : int, optional
+        ``l1`` only: samples per side of the grid that finds the ridges (default: 4 per
+        shortest boundary segment, 512 to 2048; pieces shorter than about ``1 / grid`` are
+        missed; see :func:`continuum.ridges_l1.ridges_l1`).
 
     Returns
     -------

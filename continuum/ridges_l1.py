@@ -38,7 +38,7 @@ from continuum.exact_ridges import Feature, Ridge, _turning_angle
 from meshes.base import Base
 from meshes.errors import InputError
 
-__all__ = ["ridges_l1"]
+__all__ = ["default_grid", "ridges_l1"]
 
 # Pieces are identified by their gradient and offset rounded to this many digits (the
 # gradients are ratios of integer-coordinate differences, the offsets O(1)). Not by feature:
@@ -54,6 +54,8 @@ _ON_TOL = 1e-14
 _PROBE = 1e-9
 # Longest stretch (in grid steps) a ridge end may be extended past its last detected point.
 _MAX_STEPS = 64
+# Halvings of the last step (h <= 1/512 down to ~1e-16; the snap then makes ends exact).
+_BISECTIONS = 44
 # Off-centre shift of the sample grid, in grid steps: keeps samples off the lines x, y = j/2^m
 # and j/3^m and the diagonals, where the active piece is ambiguous.
 _SHIFT = 0.5 + 0.0137
@@ -140,15 +142,24 @@ def _snap(base, end, out, nrm, ga, ca, gb, cb):
     return best
 
 
-def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
+def default_grid(base: Base) -> int:
+    """Samples per side: 4 per shortest boundary segment, between 512 and 2048."""
+    seg = base.segments
+    shortest = float(np.hypot(*(seg[:, 1] - seg[:, 0]).T).min())
+    x0, y0, x1, y1 = base.bounds
+    return int(np.clip(np.ceil(4 * max(x1 - x0, y1 - y0) / shortest), 512, 2048))
+
+
+def ridges_l1(base: Base, grid: int | None = None) -> list[Ridge]:
     """Ridges of the l1 distance (concave kinks), one straight segment per piece pair and run.
 
     Parameters
     ----------
     base : meshes.Base
-    grid : int
+    grid : int, optional
         Samples along the longer side of the bounding box; sets which short ridges are found
-        (see the module docstring), not the accuracy of those found.
+        (see the module docstring), not the accuracy of those found. Default
+        :func:`default_grid` (vicsek:5 needs 1024 to find all its 6,880 ridges).
 
     Returns
     -------
@@ -156,6 +167,8 @@ def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
         ``features`` are the boundary features of the two pieces (``("vertex", k)`` when the
         piece is the l1 distance to a vertex); ``angle`` is the angle between their gradients.
     """
+    if grid is None:
+        grid = default_grid(base)
     if not (isinstance(grid, (int, np.integer)) and grid >= 8):
         raise InputError(f"ridges_l1: grid must be an integer >= 8, got {grid!r}")
     x0, y0, x1, y1 = base.bounds
@@ -237,12 +250,14 @@ def ridges_l1(base: Base, grid: int = 512) -> list[Ridge]:
         lo_s = np.zeros(len(runs))
         going = np.ones(len(runs), dtype=bool)
         for _ in range(_MAX_STEPS):
-            going &= _on_ridge(base, start + sign * (lo_s + h)[:, None] * T, *args)
-            if not going.any():
+            idx = np.flatnonzero(going)
+            if len(idx) == 0:
                 break
+            sub = tuple(a[idx] for a in args)
+            going[idx] = _on_ridge(base, start[idx] + sign * (lo_s[idx] + h)[:, None] * T[idx], *sub)
             lo_s = np.where(going, lo_s + h, lo_s)
         hi_s = lo_s + h
-        for _ in range(60):
+        for _ in range(_BISECTIONS):
             mid = 0.5 * (lo_s + hi_s)
             ok = _on_ridge(base, start + sign * mid[:, None] * T, *args)
             lo_s = np.where(ok, mid, lo_s)

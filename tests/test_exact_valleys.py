@@ -71,3 +71,15 @@ def test_geojson_round_trip(tmp_path):
         assert_allclose(f["geometry"]["coordinates"], r.points, rtol=0, atol=0)
         assert_allclose(f["properties"]["heights"], 2.0 * r.distance, rtol=0, atol=0)
         assert [tuple(x) for x in f["properties"]["features"]] == [tuple(x) for x in r.features]
+
+
+def test_network_nodes_of_a_float_polygon():
+    # disk:64 is a float base (rounded to the 2**-28 grid for Boost): one ridge end per
+    # corner, however the centre's 64-fold vertex was split by the rounding.
+    import meshes
+
+    base = meshes.parse_base("disk:64")
+    junctions, endpoints = network_nodes(exact_ridges(base, "l2"))
+    assert len(endpoints) == 64
+    assert np.abs(exact_distance(base, endpoints, "l2")).max() < 2.0**-28
+    assert len(junctions) >= 1
