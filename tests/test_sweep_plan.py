@@ -189,6 +189,10 @@ def test_convergence_orders_recover_a_power_law(rng):
             recs.append({"id": f"{method}{level}", "kind": "continuum", "status": "ok",
                          "params": {"base": "square", "method": method, "level": level},
                          "observables": {"mesh_h": h, "linf_error": 3.0 * h**p_true}})
+    for level, err in enumerate([0.0, 3e-17, 2e-16]):  # an exact scheme: round-off carries no rate
+        recs.append({"id": f"exact{level}", "kind": "continuum", "status": "ok",
+                     "params": {"base": "square", "method": "exact", "level": level},
+                     "observables": {"mesh_h": 0.1 * 0.5**level, "linf_error": err}})
     recs.append({"id": "x", "kind": "continuum", "status": "failed", "params": {"base": "square", "method": "lp",
                  "level": 9}, "observables": {}})
     fits = convergence_orders(recs)

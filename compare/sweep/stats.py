@@ -84,12 +84,18 @@ def write_summary(records: list[dict], path: str | os.PathLike) -> list[dict]:
     return groups
 
 
+#: Errors at or below this are round-off of O(1) heights (the scheme was exact there): they
+#: carry no convergence rate and are left out of the fits.
+ROUNDOFF_FLOOR = 1e-12
+
+
 def convergence_orders(records: list[dict], *, x: str = "mesh_h", y: str = "linf_error", over: str = "level",
-                       kind: str = "continuum") -> list[dict]:
+                       kind: str = "continuum", floor: float = ROUNDOFF_FLOOR) -> list[dict]:
     r"""Fitted convergence order of ``y`` in ``x`` for every group of tasks differing only in ``over``.
 
     The order :math:`p` is the least-squares slope of :math:`\log y` against :math:`\log x`
-    (:math:`y \approx C x^p`); groups with fewer than two positive points are left out.
+    (:math:`y \approx C x^p`) over the points with :math:`y >` ``floor``; groups with fewer
+    than two such points are left out.
 
     Returns
     -------
@@ -102,7 +108,7 @@ def convergence_orders(records: list[dict], *, x: str = "mesh_h", y: str = "linf
             continue
         obs = rec.get("observables", {})
         xv, yv = obs.get(x), obs.get(y)
-        if not (_numeric(xv) and _numeric(yv) and xv > 0 and yv > 0):
+        if not (_numeric(xv) and _numeric(yv) and xv > 0 and yv > floor):
             continue
         params = {k: v for k, v in rec["params"].items() if k != over}
         g = groups.setdefault(json.dumps(params, sort_keys=True), {"params": params, "pts": []})
