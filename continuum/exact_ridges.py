@@ -97,7 +97,11 @@ def _sample_parabola(focus, a, b, p0, p1, max_step):
     nrm = np.array([-e[1], e[0]])
     tf, uf = (focus - a) @ e, (focus - a) @ nrm
     t0, t1 = (p0 - a) @ e, (p1 - a) @ e
-    n = max(2, int(np.ceil(np.hypot(*(p1 - p0)) / max_step)) + 1)
+    if abs(uf) <= 1e-12 * np.hypot(*(b - a)):  # focus on the line: the arc degenerates to a line
+        return np.array([p0, p1])
+    # Arc length <= |t1 - t0| sqrt(1 + max |du/dt|^2), du/dt = (t - t_f) / u_f.
+    slope = max(abs(t0 - tf), abs(t1 - tf)) / abs(uf)
+    n = max(2, int(np.ceil(abs(t1 - t0) * np.sqrt(1 + slope**2) / max_step)) + 1)
     t = np.linspace(t0, t1, n)
     u = ((t - tf) ** 2 + uf**2) / (2 * uf)
     pts = a + t[:, None] * e + u[:, None] * nrm

@@ -91,7 +91,7 @@ def test_lshape_l2_network():
         assert np.any(np.all(np.abs(ends - j) < ROUNDOFF, axis=1))
         # On the arc: distance to the vertex == distance to the side == d.
         assert_allclose(np.hypot(*(r.points - 0.5).T), r.distance, rtol=0, atol=ROUNDOFF)
-        assert np.diff(r.points, axis=0).max() <= 1e-3 + ROUNDOFF
+        assert np.hypot(*np.diff(r.points, axis=0).T).max() <= 1e-3  # max_step, along the arc
     assert len(ridges) == 9
 
 
@@ -127,7 +127,8 @@ def test_ridges_are_sound(norm, make):
         for f in r.features:
             assert_allclose(_feature_distance(base, f, r.points[sub], norm), r.distance[sub], rtol=0, atol=tol)
         assert r.angle.max() > 1e-6
-        assert base.contains(r.points.mean(axis=0, keepdims=True))[0] or len(r.points) > 2
+        n = len(r.points)
+        assert base.contains(0.5 * (r.points[(n - 1) // 2] + r.points[n // 2]))
 
 
 @pytest.mark.parametrize("norm", RIDGE_NORMS)
