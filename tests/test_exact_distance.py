@@ -171,3 +171,22 @@ def test_parsed_families_agree_with_shapely(rng, spec):
     assert_allclose(exact_distance(base, pts, "l2"), want, rtol=0, atol=EXACT_VS_SHAPELY)
     d, arg = nearest_segment(base, pts[:2000], "l1")
     assert_array_equal(d, _brute(base, pts[:2000], "l1")[0])
+
+
+@pytest.mark.parametrize("norm", NORMS)
+@pytest.mark.parametrize("spec", ["convex:5:1", "convex:8:2", "convex:13:3"])
+def test_random_convex_polygon_closed_form(rng, norm, spec):
+    # As for the regular polygon: inside a convex polygon d = min over sides of the distance
+    # to the side's line, (nu . (p - a)) / ||nu||_dual with nu the unit inward normal.
+    import meshes
+
+    base = meshes.parse_base(spec)
+    seg = base.segments
+    u = seg[:, 1] - seg[:, 0]
+    nu = np.column_stack([-u[:, 1], u[:, 0]]) / np.hypot(u[:, 0], u[:, 1])[:, None]
+    p = rng.random((20000, 2))
+    p = p[base.contains(p)]
+    dual = {"l2": 2, "l1": np.inf, "linf": 1}[norm]
+    lines = np.einsum("pk,sk->ps", p, nu) - np.einsum("sk,sk->s", seg[:, 0], nu)[None, :]
+    want = (lines / np.linalg.norm(nu, ord=dual, axis=1)[None, :]).min(axis=1)
+    assert_allclose(exact_distance(base, p, norm), want, rtol=0, atol=ROUNDOFF)
