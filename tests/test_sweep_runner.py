@@ -189,3 +189,15 @@ def test_local_clusters_listen_on_loopback_only(clients):
     procs = [me, *me.children(recursive=True)]
     listening = [c.laddr for p in procs for c in p.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN]
     assert listening and all(a.ip == "127.0.0.1" for a in listening), listening
+
+
+def test_cli_dry_run_lists_tasks_and_writes_nothing(tmp_path, capsys):
+    plan = tmp_path / "plan.toml"
+    plan.write_text('[[lattice]]\nbase = "square"\nsize = [8, 16]\nz_c = 2\nseeds = 3\n'
+                    '[[pile]]\nbase = "lshape"\nsize = 8\nz_c = [1, 2]\n')
+    assert main(["sweep", str(plan), "--out", str(tmp_path / "out"), "--dry-run"]) == 0
+    out, err = capsys.readouterr()
+    ids = out.split()
+    assert len(ids) == 8 and ids == sorted(ids) and sum(i.startswith("lattice_") for i in ids) == 6
+    assert "8 tasks (6 lattice, 2 pile); 0 finished" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.toml"]

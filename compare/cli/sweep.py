@@ -33,6 +33,8 @@ def register(subparsers) -> None:
     p.add_argument("--workers", type=_positive_int, default=2, metavar="N",
                    help="worker processes of the local cluster (default 2; ignored with --scheduler)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--dry-run", action="store_true",
+                   help="validate the plan and list its tasks (and which are finished in DIR); run nothing")
     p.set_defaults(func=run)
 
 
@@ -42,7 +44,18 @@ def run(args) -> int:
     from compare.sweep.stats import plot_screening
 
     plan = load_plan(args.plan)
-    prepare_out(args.out)  # fail on a bad folder before any cluster starts
+    out = prepare_out(args.out)  # fail on a bad folder before any cluster starts
+    if args.dry_run:
+        from collections import Counter
+
+        from compare.sweep.tasks import is_finished
+
+        done = sum(is_finished(out / "tasks", t.id) for t in plan.tasks)
+        for t in plan.tasks:
+            print(t.id)
+        kinds = ", ".join(f"{n} {k}" for k, n in sorted(Counter(t.kind for t in plan.tasks).items()))
+        print(f"sweep {plan.name}: {len(plan)} tasks ({kinds}); {done} finished in {args.out}", file=sys.stderr)
+        return 0
     res = run_sweep(plan, args.out, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
     try:
         png = plot_screening(res.records, res.out / "screening.png")
