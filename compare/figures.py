@@ -20,7 +20,7 @@ __all__ = [
     "plot_screening",
 ]
 
-_LATTICE_GREY = "0.55"
+_LATTICE_GREY = "0.5"
 _CONTINUUM = "tab:red"
 _L2 = "tab:blue"
 
@@ -69,7 +69,7 @@ def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None, r
                   interpolation="nearest", alpha=0.6)
     if ridge_mask is not None:
         _sites(ax, ridge_mask, size, site_color)
-    for rr, color, ls, lw in ((ridges_l2, _L2, ":", 0.9), (ridges, _CONTINUUM, "-", 0.7)):
+    for rr, color, ls, lw in ((ridges_l2, _L2, ":", 0.9), (ridges, _CONTINUUM, "-", 0.45)):
         for r in rr or ():
             p = polyline_points(r)
             if len(p) == 1:
