@@ -26,6 +26,8 @@ NORMS = ("l1", "l2", "linf")
 # points), the query time is flat between 0.5 and 4 cells per segment and grows beyond.
 _CELLS_PER_SEGMENT = 1.0
 _MAX_CELLS_PER_SIDE = 4096
+# Points farther than this many grid extents from the grid are searched by brute force.
+_FAR = 1e6
 
 _INDEX_CACHE: "weakref.WeakKeyDictionary[Base, SegmentIndex]" = weakref.WeakKeyDictionary()
 
@@ -75,8 +77,19 @@ class SegmentIndex:
         out = np.empty(len(pts))
         arg = np.empty(len(pts), dtype=np.int64)
         if len(pts):
-            _kernels.query(code, pts, self.segs, self.x0, self.y0, self.cell, self.nx, self.ny,
-                           self.start, self.items, self.skip, out, arg)
+            # Points very far from the grid would overflow its integer cell index and gain
+            # nothing from it: brute force for those.
+            lim = _FAR * self.cell * max(self.nx, self.ny)
+            far = (np.abs(pts[:, 0] - self.x0) > lim) | (np.abs(pts[:, 1] - self.y0) > lim)
+            near = np.ascontiguousarray(pts[~far]) if far.any() else pts
+            o, a = (np.empty(len(near)), np.empty(len(near), dtype=np.int64)) if far.any() else (out, arg)
+            _kernels.query(code, near, self.segs, self.x0, self.y0, self.cell, self.nx, self.ny,
+                           self.start, self.items, self.skip, o, a)
+            if far.any():
+                out[~far], arg[~far] = o, a
+                fo, fa = np.empty(int(far.sum())), np.empty(int(far.sum()), dtype=np.int64)
+                _kernels.brute_force(code, np.ascontiguousarray(pts[far]), self.segs, fo, fa)
+                out[far], arg[far] = fo, fa
         return out.reshape(shape), arg.reshape(shape)
 
 

@@ -49,6 +49,7 @@ def test_bucket_search_equals_brute_force(rng, norm, make):
         rng.random((4000, 2)),
         rng.uniform(-3, 4, size=(500, 2)),
         rng.uniform(-1e3, 1e3, size=(50, 2)),
+        rng.uniform(-1e15, 1e15, size=(5, 2)),  # beyond the grid's reach: brute force
         np.column_stack([np.zeros(50), rng.random(50)]),
         np.column_stack([rng.random(50), np.full(50, 0.5)]),
     ])
