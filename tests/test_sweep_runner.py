@@ -201,3 +201,18 @@ def test_cli_dry_run_lists_tasks_and_writes_nothing(tmp_path, capsys):
     assert len(ids) == 8 and ids == sorted(ids) and sum(i.startswith("lattice_") for i in ids) == 6
     assert "8 tasks (6 lattice, 2 pile); 0 finished" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.toml"]
+
+
+def test_a_second_sweep_on_a_busy_folder_is_refused(clients, tmp_path):
+    import fcntl
+
+    plan = parse_plan(PLAN, KINDS)
+    out = tmp_path / "busy"
+    run_sweep(plan, out, client=clients[1], kinds=KINDS, progress=False)
+    (out / "tasks" / plan.tasks[0].id / RESULT).unlink()  # so that there is work to do
+    with open(out / ".sweep.lock") as held:  # another sweep holds the lock
+        fcntl.flock(held.fileno(), fcntl.LOCK_EX)
+        with pytest.raises(InputError, match="in use by another running sweep"):
+            run_sweep(plan, out, client=clients[1], kinds=KINDS, progress=False)
+    res = run_sweep(plan, out, client=clients[1], kinds=KINDS, progress=False)  # released: runs
+    assert res.ran == 3  # the damaged task and the two failing ones

@@ -38,6 +38,9 @@ __all__ = ["SweepResult", "connect", "prepare_out", "run_sweep"]
 CONNECT_TIMEOUT = "10s"
 #: The marker file of a sweep folder; a non-empty folder without it is never written into.
 MARKER = "sweep.json"
+#: Held (flock) by the sweep running in a folder, so a second one is refused instead of
+#: deleting the first one's half-written task folders. The kernel drops it when a sweep dies.
+LOCK = ".sweep.lock"
 
 
 @dataclass
@@ -63,7 +66,7 @@ def prepare_out(out: str | os.PathLike) -> Path:
     out = Path(out).absolute()
     if out.exists() and not out.is_dir():
         raise InputError(f"output folder {str(out)!r} is an existing file")
-    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).is_file():
+    if out.is_dir() and any(p.name != LOCK for p in out.iterdir()) and not (out / MARKER).is_file():
         raise InputError(f"output folder {str(out)!r} is not empty and holds no sweep ({MARKER} missing)")
     return out
 
@@ -120,6 +123,18 @@ class _Progress:
                   file=sys.stderr, flush=True)
 
 
+def _lock(out: Path):
+    import fcntl
+
+    f = open(out / LOCK, "a+")
+    try:
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        f.close()
+        raise InputError(f"output folder {str(out)!r} is in use by another running sweep") from None
+    return f
+
+
 def _clean_partials(tasks_dir: Path):
     for p in tasks_dir.glob(".*.partial"):
         shutil.rmtree(p, ignore_errors=True)
@@ -157,8 +172,12 @@ def run_sweep(plan: Plan, out: str | os.PathLike, *, scheduler: str | None = Non
     pending = [t for t in plan.tasks if not is_finished(tasks_dir, t.id)]
     skipped = len(plan) - len(pending)
 
+    lock = []
+
     def start():
         # Written only once the cluster is reachable: a bad --scheduler leaves nothing behind.
+        out.mkdir(parents=True, exist_ok=True)
+        lock.append(_lock(out))
         tasks_dir.mkdir(parents=True, exist_ok=True)
         write_json(out / MARKER, {"name": plan.name, "seed": plan.seed, "n_tasks": len(plan),
                                   "tasks": [t.record() for t in plan.tasks]})
@@ -166,19 +185,23 @@ def run_sweep(plan: Plan, out: str | os.PathLike, *, scheduler: str | None = Non
         if progress:
             print(f"sweep {plan.name}: {len(plan)} tasks, {skipped} already finished", file=sys.stderr, flush=True)
 
-    if pending:
-        ctx = contextlib.nullcontext(client) if client is not None else connect(scheduler, workers)
-        with ctx as c:
+    try:
+        if pending:
+            ctx = contextlib.nullcontext(client) if client is not None else connect(scheduler, workers)
+            with ctx as c:
+                start()
+                _run_pending(c, pending, tasks_dir, kinds, _Progress(plan.name, len(pending), progress))
+        else:
             start()
-            _run_pending(c, pending, tasks_dir, kinds, _Progress(plan.name, len(pending), progress))
-    else:
-        start()
-    records = [read_result(tasks_dir / t.id) for t in plan.tasks]
-    write_table(records, out / "results.csv")
-    from compare.sweep.stats import write_orders, write_summary
+        records = [read_result(tasks_dir / t.id) for t in plan.tasks]
+        write_table(records, out / "results.csv")
+        from compare.sweep.stats import write_orders, write_summary
 
-    write_summary(records, out / "summary.csv")
-    write_orders(records, out / "orders.csv")
+        write_summary(records, out / "summary.csv")
+        write_orders(records, out / "orders.csv")
+    finally:
+        for f in lock:
+            f.close()
     return SweepResult(out, records, ran=len(pending), skipped=skipped,
                        failed=sum(r["status"] != "ok" for r in records))
 
