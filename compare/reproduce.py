@@ -29,7 +29,7 @@ class Config:
     fractal_size: int
     ridge_sizes: dict
     height_sizes: tuple
-    outflow_size: int
+    outflow_sizes: dict
     screening_size: int
     screening_grains: tuple
     binary_size: int
@@ -42,7 +42,8 @@ class Config:
 QUICK = Config(
     fig1_size=64, fractal_size=81,
     ridge_sizes={"square": (32, 64), "lshape": (32, 64), "vicsek:2": (54, 108), "minkowski:2": (52, 104)},
-    height_sizes=(32, 64, 96, 128), outflow_size=54, screening_size=81, screening_grains=(1, 4, 16),
+    height_sizes=(32, 64, 96, 128),
+    outflow_sizes={"square": (32, 64), "lshape": (32, 64), "vicsek:2": (54, 108), "disk": (64,)}, screening_size=81, screening_grains=(1, 4, 16),
     binary_size=81, binary_seeds=(0, 1, 2), binary_grains_per_site=20.0,
     convergence=(("square", "l2", 3),),
 )
@@ -52,7 +53,9 @@ FULL = Config(
     ridge_sizes={"square": (32, 64, 128), "lshape": (32, 64, 128), "vicsek:2": (54, 108, 216),
                  "minkowski:2": (52, 104, 208), "vicsek:3": (81, 162, 243), "disk": (64, 128, 256),
                  "convex:7:3": (64, 128, 256)},
-    height_sizes=(32, 64, 128, 256, 512), outflow_size=108, screening_size=208,
+    height_sizes=(32, 64, 128, 256, 512),
+    outflow_sizes={"square": (32, 64, 128, 256), "lshape": (32, 64, 128, 256), "vicsek:2": (54, 108, 216),
+                   "disk": (64, 128, 256)}, screening_size=208,
     screening_grains=(1, 2, 4, 8, 16, 32, 64), binary_size=162, binary_seeds=(0, 1, 2, 3, 4, 5),
     binary_grains_per_site=40.0,
     convergence=(("square", "l2", 4), ("square", "l1", 4), ("lshape", "l2", 4), ("vicsek:3", "l2", 4)),
@@ -188,15 +191,16 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     o_rows, o_plot = [], []
     for spec in ("square", "lshape", "vicsek:2", "disk"):
         b = meshes.parse_base(spec)
-        L = cfg.outflow_size
-        if spec == "disk":
-            L = 2 * L
-        flow, _ = steady_outflow(b, z, L, seed=0)
-        oc = outflow_comparison(b, flow, L)
-        o_rows.append({"base": spec, "L": L, "bin_sites": oc["bin_sites"], "correlation": oc["outflow_correlation"],
-                       "l1": oc["outflow_l1"], "ks": oc["outflow_ks"], "active_sinks": oc["active_sinks"]})
+        sizes = cfg.outflow_sizes[spec]
+        for L in sizes:
+            flow, _ = steady_outflow(b, z, L, seed=0)
+            # Bins fixed in base units (1/16), so the comparison converges as L grows.
+            oc = outflow_comparison(b, flow, L, bin_sites=L / 16)
+            o_rows.append({"base": spec, "L": L, "bin_sites": oc["bin_sites"], "correlation": oc["outflow_correlation"],
+                           "l1": oc["outflow_l1"], "ks": oc["outflow_ks"], "active_sinks": oc["active_sinks"]})
         o_plot.append((f"{spec}, L={L}", oc))
-    figures.plot_outflow(out / "outflow.png", o_plot, "Outflow per perimeter bin (8 sites) under steady rain, z_c=2")
+    figures.plot_outflow(out / "outflow.png", o_plot, "Outflow per perimeter bin (1/16 base units) under steady rain, "
+                                                      "z_c=2")
     summary["outflow"] = o_rows
 
     # 6. Screening -------------------------------------------------------------------------------
@@ -205,7 +209,7 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     st = screening_study(b, cfg.screening_size, grains_per_site=cfg.screening_grains)
     st_v = screening_study(meshes.parse_base("vicsek:3"), cfg.fractal_size, grains_per_site=cfg.screening_grains)
     cone_rows, cone_plot = [], []
-    for spec, L in (("square", 41), ("disk", 64), ("vicsek:3", cfg.screening_size)):
+    for spec, L in (("square", 41), ("disk", 64), ("vicsek:3", cfg.fractal_size)):
         for move in ("down", "down-side"):
             c = cone_comparison(meshes.parse_base(spec), L, z, move=move)
             cone_rows.append({"base": spec, "L": L, "move": move,
@@ -343,8 +347,11 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
           "## Outflow under rain", "",
           "Lattice outflow per sink (rain at steady state, then 20 grains per site) against the continuum "
           "prediction (each base point drains along its normal ray; reflex corners collect their wedge as an atom), "
-          "binned 8 sites along the perimeter. Bounds asserted in tests: correlation > 0.95 (square), > 0.8 "
-          "(vicsek:2), KS < 0.05. On the disk the prediction is flat and correlation is meaningless: read L1 and KS.", "",
+          "binned along the perimeter in bins 1/16 base units long (so that the comparison converges with L: the "
+          "grains' random walk spreads a corner atom over O(sqrt(L)) sites, a vanishing length). Bounds asserted in "
+          "tests (8-site bins): correlation > 0.95 (square L=32), > 0.8 (vicsek:2 L=54), KS < 0.05; the L1 distance "
+          "shrinks with L (square, 32 -> 64). On the disk the prediction is flat and correlation is meaningless: "
+          "read L1 and KS.", "",
           table(s["outflow"], ["base", "L", "bin_sites", "correlation", "l1", "ks", "active_sinks"]),
           "![outflow](outflow.png)", "",
           "## Point source and screening", "",

@@ -43,3 +43,15 @@ def test_lattice_outflow_correlates_with_prediction(spec, L, bound):
     # counting noise (~400 grains per 8-site bin: 5 %) and the few-site spreading of corner atoms.
     assert o["outflow_correlation"] > bound
     assert o["outflow_ks"] < 0.05
+
+
+def test_outflow_distance_shrinks_with_L():
+    # Bins fixed in base units (1/16): the lattice's spreading of the drainage (a random walk of
+    # O(sqrt(L)) sites) vanishes in base units, so the distance must drop; measured 0.119 -> 0.083
+    # from L = 32 to 64 (seed 0), asserted with a margin for counting noise (~5 % per bin).
+    base = meshes.parse_base("square")
+    d = []
+    for L in (32, 64):
+        flow, _ = steady_outflow(base, 2, L, seed=0)
+        d.append(outflow_comparison(base, flow, L, bin_sites=L / 16)["outflow_l1"])
+    assert d[1] < 0.9 * d[0]

@@ -8,7 +8,7 @@ from compare.cli import main
 from compare.reproduce import QUICK, Config, reproduce
 
 TINY = Config(fig1_size=32, fractal_size=81, ridge_sizes={"lshape": (16, 32)}, height_sizes=(16, 32, 48, 64),
-              outflow_size=27, screening_size=52, screening_grains=(1, 4), binary_size=27, binary_seeds=(0, 1),
+              outflow_sizes={"square": (16,), "lshape": (16,), "vicsek:2": (27,), "disk": (32,)}, screening_size=52, screening_grains=(1, 4), binary_size=27, binary_seeds=(0, 1),
               binary_grains_per_site=5.0, convergence=(("square", "l2", 2),))
 
 FILES = ("report.md", "summary.json", "fig1_bases.png", "fig5_fractal_ridges.png", "fig6_binary.png",
