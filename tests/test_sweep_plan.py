@@ -201,3 +201,17 @@ def test_convergence_orders_recover_a_power_law(rng):
     assert_allclose([f["order"] for f in fits], [1.0, 0.5], rtol=0, atol=1e-12)
     assert_allclose([f["constant"] for f in fits], [3.0, 3.0], rtol=1e-12)
     assert all(f["points"] == 4 for f in fits)
+
+
+def test_screening_plot(tmp_path, rng):
+    from compare.sweep import plot_screening
+
+    recs = [{"id": f"{b}{z}{r}", "kind": "lattice", "status": "ok", "replicate": r,
+             "params": {"base": b, "size": 27, "z_c": z},
+             "observables": {"active_perimeter_fraction": float(rng.uniform())}}
+            for b in ("vicsek:2", "square") for z in (1, 2, 3) for r in range(4)]
+    png = plot_screening(recs, tmp_path / "s.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match="active_perimeter_fraction"):
+        plot_screening([r for r in recs if r["kind"] == "pile"], tmp_path / "none.png")
+    assert not (tmp_path / "none.png").exists()
