@@ -135,6 +135,14 @@ def test_cli_pile_sweep_matches_full_pile(tmp_path, capsys):
     # a second call resumes: nothing to run, so no cluster is started
     assert main(["sweep", str(plan), "--out", str(out), "--quiet"]) == 0
     assert "4 tasks (4 skipped, 0 run, 0 failed)" in capsys.readouterr().out
+    # A task that fails at run time (the raster of vicsek:2 falls apart at L = 4): recorded,
+    # the others run, exit code 1; a re-run retries only the failed one.
+    plan.write_text('name = "piles"\n[[pile]]\nbase = ["square", "vicsek:2"]\nsize = [4, 27]\nz_c = [1, 3]\n')
+    assert main(["sweep", str(plan), "--out", str(out), "--workers", "1", "--quiet"]) == 1
+    assert "8 tasks (4 skipped, 4 run, 2 failed)" in capsys.readouterr().out
+    failed = [r for r in read_table(out / "results.csv") if r["status"] == "failed"]
+    assert [(r["base"], r["size"]) for r in failed] == [("vicsek:2", 4)] * 2
+    assert all(r["error"].startswith("InputError: size 4 too small for base 'vicsek:2'") for r in failed)
 
 
 def test_lattice_tasks_identical_for_one_and_two_workers(clients, tmp_path):
