@@ -14,7 +14,7 @@ solve :math:`A = B` exactly on the edge and keep the point if :math:`d_1` there 
 both; group the points by piece pair (each group lies on the straight line :math:`A = B`);
 split a group where consecutive points are more than 1.5 grid steps apart; extend each end
 outward along its line while it stays on the ridge (a test point is on it when
-:math:`d_1 = A = B` there and :math:`d_1 = \min(A, B)` a probe of 1e-9 to either side), bisect
+:math:`d_1 = A = B` there and :math:`d_1 = \\min(A, B)` a probe of 1e-9 to either side), bisect
 the last step, and snap the end to the exact vertex of the arrangement (the corner where
 :math:`A = B = 0`, or the junction :math:`A = B = C` with the piece found just past it); merge
 runs of one line that now overlap. Ridge lines and snapped ends are exact to round-off
