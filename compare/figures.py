@@ -137,8 +137,7 @@ def plot_outflow(path, comparisons, title=""):
     n = len(comparisons)
     fig, axes = plt.subplots(n, 1, figsize=(8, 2.2 * n), squeeze=False)
     for ax, (name, o) in zip(axes[:, 0], comparisons):
-        e = o["edges"]
-        x = 0.5 * (e[1:] + e[:-1])
+        x = o["edges"][:-1]  # bin b is centred at edges[b] (compare.outflow.bin_centres)
         ax.step(x, o["lattice"], where="mid", color="k", lw=0.8, label="lattice (steady rain)")
         ax.step(x, o["continuum"], where="mid", color=_CONTINUUM, lw=0.8, label="continuum (normal rays, corner atoms)")
         ax.set_title(f"{name}: correlation {o['outflow_correlation']:.3f}, L1 {o['outflow_l1']:.3f}, "

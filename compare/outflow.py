@@ -37,6 +37,7 @@ from compare.conventions import site_centres
 from meshes.errors import InputError
 
 __all__ = [
+    "bin_centres",
     "compare_profiles",
     "continuum_outflow",
     "lattice_outflow",
@@ -84,8 +85,26 @@ def perimeter_coordinate(base, points, norm: str = "l2") -> np.ndarray:
     return start[k] + _nearest_t(pts, a, b - a, norm) * ln[k]
 
 
+def _histogram(s, edges, weights=None):
+    # Bins are centred on the edges' grid points (the bin b covers [e_b - w/2, e_b + w/2) cyclically
+    # along the perimeter), so that a corner at a multiple of the bin length sits in the middle of
+    # a bin and its atom is not split by round-off between two.
+    w = edges[1] - edges[0]
+    per = edges[-1]
+    q, _ = np.histogram((np.asarray(s) + 0.5 * w) % per, bins=edges, weights=weights)
+    return q
+
+
+def bin_centres(edges) -> np.ndarray:
+    """Perimeter coordinates of the bins' centres (see the cyclic shift in the binning)."""
+    return np.asarray(edges[:-1], dtype=float)
+
+
 def perimeter_bins(base, size: int, bin_sites: float = 4.0) -> np.ndarray:
-    """Bin edges along the perimeter, about ``bin_sites`` lattice spacings long each."""
+    """Bin edges along the perimeter, about ``bin_sites`` lattice spacings long each.
+
+    The bins are used cyclically shifted by half a bin: bin ``b`` is centred at ``edges[b]``.
+    """
     if bin_sites <= 0:
         raise InputError(f"bin length must be positive, got {bin_sites}")
     per = base.perimeter
@@ -112,7 +131,7 @@ def continuum_outflow(base, edges, oversample: int = 4, size: int = 128, norm: s
     n = int(oversample) * int(size)
     mask = lattice.rasterise(base, n, check=False)
     s = perimeter_coordinate(base, site_centres(n)[mask], norm)
-    q, _ = np.histogram(s, bins=edges)
+    q = _histogram(s, edges)
     return q / max(q.sum(), 1)
 
 
@@ -134,7 +153,7 @@ def lattice_outflow(base, outflow, size: int, edges) -> np.ndarray:
     if not sel.any():
         raise InputError("the lattice run lost no grain: no outflow to compare")
     s = perimeter_coordinate(base, c[sel])
-    p, _ = np.histogram(s, bins=edges, weights=out[sel].astype(float))
+    p = _histogram(s, edges, out[sel].astype(float))
     return p / p.sum()
 
 

@@ -23,7 +23,7 @@ METRIC_KEYS = {
     "ridge_recall": "fraction of exact ridge length within tau of a ridge site",
     "l2_ridge_hausdorff": "lattice spacings, against the exact l2 medial axis",
     "fem_ridge_hausdorff": "lattice spacings, against the FEM (l1, h = a) ridges",
-    "outflow_correlation": "Pearson, lattice outflow vs normal-ray prediction per perimeter bin",
+    "outflow_correlation": "Pearson, lattice outflow vs normal-ray prediction per perimeter bin (1/16 long)",
     "outflow_l1": "sum of |p - q| over the perimeter bins (0 equal, 2 disjoint)",
     "outflow_ks": "largest gap of the cumulative outflow along the perimeter",
 }
@@ -108,7 +108,8 @@ def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, prog
     out.update({k: v for k, v in fc.items() if isinstance(v, (int, float, str, np.integer, np.floating))})
     _log(progress, f"[compare] {base.name}: outflow under rain")
     flow, res = steady_outflow(base, z_c, size, seed=seed, grains_per_site=outflow_grains_per_site)
-    oc = outflow_comparison(base, flow, size)
+    # Bins 1/16 base units long, centred on multiples of 1/16 (the vertex grid of the dyadic bases).
+    oc = outflow_comparison(base, flow, size, bin_sites=size / 16)
     out.update({k: v for k, v in oc.items() if isinstance(v, (int, float, np.integer, np.floating))})
     out["rain_reached_full_pile"] = bool(np.array_equal(res.height, hc["height"]))
     out["seconds"] = time.perf_counter() - t0

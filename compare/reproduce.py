@@ -194,13 +194,14 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
         sizes = cfg.outflow_sizes[spec]
         for L in sizes:
             flow, _ = steady_outflow(b, z, L, seed=0)
-            # Bins fixed in base units (1/16), so the comparison converges as L grows.
-            oc = outflow_comparison(b, flow, L, bin_sites=L / 16)
+            # Bins fixed in base units, centred on the vertex grid (1/16; 1/18 for the ternary
+            # vicsek:2), so the comparison converges as L grows and no corner atom sits on a bin edge.
+            oc = outflow_comparison(b, flow, L, bin_sites=L / (18 if spec == "vicsek:2" else 16))
             o_rows.append({"base": spec, "L": L, "bin_sites": oc["bin_sites"], "correlation": oc["outflow_correlation"],
                            "l1": oc["outflow_l1"], "ks": oc["outflow_ks"], "active_sinks": oc["active_sinks"]})
         o_plot.append((f"{spec}, L={L}", oc))
-    figures.plot_outflow(out / "outflow.png", o_plot, "Outflow per perimeter bin (1/16 base units) under steady rain, "
-                                                      "z_c=2")
+    figures.plot_outflow(out / "outflow.png", o_plot, "Outflow per perimeter bin (1/16 base units; 1/18 on vicsek:2) "
+                                                      "under steady rain, z_c=2")
     summary["outflow"] = o_rows
 
     # 6. Screening -------------------------------------------------------------------------------
@@ -347,11 +348,12 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
           "## Outflow under rain", "",
           "Lattice outflow per sink (rain at steady state, then 20 grains per site) against the continuum "
           "prediction (each base point drains along its normal ray; reflex corners collect their wedge as an atom), "
-          "binned along the perimeter in bins 1/16 base units long (so that the comparison converges with L: the "
+          "binned along the perimeter in bins 1/16 base units long (1/18 on vicsek:2), centred on the vertex grid "
+          "so no corner atom is split by a bin edge; fixed in base units, so the comparison converges with L (the "
           "grains' random walk spreads a corner atom over O(sqrt(L)) sites, a vanishing length). Bounds asserted in "
-          "tests (8-site bins): correlation > 0.95 (square L=32), > 0.8 (vicsek:2 L=54), KS < 0.05; the L1 distance "
-          "shrinks with L (square, 32 -> 64). On the disk the prediction is flat and correlation is meaningless: "
-          "read L1 and KS.", "",
+          "tests: correlation > 0.97 (square L=32, bins 1/8), > 0.9 (lshape L=32, 1/8), > 0.97 (vicsek:2 L=54, "
+          "1/9), KS < 0.035; the L1 distance shrinks with L (square, 32 -> 64). On the disk the prediction is flat "
+          "and correlation is meaningless: read L1 and KS.", "",
           table(s["outflow"], ["base", "L", "bin_sites", "correlation", "l1", "ks", "active_sinks"]),
           "![outflow](outflow.png)", "",
           "## Point source and screening", "",

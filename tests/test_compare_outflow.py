@@ -13,9 +13,12 @@ def test_square_prediction_is_the_ray_length_triangle():
     edges = np.linspace(0, 4, 41)
     q = continuum_outflow(base, edges, oversample=4, size=64)
     # Ray from edge point u to the diagonal ridge: length min(u, 1-u); integrate per bin.
-    u = np.linspace(0, 4, 40001)
+    # Bins are centred at edges[b] (half a bin cyclic shift), so integrate over [e - w/2, e + w/2].
+    w = edges[1] - edges[0]
+    u = np.linspace(-w / 2, 4 - w / 2, 40001)
     dens = np.minimum(u % 1, 1 - u % 1)
-    exact = np.array([np.trapezoid(dens[(u >= a) & (u <= b)], u[(u >= a) & (u <= b)]) for a, b in zip(edges[:-1], edges[1:])])
+    exact = np.array([np.trapezoid(dens[(u >= a) & (u <= b)], u[(u >= a) & (u <= b)])
+                      for a, b in zip(edges[:-1] - w / 2, edges[1:] - w / 2)])
     # Each grid cell (side 1/256) is assigned whole to one bin: at most a cell's worth of
     # mass per bin border, i.e. 2 * (1/256) * (ray length <= 1/2) per bin.
     assert_allclose(q, exact, atol=2 * 0.5 / 256)
@@ -26,23 +29,26 @@ def test_reflex_corner_collects_an_atom():
     s_corner = perimeter_coordinate(base, base.reflex_vertices)
     edges = perimeter_bins(base, 64, bin_sites=2)
     q = continuum_outflow(base, edges, oversample=4, size=64)
-    b = np.searchsorted(edges, s_corner[0])
-    # The corner may sit on a bin edge: its atom (the wedge, a finite area) lands in the bins on
-    # either side, which together outweigh the ~ray length * bin width of ordinary bins.
-    assert q[b - 1] + q[b] > 5 * np.median(q)
+    b = int(np.argmin(np.abs(edges[:-1] - s_corner[0])))
+    # Bins are centred on multiples of their length, so the corner's atom (the wedge, a finite
+    # area) falls whole in one bin and outweighs the ~ray length * bin width of ordinary bins.
+    assert abs(edges[b] - s_corner[0]) < 1e-12
+    assert q[b] > 5 * np.median(q)
     assert_allclose(q.sum(), 1.0, rtol=1e-12)
 
 
-@pytest.mark.parametrize("spec,L,bound", [("square", 32, 0.95), ("vicsek:2", 54, 0.8)])
-def test_lattice_outflow_correlates_with_prediction(spec, L, bound):
+@pytest.mark.parametrize("spec,L,per_unit,bound", [("square", 32, 8, 0.97), ("lshape", 32, 8, 0.9), ("vicsek:2", 54, 9, 0.97)])
+def test_lattice_outflow_correlates_with_prediction(spec, L, per_unit, bound):
     base = meshes.parse_base(spec)
     out, res = steady_outflow(base, 2, L, seed=3, grains_per_site=20)
     assert out.sum() == int(np.ceil(20 * res.mask.sum()))  # every extra grain left the full pile
-    o = outflow_comparison(base, out, L, bin_sites=8)
-    # Bounds: measured 0.998 (square) and 0.90 (vicsek:2) on other seeds; the margin covers the
-    # counting noise (~400 grains per 8-site bin: 5 %) and the few-site spreading of corner atoms.
+    # Bins of 1/per_unit base units, centred on the vertex grid (corners mid-bin).
+    o = outflow_comparison(base, out, L, bin_sites=L / per_unit)
+    # Bounds: measured over seeds 0, 3, 5: square 0.985-0.989, lshape 0.938-0.954, vicsek:2
+    # 0.987-0.991, KS <= 0.023; the margin covers the counting noise (~5 % per bin at ~400 grains)
+    # and the lattice's few-site spreading of the corner atoms.
     assert o["outflow_correlation"] > bound
-    assert o["outflow_ks"] < 0.05
+    assert o["outflow_ks"] < 0.035
 
 
 def test_outflow_distance_shrinks_with_L():
