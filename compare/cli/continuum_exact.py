@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from compare.cli._args import output_dir
+
 __all__ = ["register", "run"]
 
 _MAX_GRID = 8192
@@ -47,7 +49,7 @@ def register(subparsers) -> None:
     p.add_argument("--k", type=_nonneg, default=1.0, help="slope tan(theta) for the ridge heights (default 1)")
     p.add_argument("--min-angle", type=_nonneg, default=0.0, metavar="DEG",
                    help="drop ridges across which grad d turns by at most DEG degrees (default 0: keep all)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (replaced atomically)")
+    p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
     p.set_defaults(func=run)
 
 

@@ -2,28 +2,20 @@
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
+
+from compare.cli._args import output_dir, positive_int
 
 __all__ = ["register", "run"]
 
 
-def _positive_int(s: str) -> int:
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}")
-    return v
-
 
 def _common(p):
     p.add_argument("spec", help="the base: square, vicsek:3, minkowski:2, file:PATH, ... (meshes.parse_base)")
-    p.add_argument("--size", type=_positive_int, required=True, metavar="L", help="sites along the longer side")
+    p.add_argument("--size", type=positive_int, required=True, metavar="L", help="sites along the longer side")
     p.add_argument("--neighbours", type=int, choices=(4, 8), default=4)
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (replaced atomically)")
+    p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
 
 
 def register(subparsers) -> None:

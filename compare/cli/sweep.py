@@ -2,20 +2,12 @@
 
 from __future__ import annotations
 
-import argparse
 import sys
+
+from compare.cli._args import positive_int
 
 __all__ = ["register", "run"]
 
-
-def _positive_int(s: str) -> int:
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}")
-    return v
 
 
 def register(subparsers) -> None:
@@ -30,7 +22,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="the sweep folder (created, or resumed)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running dask scheduler (e.g. tcp://10.0.0.1:8786); default: a local cluster")
-    p.add_argument("--workers", type=_positive_int, default=2, metavar="N",
+    p.add_argument("--workers", type=positive_int, default=2, metavar="N",
                    help="worker processes of the local cluster (default 2; ignored with --scheduler)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--dry-run", action="store_true",
