@@ -3,6 +3,7 @@
 import json
 
 import pytest
+from tolerances import RIDGE_HALF_DIAGONAL
 
 from compare.cli import main
 from compare.report import METRIC_KEYS
@@ -19,7 +20,7 @@ def test_compare_writes_metrics_and_report(tmp_path):
     # lshape at L = 32 is lattice-aligned: the l1 difference is the offset z_c (reflex wedges),
     # the ridges agree within a half-diagonal (see tests/test_compare_ridges.py).
     assert m["height_linf_l1"] == pytest.approx(2.0, abs=1e-9)
-    assert m["ridge_hausdorff"] <= 2**0.5 / 2 + 1 / 16
+    assert m["ridge_hausdorff"] <= RIDGE_HALF_DIAGONAL
     assert m["outflow_correlation"] > 0.5
     for f in ("report.md", "ridges.png", "heights.png", "outflow.png"):
         assert (out / f).stat().st_size > 0

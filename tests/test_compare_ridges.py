@@ -12,7 +12,7 @@ import naive_compare as naive
 from compare import conventions as cv
 from compare.lattice_ridges import ridge_sites, skeleton, skeleton_counts
 from compare.ridges import polyline_counts, ridge_metrics, sample_polylines
-from tolerances import ROUNDOFF
+from tolerances import RIDGE_HALF_DIAGONAL, ROUNDOFF
 
 
 @pytest.mark.parametrize("trial", range(6))
@@ -83,7 +83,7 @@ def test_polyline_counts_of_a_cross_and_skeleton_of_a_thick_line():
 # compare.conventions), whose l1 ridges are those of the base, so every ridge site is within a
 # site's half-diagonal of a continuum ridge and vice versa: sqrt(2)/2 spacings, plus 1/16 for the
 # a/8 sampling of the polylines. In base units the bound (sqrt2/2 + 1/16)/L shrinks like 1/L.
-HALF_DIAGONAL = np.sqrt(2) / 2 + 1 / 16
+HALF_DIAGONAL = RIDGE_HALF_DIAGONAL
 
 
 @functools.lru_cache(maxsize=None)

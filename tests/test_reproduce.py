@@ -3,6 +3,7 @@
 import json
 
 import pytest
+from tolerances import RIDGE_HALF_DIAGONAL
 
 from compare.cli import main
 from compare.reproduce import QUICK, Config, reproduce
@@ -26,7 +27,7 @@ def test_reproduce_tiny_writes_every_figure_and_number(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["mode"] == "full" and len(summary["ridge_convergence"]) == 2
     # lshape is lattice-aligned at 16 and 32: the ridge tolerance of tests/test_compare_ridges.py.
-    assert all(r["ridge_hausdorff"] <= 2**0.5 / 2 + 1 / 16 for r in s["ridge_convergence"])
+    assert all(r["ridge_hausdorff"] <= RIDGE_HALF_DIAGONAL for r in s["ridge_convergence"])
     assert s["fig5"]["rain_is_full_pile"]
 
 

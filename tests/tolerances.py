@@ -19,3 +19,10 @@ EXACT_VS_SHAPELY = 1e-12
 #: (measured 0.95-1.15 for hopf-lax, l2, on square and lshape); 0.25 allows that and still
 #: tells order 1 from orders 1/2 and 2.
 FEM_ORDER_TOL = 0.25
+
+# compare -------------------------------------------------------------------------------------
+#: Lattice ridge sites vs exact l1 ridges on a lattice-aligned base, in lattice spacings: the
+#: pile is exactly the half-site-grown polygon's l1 surface at the centres, so every ridge point
+#: is within half a site diagonal of a ridge site (sqrt(2)/2), plus 1/16 for sampling the
+#: polylines a/8 apart.
+RIDGE_HALF_DIAGONAL = 2**0.5 / 2 + 1 / 16
