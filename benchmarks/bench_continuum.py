@@ -32,11 +32,14 @@ def _fmm_rows(base, hs, repeat):
     rows = []
     for h in hs:
         n = int(round(1.0 / h))
-        c = (np.arange(n) + 0.5) / n
+        # Two cells of padding: bases touch their bounding box, and the zero level set must
+        # lie inside the grid there too.
+        c = (np.arange(-2, n + 2) + 0.5) / n
+        m = len(c)
         x, y = np.meshgrid(c, c, indexing="ij")
         pts = np.column_stack([x.ravel(), y.ravel()])
-        inside = base.contains(pts).reshape(n, n)
-        d = exact_distance(base, pts, "l2").reshape(n, n)
+        inside = base.contains(pts).reshape(m, m)
+        d = exact_distance(base, pts, "l2").reshape(m, m)
         phi = np.where(inside, d, -d)
         for order in (1, 2):
             times = []
