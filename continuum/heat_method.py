@@ -9,9 +9,10 @@ Three linear solves on the P1 mesh:
 3. the Poisson problem :math:`\int \nabla\phi\cdot\nabla v = \int X\cdot\nabla v`, :math:`\phi = 0`
    on the boundary; :math:`h = k\phi`.
 
-Only ``l2``: the heat kernel's short-time limit is the Euclidean distance. With
-:math:`t = c\,h^2` the error does not go to zero with h (its floor is set by :math:`t/h^2`,
-about 3e-3, see the anchors); :math:`t \propto h` converges, at order one half.
+Only ``l2``: the heat kernel's short-time limit is the Euclidean distance. Measured on the
+square (h = 0.05 ... 0.006, L-infinity at the nodes): :math:`t = h^2` gives order 0.64,
+:math:`t = h^{1.5}` 0.29, :math:`t = h` 0.11 (0.24 with :math:`t = 0.1 h`); on fine meshes
+:math:`t = h^2` stalls near 3e-3 (its floor is set by :math:`t / h^2`, see the anchors).
 """
 
 from __future__ import annotations
