@@ -36,7 +36,7 @@ def heat_method(p1: P1Mesh, norm: str = "l2", k: float = 1.0, c_t: float = 1.0,
     norm : {"l2"}
     k : float
     c_t, t_power : float
-        Time step :math:`t = c_t\\,h_{max}^{p}`; ``p = 2`` is Crane's choice, ``p = 1`` converges.
+        Time step :math:`t = c_t\\,h_{max}^{p}`; ``p = 2`` (Crane's choice) measured best.
 
     Raises
     ------
