@@ -146,3 +146,45 @@ def test_heat_method_is_euclidean_only_and_converges_slowly():
     order = _order([1 / 16, 1 / 32, 1 / 64], errs)
     assert 0.3 < order < 1.0, errs
     assert errs[-1] > np.abs(solve(square_tensor(64), "l2").h - square_distance(square_tensor(64).p, "l2")).max()
+
+
+def lattice_mesh(base, sub=1):
+    """Integer-grid cells inside an integer base, each (subdivided ``sub`` times) cut by both diagonals."""
+    n = base.integer.denominator * sub
+    c = (np.arange(n) + 0.5) / n
+    x, y = np.meshgrid(c, c, indexing="ij")
+    inside = base.contains(np.stack([x, y], axis=-1))
+    i, j = np.nonzero(inside)
+    corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)]
+    key = {}
+    pts = []
+
+    def node(a, b):
+        out = np.empty(len(a), dtype=np.int64)
+        for q, (u, v) in enumerate(zip(a, b)):
+            out[q] = key.setdefault((u, v), len(key))
+        return out
+
+    cc = [node(2 * a, 2 * b) for a, b in corners]
+    ctr = node(2 * i + 1, 2 * j + 1)
+    tris = np.concatenate([np.stack([cc[r], cc[(r + 1) % 4], ctr]) for r in range(4)], axis=1)
+    pts = np.array(list(key.keys()), dtype=float).T / (2 * n)
+    return skfem.MeshTri(pts, tris)
+
+
+@pytest.mark.parametrize("spec", ["square", "vicsek:2"])
+def test_l1_pile_is_exact_on_a_lattice_aligned_mesh(spec):
+    # On these bases every ridge of the l1 pile is a diagonal of the integer grid and every
+    # valley a grid line, so the pile is P1 on the grid's cells cut by both diagonals and the
+    # schemes reproduce it: the slow L-infinity convergence of l1 on Gmsh meshes comes from
+    # valleys cutting elements, not from the schemes. (Not so on lshape: the ridge between
+    # the reflex corner's region and a side has slope 1/2 there.)
+    import meshes
+    from continuum.fem_error import fem_errors
+
+    base = meshes.parse_base(spec)
+    m = lattice_mesh(base, sub=2)
+    for method in ("hopf-lax", "lp"):
+        err = fem_errors(solve(m, "l1", method=method), base)
+        # Round-off (hopf-lax) or the LP solver's 1e-9 feasibility tolerance (lp).
+        assert err["linf"] < 1e-8, (method, err)
