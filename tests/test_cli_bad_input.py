@@ -29,11 +29,6 @@ FILES = {
     "notes/mine.txt": "someone's notes\n",
 }
 
-# Cases that currently do the whole computation before refusing an output folder that is a
-# file (progress lines on stderr, so not one line; a checkpoint or cache entry left behind).
-# strict: once the owning area checks its --out first, the xfail turns into a failure here.
-LATE_OUT_CHECK = pytest.mark.xfail(strict=True, reason="checks --out only after computing (owner: that command)")
-
 # (argv, words the message must contain). Grouped by the problem.
 CASES = [
     # malformed spec strings
@@ -99,10 +94,8 @@ CASES = [
     ("lattice full square --size 8 --zc 2 --out afile", ["afile", "existing file"]),
     ("compare square --size 8 --zc 2 --out afile", ["afile", "existing file"]),
     ("lattice run square --size 8 --zc 2 --out afile", ["afile", "existing file"]),
-    pytest.param("continuum solve square --h 0.2 --out afile", ["afile", "existing file"],
-                 marks=LATE_OUT_CHECK, id="continuum solve --out afile"),
-    pytest.param("continuum convergence square --levels 1 --h0 0.2 --method hopf-lax --out afile",
-                 ["afile", "existing file"], marks=LATE_OUT_CHECK, id="continuum convergence --out afile"),
+    ("continuum solve square --h 0.2 --out afile", ["afile", "existing file"]),
+    ("continuum convergence square --levels 1 --h0 0.2 --method hopf-lax --out afile", ["afile", "existing file"]),
     ("continuum exact square --grid 16 --out afile", ["afile", "existing file"]),
     ("reproduce --quick --out afile", ["afile", "existing file"]),
     # unknown subcommands and options

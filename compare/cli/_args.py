@@ -27,7 +27,7 @@ def positive_float(s: str) -> float:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}") from None
     if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {s!r}")
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}")
     return v
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from compare.cli.continuum_solve import _positive_float, add_fem_options
+from compare.cli._args import positive_float
+from compare.cli.continuum_solve import add_fem_options
 
 __all__ = ["register", "run"]
 
@@ -28,8 +29,8 @@ def register(subparsers) -> None:
     p.add_argument("--method", type=_methods, default=None,
                    help="comma list of heat, hopf-lax, lp, viscosity (default all that apply to the norm)")
     p.add_argument("--levels", type=int, default=5, help="number of meshes (default 5)")
-    p.add_argument("--h0", type=_positive_float, default=0.1, help="coarsest target edge length (default 0.1)")
-    p.add_argument("--k", type=_positive_float, default=1.0)
+    p.add_argument("--h0", type=positive_float, default=0.1, help="coarsest target edge length (default 0.1)")
+    p.add_argument("--k", type=positive_float, default=1.0)
     p.add_argument("--lp-max-dofs", type=int, default=10_000, metavar="N",
                    help="no lp rows on meshes with more than N nodes (its cost is superlinear; default 10000)")
     p.set_defaults(func=run)

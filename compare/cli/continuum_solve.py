@@ -2,29 +2,21 @@
 
 from __future__ import annotations
 
-import argparse
 import sys
+
+from compare.cli._args import output_dir, positive_float
 
 __all__ = ["register", "run"]
 
-
-def _positive_float(s: str) -> float:
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}") from None
-    if not (v > 0 and v < float("inf")):
-        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {s!r}")
-    return v
 
 
 def add_fem_options(p) -> None:
     p.add_argument("spec", help="the base: square, lshape, vicsek:3, file:PATH, ... (meshes.parse_base)")
     p.add_argument("--norm", choices=("l2", "l1"), default="l2",
                    help="l2: |grad h| <= k; l1: max(|h_x|, |h_y|) <= k (the 4-neighbour lattice's limit)")
-    p.add_argument("--angle", type=_positive_float, default=30.0, help="ridge turn threshold in degrees (default 30)")
+    p.add_argument("--angle", type=positive_float, default=30.0, help="ridge turn threshold in degrees (default 30)")
     p.add_argument("--refine", action="store_true", help="Gmsh refinement at the reflex corners")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (replaced atomically)")
+    p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
 
 
 def register(subparsers) -> None:
@@ -32,8 +24,8 @@ def register(subparsers) -> None:
                               description="Mesh the base, solve the critical-slope pile, extract ridges, and "
                               "measure errors against the exact distance.")
     add_fem_options(p)
-    p.add_argument("--h", type=_positive_float, required=True, help="target mesh edge length")
-    p.add_argument("--k", type=_positive_float, default=1.0, help="slope tan(theta) (default 1)")
+    p.add_argument("--h", type=positive_float, required=True, help="target mesh edge length")
+    p.add_argument("--k", type=positive_float, default=1.0, help="slope tan(theta) (default 1)")
     p.add_argument("--method", choices=("heat", "hopf-lax", "lp", "viscosity"), default="hopf-lax",
                    help="hopf-lax (default, fastest), lp (exact maximal pile), viscosity, heat (l2 only)")
     p.add_argument("--adapt", type=int, default=0, metavar="N",

@@ -2,24 +2,16 @@
 
 from __future__ import annotations
 
-import argparse
 import os
 import shutil
 import sys
 import time
 from pathlib import Path
 
+from compare.cli._args import positive_float
+
 __all__ = ["register", "run"]
 
-
-def _positive(s: str) -> float:
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}") from None
-    if not (v > 0 and v != float("inf")):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}")
-    return v
 
 
 def register(subparsers) -> None:
@@ -27,9 +19,9 @@ def register(subparsers) -> None:
                               description="Triangle mesh of a base (cached by base and options); prints the "
                               "element count and quality.")
     p.add_argument("spec", help="the base, e.g. vicsek:4 (meshes.parse_base)")
-    p.add_argument("--h", type=_positive, required=True, metavar="H", help="target edge length (base units)")
+    p.add_argument("--h", type=positive_float, required=True, metavar="H", help="target edge length (base units)")
     p.add_argument("--refine", action="store_true", help="refine near the reflex corners")
-    p.add_argument("--h-min", type=_positive, default=None, metavar="H", help="edge length at the corners (H/8)")
+    p.add_argument("--h-min", type=positive_float, default=None, metavar="H", help="edge length at the corners (H/8)")
     p.add_argument("--out", required=True, metavar="MSH", help="output .msh file")
     p.set_defaults(func=run)
 
