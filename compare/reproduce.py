@@ -300,7 +300,7 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
     tol_half = np.sqrt(2) / 2 + 1 / 16
     md = [f"# Sandpiles on fractal bases: lattice against continuum ({s['mode']} run, {s['seconds']:.0f} s)", "",
           "Conventions (`compare.conventions`): lattice spacing a = 1/L in base units (bounding box's longer side 1), "
-          "site (i, j) centred at ((i+1/2)a, (j+1/2)a), one grain is a high, so z_c plays k = tan(theta) and the "
+          "site (i, j) centred at ((i+1/2)a, (j+1/2)a), one grain is a = 1/L high, so z_c plays k = tan(theta) and the "
           "4-neighbour automaton's continuum limit is h = k d_1 (taxicab distance). Sinks sit half a site outside "
           "the polygon: on a lattice-aligned base the maximal pile is exactly z_c L d_1 of the polygon grown by "
           "half a site, i.e. z_c (L d_1 + 1/2) next to edges and z_c (L d_1 + 1) in reflex-corner wedges. "
