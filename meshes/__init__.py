@@ -7,6 +7,7 @@ from meshes.families import convex, disk, koch, koch_quadratic, lshape, minkowsk
 from meshes.fileio import load_base
 from meshes.generator import generator_similarity_dimension, iterate_generator, koch_base
 from meshes.gmsh_mesh import mesh, mesh_file, packaged_mesh, read_msh
+from meshes.grid_mesh import grid_mesh
 from meshes.quality import mesh_quality
 from meshes.spec import FAMILIES, parse_base
 from meshes.validate import MAX_VERTICES, make_base
@@ -23,6 +24,7 @@ __all__ = [
     "convex",
     "disk",
     "generator_similarity_dimension",
+    "grid_mesh",
     "iterate_generator",
     "koch",
     "koch_base",
