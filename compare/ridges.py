@@ -21,6 +21,7 @@ from meshes.errors import InputError
 
 __all__ = [
     "LATTICE_MIN_ANGLE",
+    "fem_mesh_kind",
     "fem_ridge_comparison",
     "polyline_counts",
     "polyline_points",
@@ -252,20 +253,44 @@ def ridge_comparison(base, size: int, z_c: int, height=None, mask=None, *, tau: 
     return out
 
 
+def fem_mesh_kind(base, size: int, norm: str = "l1") -> str:
+    """``"grid"`` when :func:`fem_ridge_comparison` meshes on the lattice's own cells, else ``"gmsh"``.
+
+    The grid (``meshes.grid_mesh(base, size)``, cells of side ``a`` cut by both diagonals) is used
+    for ``norm="l1"`` when the base has an integer form with axis-parallel edges and ``size`` is a
+    multiple of its denominator: its edges are the grid lines and diagonals along which the l1
+    pile kinks, so the FEM ridges land where the lattice's do.
+    """
+    from meshes.grid_mesh import grid_aligned
+
+    if norm == "l1" and grid_aligned(base) and size % int(base.integer.denominator) == 0:
+        return "grid"
+    return "gmsh"
+
+
 def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", method: str = "hopf-lax",
-                         angle: float = 30.0, tau: float = 1.0) -> dict:
+                         angle: float = 30.0, tau: float = 1.0, mesh: str = "auto") -> dict:
     """Lattice ridge sites against the ridges of a scikit-fem solution on a mesh of size ``h = a``.
 
-    The mesh edge length equals the lattice spacing, so both discretisations resolve the same
-    scale; ``norm="l1"`` is the automaton's limit. FEM ridges: interior edges where the element
-    gradients turn by more than ``angle`` degrees (``continuum.fem_ridges``).
+    The mesh resolves the lattice's scale: for ``norm="l1"`` (the automaton's limit) on a base
+    that allows it (:func:`fem_mesh_kind`), the lattice's own cells cut by both diagonals
+    (``meshes.grid_mesh(base, size)``); otherwise a Gmsh mesh of edge length ``a``. FEM ridges:
+    interior edges where the element gradients turn by more than ``angle`` degrees
+    (``continuum.fem_ridges``).
+
+    Parameters
+    ----------
+    mesh : {"auto", "grid", "gmsh"}
+        ``"auto"`` picks with :func:`fem_mesh_kind`; ``"grid"`` on a base that does not allow it
+        raises ``InputError`` (from ``meshes.grid_mesh``).
 
     Returns
     -------
     dict
         ``fem_ridge_hausdorff``, ``fem_ridge_mean_distance``, ``fem_ridge_precision``,
         ``fem_ridge_recall`` (lattice spacings / fractions), ``fem_dofs``, ``fem_seconds``,
-        ``fem_junctions``, ``fem_end_points``, and ``fem_ridges`` (polylines).
+        ``fem_junctions``, ``fem_end_points``, ``fem_mesh`` (``"grid"`` or ``"gmsh"``), and
+        ``fem_ridges`` (polylines).
     """
     import meshes
     from continuum import solve
@@ -273,7 +298,10 @@ def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", metho
 
     from compare.conventions import site_centres
 
-    mesh = meshes.mesh(base, 1.0 / size)
+    if mesh not in ("auto", "grid", "gmsh"):
+        raise InputError(f"mesh must be 'auto', 'grid' or 'gmsh', got {mesh!r}")
+    kind = fem_mesh_kind(base, size, norm) if mesh == "auto" else mesh
+    mesh = meshes.grid_mesh(base, size) if kind == "grid" else meshes.mesh(base, 1.0 / size)
     sol = solve(mesh, norm, 1.0, method)
     fr = fem_ridges(sol, angle)
     polys = [r.points for r in fr.ridges]
@@ -281,4 +309,5 @@ def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", metho
     return {"fem_ridge_hausdorff": m["hausdorff"], "fem_ridge_mean_distance": m["mean_distance"],
             "fem_ridge_precision": m["precision"], "fem_ridge_recall": m["recall"], "fem_dofs": int(mesh.p.shape[1]),
             "fem_seconds": float(sol.seconds), "fem_junctions": int(len(fr.junctions)),
-            "fem_end_points": int(len(fr.endpoints)), "fem_norm": norm, "fem_method": method, "fem_ridges": polys}
+            "fem_end_points": int(len(fr.endpoints)), "fem_norm": norm, "fem_method": method, "fem_mesh": kind,
+            "fem_ridges": polys}

@@ -18,7 +18,7 @@ COLUMNS = ("method", "norm", "h", "dofs", "linf", "l2", "ridge_hausdorff", "seco
 def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscosity"), levels: int = 5,
                       h0: float = 0.1, refine: bool = False, k: float = 1.0, angle: float = 30.0,
                       ridges: bool = True, progress: bool = False, mesher=None,
-                      max_dofs: dict | None = None) -> list[dict]:
+                      max_dofs: dict | None = None, mesh: str = "gmsh") -> list[dict]:
     """Rows of :data:`COLUMNS` for every method on meshes of size ``h0 / 2**level``.
 
     Parameters
@@ -46,6 +46,12 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
     max_dofs : dict, optional
         ``{method: n}``: skip that method's rows on meshes with more than n nodes (``lp``'s
         cost grows faster than linearly).
+    mesh : {"gmsh", "grid"}
+        ``"gmsh"``: :func:`meshes.mesh` (or ``mesher``). ``"grid"``: :func:`meshes.grid_mesh`,
+        the integer grid's cells cut by both diagonals, ``n = n0 * 2**level`` cells per unit
+        with ``n0`` the smallest multiple of the base's denominator for which ``1/n0 <= h0``;
+        the rows' ``h`` is then the cell side ``1/n``. Needs an integer, axis-parallel base
+        and ``refine=False``.
 
     Returns
     -------
@@ -61,24 +67,39 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
     for m in methods:
         if m not in METHODS:
             raise InputError(f"method {m!r} is not one of {', '.join(METHODS)}")
-    if mesher is None:
+    if mesh not in ("gmsh", "grid"):
+        raise InputError(f"mesh must be 'gmsh' or 'grid', got {mesh!r}")
+    sizes = [h0 / 2**level for level in range(levels)]
+    if mesh == "grid":
+        import meshes
+
+        if refine or mesher is not None:
+            raise InputError("mesh='grid' takes neither refine nor mesher (the grid is uniform)")
+        if base.integer is None:
+            raise InputError(f"mesh='grid' needs a base with an integer form; {base.name!r} has none")
+        d = int(base.integer.denominator)
+        n0 = d * int(np.ceil(1.0 / (h0 * d) - 1e-9))
+        sizes = [1.0 / (n0 * 2**level) for level in range(levels)]
+
+        def mesher(b, h, r):
+            return meshes.grid_mesh(b, int(round(1.0 / h)))
+    elif mesher is None:
         import meshes
 
         def mesher(b, h, r):
             return meshes.mesh(b, h, refine=r)
 
     rows = []
-    for level in range(levels):
-        h = h0 / 2**level
-        mesh = mesher(base, h, refine)
+    for level, h in enumerate(sizes):
+        msh = mesher(base, h, refine)
         for method in methods:
-            if max_dofs and mesh.p.shape[1] > max_dofs.get(method, np.inf):
+            if max_dofs and msh.p.shape[1] > max_dofs.get(method, np.inf):
                 if progress:
-                    print(f"  level {level + 1}/{levels} h={h:.4g} {method}: skipped ({mesh.p.shape[1]} nodes "
+                    print(f"  level {level + 1}/{levels} h={h:.4g} {method}: skipped ({msh.p.shape[1]} nodes "
                           f"> {max_dofs[method]})", file=sys.stderr, flush=True)
                 continue
             t0 = time.perf_counter()
-            sol = solve(mesh, norm, k, method)
+            sol = solve(msh, norm, k, method)
             seconds = time.perf_counter() - t0
             err = fem_errors(sol, base)
             rh = float("nan")

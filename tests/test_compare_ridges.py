@@ -127,7 +127,7 @@ def test_lattice_ridges_against_fem_ridges(L):
     base = meshes.parse_base("lshape")
     mask = lattice.rasterise(base, L)
     r = ridge_sites(lattice.full_pile(mask, 2), mask)
-    f = fem_ridge_comparison(base, L, r)
+    f = fem_ridge_comparison(base, L, r, mesh="gmsh")  # the grid mesh: tests/test_fem_grid.py
     # Lattice sites lie within sqrt(2)/2 spacings of the exact l1 ridges (above); the FEM ridge is
     # a chain of mesh edges of length ~h = a crossing the elements the exact ridge crosses, so
     # within one element of it: sqrt(2)/2 + 1 spacings, plus 1/16 for sampling.
