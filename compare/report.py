@@ -22,7 +22,9 @@ METRIC_KEYS = {
     "ridge_precision": "fraction of ridge sites within tau of an exact ridge",
     "ridge_recall": "fraction of exact ridge length within tau of a ridge site",
     "l2_ridge_hausdorff": "lattice spacings, against the exact l2 medial axis",
-    "fem_ridge_hausdorff": "lattice spacings, against the FEM (l1, h = a) ridges",
+    "fem_ridge_hausdorff": "lattice spacings, against the FEM (l1) ridges on the lattice's cells (fem_mesh grid) "
+                           "or a Gmsh mesh of h = a",
+    "fem_mesh": "grid: meshes.grid_mesh(base, L), cells cut by both diagonals; gmsh: meshes.mesh(base, 1/L)",
     "outflow_correlation": "Pearson, lattice outflow vs normal-ray prediction per perimeter bin (1/16 long)",
     "outflow_l1": "sum of |p - q| over the perimeter bins (0 equal, 2 disjoint)",
     "outflow_ks": "largest gap of the cumulative outflow along the perimeter",

@@ -35,7 +35,7 @@ class Config:
     binary_size: int
     binary_seeds: tuple
     binary_grains_per_site: float
-    convergence: tuple  # (spec, norm, levels)
+    convergence: tuple  # (spec, norm, levels[, mesh "gmsh" | "grid"[, methods]])
     z_c: int = 2
 
 
@@ -45,7 +45,8 @@ QUICK = Config(
     height_sizes=(32, 64, 96, 128),
     outflow_sizes={"square": (32, 64), "lshape": (32, 64), "vicsek:2": (54, 108), "disk": (64,)}, screening_size=81, screening_grains=(1, 4, 16),
     binary_size=81, binary_seeds=(0, 1, 2), binary_grains_per_site=20.0,
-    convergence=(("square", "l2", 3),),
+    convergence=(("square", "l2", 3), ("lshape", "l1", 3, "gmsh", ("hopf-lax",)),
+                 ("lshape", "l1", 3, "grid", ("hopf-lax",))),
 )
 
 FULL = Config(
@@ -58,7 +59,9 @@ FULL = Config(
                    "disk": (64, 128, 256)}, screening_size=208,
     screening_grains=(1, 2, 4, 8, 16, 32, 64), binary_size=162, binary_seeds=(0, 1, 2, 3, 4, 5),
     binary_grains_per_site=40.0,
-    convergence=(("square", "l2", 4), ("square", "l1", 4), ("lshape", "l2", 4), ("vicsek:3", "l2", 4)),
+    convergence=(("square", "l2", 4), ("square", "l1", 4), ("lshape", "l2", 4), ("vicsek:3", "l2", 4),
+                 ("lshape", "l1", 5, "gmsh", ("hopf-lax",)), ("lshape", "l1", 5, "grid", ("hopf-lax",)),
+                 ("vicsek:3", "l1", 4, "gmsh", ("hopf-lax",)), ("vicsek:3", "l1", 4, "grid", ("hopf-lax",))),
 )
 
 FIG1 = (("disk", "disk"), ("square", "square"), ("convex:7:3", "irregular convex polygon"),
@@ -246,26 +249,29 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     pr.step("continuum solvers: speed against error (scikit-fem)")
     from continuum.convergence import fitted_orders, plot_error_vs_time
 
-    conv = []
-    for spec, norm, levels in cfg.convergence:
-        rows_c = _convergence(spec, norm, levels)
+    conv, studies = [], [(*e, "gmsh", None)[:5] for e in cfg.convergence]
+    for spec, norm, levels, mesh, methods in studies:
+        rows_c = _convergence(spec, norm, levels, mesh, methods)
         for r in rows_c:
-            r["base"] = spec
+            r["base"], r["mesh"] = spec, mesh
         conv += rows_c
     with open(out / "convergence.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["base", "method", "norm", "h", "dofs", "linf", "l2", "ridge_hausdorff",
-                                          "seconds"])
+        w = csv.DictWriter(f, fieldnames=["base", "mesh", "method", "norm", "h", "dofs", "linf", "l2",
+                                          "ridge_hausdorff", "seconds"])
         w.writeheader()
         for r in conv:
             w.writerow({k: r[k] for k in w.fieldnames})
-    first = [r for r in conv if r["base"] == cfg.convergence[0][0] and r["norm"] == cfg.convergence[0][1]]
-    plot_error_vs_time(first, out / "convergence.png", title=f"{cfg.convergence[0][0]}, {cfg.convergence[0][1]}")
+
+    def study(spec, norm, mesh):
+        return [r for r in conv if (r["base"], r["norm"], r["mesh"]) == (spec, norm, mesh)]
+
+    s0 = studies[0]
+    plot_error_vs_time(study(s0[0], s0[1], s0[3]), out / "convergence.png", title=f"{s0[0]}, {s0[1]}")
     orders = []
-    for spec, norm, _ in cfg.convergence:
-        sel = [r for r in conv if r["base"] == spec and r["norm"] == norm]
-        for m, fit in fitted_orders(sel).items():
-            orders.append({"base": spec, "norm": norm, "method": m, "order_linf": fit["linf"], "order_l2": fit["l2"],
-                           "order_ridges": fit["ridge_hausdorff"]})
+    for spec, norm, _, mesh, _ in studies:
+        for m, fit in fitted_orders(study(spec, norm, mesh)).items():
+            orders.append({"base": spec, "norm": norm, "mesh": mesh, "method": m, "order_linf": fit["linf"],
+                           "order_l2": fit["l2"], "order_ridges": fit["ridge_hausdorff"]})
     summary["convergence"] = conv
     summary["convergence_orders"] = orders
 
@@ -278,11 +284,12 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     return summary
 
 
-def _convergence(spec, norm, levels):
+def _convergence(spec, norm, levels, mesh="gmsh", methods=None):
     import meshes
     from continuum.convergence import convergence_study
 
-    return convergence_study(meshes.parse_base(spec), norm, levels=levels, h0=0.1)
+    kw = {} if methods is None else {"methods": methods}
+    return convergence_study(meshes.parse_base(spec), norm, levels=levels, h0=0.1, mesh=mesh, **kw)
 
 
 def _screening_tables(s, table) -> list[str]:
@@ -322,10 +329,17 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
           table(s["ridge_convergence"], ["base", "L", "ridge_hausdorff", "hausdorff_base_units", "ridge_mean_distance",
                                          "ridge_precision", "ridge_recall", "lattice_junctions", "continuum_junctions",
                                          "lattice_end_points", "continuum_end_points"]),
-          "Against the FEM ridges (scikit-fem `hopf-lax`, l1, mesh size h = a, gradient turn > 30 degrees; "
-          "`compare.ridges.fem_ridge_comparison`). Tolerance asserted on lshape: sqrt(2)/2 + 1 + 1/16 = 1.77 "
-          "spacings (lattice within half a diagonal of the exact ridge, FEM ridge edges within one element).", "",
-          table(s["ridge_convergence"], ["base", "L", "fem_ridge_hausdorff", "fem_ridge_mean_distance",
+          "Against the FEM ridges (scikit-fem `hopf-lax`, l1, gradient turn > 30 degrees; "
+          "`compare.ridges.fem_ridge_comparison`) on the lattice's own cells cut by both diagonals "
+          "(`meshes.grid_mesh(base, L)`, column fem_mesh = grid) where the base is integer and axis-parallel "
+          "and L a multiple of its denominator, else on a Gmsh mesh of h = a. On the grid the l1 pile's kinks "
+          "along grid lines and diagonals are mesh edges: tolerance (tests/test_fem_grid.py) sqrt(2)/2 + 1/16 = "
+          f"{tol_half:.3f} spacings on square, vicsek:2, vicsek:3 (measured 0.65-0.67 at every L; on Gmsh meshes "
+          "vicsek:2 drifted 3.0/5.6/5.6, vicsek:3 0.8/3.0/4.2); sqrt(2)/2 + 1 + 1/16 = 1.77 on lshape, whose "
+          "slope-1/2 crests (between the reflex corner's wedge and a side) cross the cells. minkowski:2 has such "
+          "crests at many corners: the FEM misses short pieces of them (2.3/5.2/3.0 spacings, Gmsh 3.6/7.1/10.6); "
+          "not asserted.", "",
+          table(s["ridge_convergence"], ["base", "L", "fem_mesh", "fem_ridge_hausdorff", "fem_ridge_mean_distance",
                                          "fem_ridge_precision", "fem_ridge_recall", "fem_junctions", "fem_end_points",
                                          "fem_dofs", "fem_seconds"]),
           "## Figure 5: the fractal base's ridge network at z_c = 2", "",
@@ -373,10 +387,15 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
           table(s["segregation"], ["base", "L", "source", "valley", "valley_std", "ridge", "ridge_std", "contrast",
                                    "contrast_std", "seeds"]),
           "## Continuum solvers: speed against error", "",
-          "scikit-fem on Gmsh meshes, h halved per level; errors of h against `continuum.exact_distance`, ridge "
-          "Hausdorff against `continuum.exact_ridges` (continuum.convergence). Fitted orders (slope of log error "
-          "against log h):", "",
-          table(s["convergence_orders"], ["base", "norm", "method", "order_linf", "order_l2", "order_ridges"]),
-          table(s["convergence"], ["base", "norm", "method", "h", "dofs", "linf", "l2", "ridge_hausdorff", "seconds"]),
+          "scikit-fem on Gmsh meshes (mesh = gmsh) or on the integer grid's cells cut by both diagonals (mesh = "
+          "grid, `meshes.grid_mesh`, h = the cell side), h halved per level; errors of h against "
+          "`continuum.exact_distance`, ridge Hausdorff against `continuum.exact_ridges` (continuum.convergence). "
+          "l1 on the grid: round-off where every kink is a grid line or diagonal (vicsek:3 from n = 54 on, so its "
+          "fitted 'order' only measures the drop to round-off), "
+          "first order on lshape (its slope-1/2 crests cut cells); on Gmsh meshes the valleys cut elements too "
+          "and L-infinity drops to order ~0.6. Fitted orders (slope of log error against log h):", "",
+          table(s["convergence_orders"], ["base", "norm", "mesh", "method", "order_linf", "order_l2", "order_ridges"]),
+          table(s["convergence"], ["base", "norm", "mesh", "method", "h", "dofs", "linf", "l2", "ridge_hausdorff",
+                                   "seconds"]),
           "![convergence](convergence.png)", ""]
     return md
