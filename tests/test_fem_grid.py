@@ -100,3 +100,21 @@ def test_cli_convergence_grid(tmp_path, capsys):
     assert "grid mesh" in (out / "convergence.md").read_text()
     assert main(["continuum", "convergence", "disk", "--mesh", "grid", "--out", str(tmp_path / "x")]) == 2
     assert "integer form" in capsys.readouterr().err.strip().splitlines()[-1]
+
+
+@pytest.mark.parametrize("h", [0.025, 0.0125, 0.00625])
+def test_gmsh_l1_error_sits_on_the_valleys(h):
+    # Why l1 converges at ~0.6 on Gmsh meshes (README, continuum): the pile kinks convexly on
+    # the axis lines x = 1/2, y = 1/2 through lshape's reflex corner (valleys, which are
+    # characteristics), a P1 chord over a convex kink lies above it, and the scheme carries that
+    # overestimate down the valley. So the largest error is an overestimate on a node of a
+    # valley line (within one element, h, of it).
+    from continuum import exact_distance, solve
+
+    base = meshes.parse_base("lshape")
+    m = meshes.mesh(base, h)
+    e = solve(m, "l1").h - exact_distance(base, m.p.T, "l1")
+    k = np.argmax(np.abs(e))
+    x, y = m.p[:, k]
+    assert e[k] > 0
+    assert (abs(x - 0.5) <= h and y <= 0.5) or (abs(y - 0.5) <= h and x <= 0.5), (x, y)
