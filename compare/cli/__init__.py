@@ -22,8 +22,19 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def _version() -> str:
+    import importlib.metadata
+
+    try:
+        return importlib.metadata.version("fractal-sandpiles")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
+        return "unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="sandpile", description=__doc__)
+    parser = _Parser(prog="sandpile", description="Sandpiles on fractal bases: the rolling-grain lattice automaton, "
+                     "the continuum critical-slope pile, and their cross-checks. 'sandpile SUB --help' for one command.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f"compare.cli.{name}").register(sub)
