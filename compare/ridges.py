@@ -269,7 +269,7 @@ def fem_mesh_kind(base, size: int, norm: str = "l1") -> str:
 
 
 def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", method: str = "hopf-lax",
-                         angle: float = 30.0, tau: float = 1.0, mesh: str = "auto") -> dict:
+                         angle: float = 30.0, tau: float = 1.0, mesh: str = "auto", grid_sub: int = 1) -> dict:
     """Lattice ridge sites against the ridges of a scikit-fem solution on a mesh of size ``h = a``.
 
     The mesh resolves the lattice's scale: for ``norm="l1"`` (the automaton's limit) on a base
@@ -283,6 +283,11 @@ def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", metho
     mesh : {"auto", "grid", "gmsh"}
         ``"auto"`` picks with :func:`fem_mesh_kind`; ``"grid"`` on a base that does not allow it
         raises ``InputError`` (from ``meshes.grid_mesh``).
+    grid_sub : int
+        Grid cells per lattice spacing (``meshes.grid_mesh(base, grid_sub * size)``). With 2 the
+        crests of slope 1/2 (reflex corner against a side) are resolved twice as finely:
+        measured on minkowski:2 at L = 52/104/208, Hausdorff 2.35/5.16/2.97 spacings (1) against
+        1.83/2.06/2.06 (2), which is the lattice's own distance to the exact ridges.
 
     Returns
     -------
@@ -301,7 +306,9 @@ def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", metho
     if mesh not in ("auto", "grid", "gmsh"):
         raise InputError(f"mesh must be 'auto', 'grid' or 'gmsh', got {mesh!r}")
     kind = fem_mesh_kind(base, size, norm) if mesh == "auto" else mesh
-    mesh = meshes.grid_mesh(base, size) if kind == "grid" else meshes.mesh(base, 1.0 / size)
+    if isinstance(grid_sub, bool) or not isinstance(grid_sub, (int, np.integer)) or grid_sub < 1:
+        raise InputError(f"grid_sub must be a positive integer, got {grid_sub!r}")
+    mesh = meshes.grid_mesh(base, int(grid_sub) * size) if kind == "grid" else meshes.mesh(base, 1.0 / size)
     sol = solve(mesh, norm, 1.0, method)
     fr = fem_ridges(sol, angle)
     polys = [r.points for r in fr.ridges]

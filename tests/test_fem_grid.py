@@ -58,6 +58,20 @@ def test_grid_fem_ridges_on_lshape(L):
     assert f["fem_ridge_precision"] >= 0.98 and f["fem_ridge_recall"] == 1.0
 
 
+@pytest.mark.parametrize("L", [104, 208])
+def test_grid_fem_ridges_on_minkowski_half_cells(L):
+    # Lattice sites are within sqrt(5) + 1/16 spacings of the exact l1 ridges both ways (weak
+    # knight-direction crests, tests/test_compare_ridges.py); on cells of side a/2 the FEM crests
+    # are within one such cell diagonal, sqrt(2)/2 spacings, of the exact ones (where they cross
+    # the cells; exact where they are cell edges). Triangle inequality: sqrt(5) + 1/16 + sqrt(2)/2.
+    # Measured 2.06 at both L; on cells of side a: 5.16 (L = 104), 2.97 (208); Gmsh 7.1, 10.6.
+    base = meshes.parse_base("minkowski:2")
+    f = fem_ridge_comparison(base, L, lattice_ridges(base, L), grid_sub=2)
+    assert f["fem_mesh"] == "grid" and f["fem_dofs"] == meshes.grid_mesh(base, 2 * L).p.shape[1]
+    assert f["fem_ridge_hausdorff"] <= np.sqrt(5) + 1 / 16 + np.sqrt(2) / 2
+    assert f["fem_ridge_precision"] >= 0.95 and f["fem_ridge_recall"] >= 0.95
+
+
 def test_mesh_choice():
     assert fem_mesh_kind(meshes.parse_base("vicsek:2"), 54) == "grid"
     assert fem_mesh_kind(meshes.parse_base("vicsek:2"), 64) == "gmsh"  # not a multiple of 9
@@ -68,6 +82,8 @@ def test_mesh_choice():
     assert f["fem_mesh"] == "gmsh"
     with pytest.raises(meshes.InputError, match="mesh must be"):
         fem_ridge_comparison(base, 16, lattice_ridges(base, 16), mesh="fine")
+    with pytest.raises(meshes.InputError, match="grid_sub"):
+        fem_ridge_comparison(base, 16, lattice_ridges(base, 16), grid_sub=0)
 
 
 def test_l1_convergence_grid_against_gmsh():
