@@ -7,12 +7,14 @@ outside it, and the inside cells tile the base exactly. Each cell becomes four t
 a centre node (the cell cut by both of its diagonals).
 
 Why this mesh: the :math:`\ell^1` pile :math:`k\,d_1(x, \partial\Omega)` of such a base is
-piecewise affine with kinks along grid lines (the valleys continuing the sides at reflex
-corners) and, where the two nearest features are parallel sides or a side and a corner at a
-half-integer offset, along grid diagonals (the ridges). Both are edges of this mesh, so there
-the pile is P1 and the FEM schemes reproduce it to round-off. Kinks of other slopes (e.g. the
-slope-1/2 ridge between a reflex corner's wedge and a side, on ``lshape``) cut the elements and
-leave a first-order error in a band along them.
+piecewise affine. Its valleys (convex kinks continuing the sides at reflex corners) are grid
+lines; its crests between two perpendicular sides are grid diagonals, and between two parallel
+sides an even number of cells apart grid lines. All of these are mesh edges, so there the pile is
+P1 and the FEM schemes reproduce it to round-off (square, vicsek:L from ``n = 2 * denominator``).
+Other crests cut the cells and leave a first-order error in a band along them: midlines of arms
+an odd number of cells wide (through the cell centres) and the slope-1/2 crests between a reflex
+corner's wedge and a far side (``lshape``, ``minkowski:L``), which no mesh of grid lines and
+diagonals has as edges.
 
 Inside test: exact, in integers. With the grid lines :math:`X = 0 \dots n`, every vertical
 polygon edge at :math:`X` from row :math:`j_0` to :math:`j_1` adds its orientation (+1 upwards)
