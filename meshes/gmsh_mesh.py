@@ -29,6 +29,7 @@ import numpy as np
 
 from meshes.base import Base
 from meshes.cache import cache_dir, cache_key
+from meshes.embed import embedded_segments, snap_to_segments
 from meshes.errors import GeometryError, InputError
 
 __all__ = ["MAX_ELEMENTS", "mesh", "mesh_file", "packaged_mesh", "read_msh"]
@@ -50,7 +51,7 @@ def _check_h(h, what: str) -> float:
     return v
 
 
-def _options(base: Base, h, refine, h_min, radius, points, curves) -> dict:
+def _options(base: Base, h, refine, h_min, radius, points, curves, embed=None) -> dict:
     h = _check_h(h, "h")
     if h > 1:
         raise InputError(f"mesh: h = {h:g} exceeds the base's size 1 (bounding box longer side)")
@@ -94,6 +95,7 @@ def _options(base: Base, h, refine, h_min, radius, points, curves) -> dict:
         "h_min": hm if refined else None,
         "radius": [r0, r1] if refined else None,
         "targets": targets,
+        **({"embed": embedded_segments(base, embed)} if embed is not None else {}),
     }
 
 
@@ -116,15 +118,27 @@ def _gmsh_build(base: Base, opt: dict, path: Path) -> None:
             ring_lines.append(lines)
             ring_points.append(pts)
         surface = geo.addPlaneSurface(loops)
+        # Embedded segments share geometry points with the polygon and with one another.
+        point_tag = {(float(x), float(y)): tag for ring, pts in zip(base.rings, ring_points)
+                     for (x, y), tag in zip(ring, pts)}
+        embedded = []
+        for seg in opt.get("embed", ()):
+            ends = []
+            for x, y in seg:
+                key = (float(x), float(y))
+                if key not in point_tag:
+                    point_tag[key] = geo.addPoint(key[0], key[1], 0.0, h)
+                ends.append(point_tag[key])
+            embedded.append(geo.addLine(*ends))
         target_tags = []
         if opt["refined"]:
-            # Targets that are polygon vertices reuse their geometry point (no orphan nodes).
-            index = {(float(x), float(y)): tag for ring, pts in zip(base.rings, ring_points)
-                     for (x, y), tag in zip(ring, pts)}
+            # Targets that are polygon vertices (or embedded points) reuse their geometry point.
             for x, y in opt["targets"]:
-                tag = index.get((float(x), float(y)))
+                tag = point_tag.get((float(x), float(y)))
                 target_tags.append(tag if tag is not None else geo.addPoint(float(x), float(y), 0.0, h))
         geo.synchronize()
+        if embedded:
+            gmsh.model.mesh.embed(1, embedded, 2, surface)
         gmsh.model.addPhysicalGroup(2, [surface], name="domain")
         for k, lines in enumerate(ring_lines):
             gmsh.model.addPhysicalGroup(1, lines, tag=k + 1, name="shell" if k == 0 else f"hole{k - 1}")
@@ -240,11 +254,12 @@ def _snap_vertices(base: Base, mt):
     return dataclasses.replace(mt, doflocs=p)
 
 
-def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool):
+def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool, embed=None):
     """``(path, MeshTri)``: from the cache, or meshed, checked and stored."""
     if not isinstance(base, Base):
         raise InputError(f"mesh: expected a meshes.Base, got {type(base).__name__}")
-    opt = _options(base, h, refine, h_min, radius, points, curves)
+    opt = _options(base, h, refine, h_min, radius, points, curves, embed)
+    segs = opt.get("embed", np.empty((0, 2, 2)))
     if cache:
         folder = cache_dir()
         try:
@@ -254,7 +269,7 @@ def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool):
         path = folder / f"{cache_key(base, opt)}.msh"
         if path.exists():
             try:
-                return path, _snap_vertices(base, read_msh(path))
+                return path, snap_to_segments(_snap_vertices(base, read_msh(path)), segs)
             except InputError:  # a damaged cache entry (e.g. a disk filled up): mesh again
                 path.unlink(missing_ok=True)
     else:
@@ -263,21 +278,21 @@ def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool):
         _gmsh_build(base, opt, path)
     mt = read_msh(path)
     _check(base, mt, path)
-    return path, _snap_vertices(base, mt)
+    return path, snap_to_segments(_snap_vertices(base, mt), segs)
 
 
 def mesh_file(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points=None, curves=None,
-              cache: bool = True) -> Path:
+              cache: bool = True, embed=None) -> Path:
     """Mesh ``base`` (or find it in the cache) and return the ``.msh`` path.
 
     Parameters are those of :func:`mesh`. With ``cache=False`` the file goes to a fresh
     temporary folder that the caller owns.
     """
-    return _mesh(base, h, refine, h_min, radius, points, curves, cache)[0]
+    return _mesh(base, h, refine, h_min, radius, points, curves, cache, embed)[0]
 
 
 def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points=None, curves=None,
-         cache: bool = True):
+         cache: bool = True, embed=None):
     """A triangle mesh of ``base`` as a ``skfem.MeshTri`` with boundary facets tagged.
 
     Parameters
@@ -298,7 +313,12 @@ def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points
         Extra refinement polylines, e.g. ridges; sampled at ``h_min / 2``.
     cache : bool
         Reuse / store the ``.msh`` in :func:`meshes.cache.cache_dir`, keyed by the vertices
-        and all the options above.
+        and all the options above (the embedded segments included).
+    embed : sequence of array_like (n, 2), optional
+        Polylines in the closed base (e.g. the l1 valleys, which start at reflex corners) to
+        make mesh edges: noded at their crossings (:func:`meshes.embed.embedded_segments`),
+        embedded in the surface (``gmsh.model.mesh.embed``); nodes on them are put exactly on
+        them. They are interior edges: the boundary tags do not change.
 
     Returns
     -------
@@ -308,11 +328,11 @@ def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points
     Raises
     ------
     InputError
-        Bad ``h`` or refinement options, or too many elements requested.
+        Bad ``h``, refinement or embedding options, or too many elements requested.
     GeometryError
-        Gmsh failed, or its mesh does not tile the base.
+        Gmsh failed, its mesh does not tile the base, or an embedded line leaves the base.
     """
-    return _mesh(base, h, refine, h_min, radius, points, curves, cache)[1]
+    return _mesh(base, h, refine, h_min, radius, points, curves, cache, embed)[1]
 
 
 def packaged_mesh(name: str):
