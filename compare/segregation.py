@@ -66,7 +66,8 @@ def segregation_study(base, size: int, z=(5, 4, 3, 3), mix: float = 0.5, *, seed
     -------
     dict
         ``valley_mean``, ``valley_std``, ``ridge_mean``, ``ridge_std``, ``contrast_mean``
-        (valley minus ridge), ``contrast_std``, ``per_seed`` (list of dicts), the parameters, and
+        (valley minus ridge), ``contrast_std`` (sample standard deviations over the seeds whose
+        region was covered, ``valley_n``/``ridge_n``/``contrast_n`` of them), ``per_seed`` (list of dicts), the parameters, and
         ``example`` (the first seed's ``top_species``, ``height``, ``section``, ``valley``, ``ridge``).
     """
     import lattice
@@ -90,13 +91,18 @@ def segregation_study(base, size: int, z=(5, 4, 3, 3), mix: float = 0.5, *, seed
     v = np.array([p["valley"] for p in per])
     g = np.array([p["ridge"] for p in per])
 
-    def mean_std(x):  # over the seeds whose region was covered at all
+    def mean_std(x):
+        # Over the seeds whose region was covered at all (their number is returned as ``*_n``);
+        # the spread is the sample standard deviation (ddof = 1, as in compare.sweep.stats),
+        # NaN when fewer than two seeds count: one value has no spread.
         x = x[np.isfinite(x)]
-        return (float(x.mean()), float(x.std())) if len(x) else (float("nan"), float("nan"))
+        mean = float(x.mean()) if len(x) else float("nan")
+        return mean, (float(x.std(ddof=1)) if len(x) > 1 else float("nan")), int(len(x))
 
-    (vm, vs), (gm, gs), (cm, cs) = mean_std(v), mean_std(g), mean_std(v - g)
+    (vm, vs, vn), (gm, gs, gn), (cm, cs, cn) = mean_std(v), mean_std(g), mean_std(v - g)
     return {
         "valley_mean": vm, "valley_std": vs, "ridge_mean": gm, "ridge_std": gs, "contrast_mean": cm, "contrast_std": cs,
+        "valley_n": vn, "ridge_n": gn, "contrast_n": cn,
         "per_seed": per, "z": list(map(int, z)), "mix": float(mix), "size": int(size),
         "grains_per_site": float(grains_per_site), "source": source, "example": example,
     }

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 import lattice
 import meshes
@@ -50,7 +51,27 @@ def test_segregation_regions_and_fractions(rng):
 
 
 def test_segregation_study_runs_and_reports_spread():
-    s = segregation_study(meshes.parse_base("vicsek:2"), 27, seeds=(0, 1), grains_per_site=5)
-    assert len(s["per_seed"]) == 2
-    assert 0 <= s["valley_mean"] <= 1 and s["valley_std"] >= 0
+    base = meshes.parse_base("vicsek:2")
+    seeds = (0, 1, 2)
+    s = segregation_study(base, 27, seeds=seeds, grains_per_site=5)
+    assert len(s["per_seed"]) == 3
     assert s["example"]["section"].shape[0] == 27
+    # Recomputed from the runs directly: the fraction of covered region sites topped by species 1.
+    mask = lattice.rasterise(base, 27)
+    valley, ridge = segregation_regions(base, mask, 27)
+    G = round(5 * mask.sum())
+    v, g = [], []
+    for seed in seeds:
+        r = lattice.run_binary(base, (5, 4, 3, 3), 0.5, size=27, stop=f"grains={G}", seed=seed)
+        cov = r.height > 0
+        v.append(np.count_nonzero((r.top_species == 1) & valley & cov) / np.count_nonzero(valley & cov))
+        g.append(np.count_nonzero((r.top_species == 1) & ridge & cov) / np.count_nonzero(ridge & cov))
+    v, g = np.array(v), np.array(g)
+    # Means and sample standard deviations (ddof = 1) of a few numbers in [0, 1]: round-off only.
+    for key, x in (("valley", v), ("ridge", g), ("contrast", v - g)):
+        assert s[f"{key}_n"] == 3
+        assert_allclose(s[f"{key}_mean"], x.mean(), rtol=0, atol=1e-15)
+        assert_allclose(s[f"{key}_std"], x.std(ddof=1), rtol=0, atol=1e-15)
+    assert s["valley_std"] > 0  # the seeds differ: a spread of zero would mean one run counted thrice
+    one = segregation_study(base, 27, seeds=(0,), grains_per_site=5)
+    assert np.isnan(one["valley_std"]) and one["valley_mean"] == v[0]  # one seed: no spread to report
