@@ -16,8 +16,10 @@ def test_solve_writes_vtu_geojson_metrics(tmp_path):
     for key in ("linf", "l2", "ridge_hausdorff", "dofs", "seconds_solve", "method", "k", "norm"):
         assert key in m
     assert m["method"] == "hopf-lax" and m["norm"] == "l1" and m["k"] == 0.5
-    # First order: about half a cell times k at h = 0.05 (the L-shape's error is 0.5 h).
-    assert 0 < m["linf"] < 0.5 * 0.05
+    # First order: C k h with C = 0.536 measured at h = 0.05 (0.0134 at k = 0.5, 0.0268 at k = 1;
+    # Gmsh's mesh is deterministic), bounded by 0.6 k h: an error doubled, or k dropped from the
+    # solve or the reference, fails.
+    assert 0 < m["linf"] < 0.6 * 0.5 * 0.05
     from continuum.io import read_solution_vtu
 
     p, t, h, g = read_solution_vtu(out / "solution.vtu")
