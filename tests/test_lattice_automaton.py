@@ -31,6 +31,10 @@ def check_invariants(res):
     assert np.all(res.height <= lattice.full_pile(res.mask, zmax, res.params["neighbours"]))
     inner = res.outflow[1:-1, 1:-1]
     assert np.all(inner[res.mask] == 0), "outflow only on sinks"
+    # ... and only on sinks one step (of the run's move set) from the base: the perimeter sinks
+    # that active_perimeter_fraction counts.
+    per = naive_perimeter_sinks(res.mask, res.params["neighbours"])
+    assert np.all(per[res.outflow > 0]), "outflow on a sink no grain can step onto"
     s = res.series
     assert np.all(np.diff(s["grains"]) > 0)
     assert s["grains"][-1] == res.grains_dropped and s["volume"][-1] == res.volume
@@ -39,6 +43,25 @@ def check_invariants(res):
         for i, j in zip(*np.nonzero(res.height)):
             assert res.top_species[i, j] == res.column(i, j)[-1]
         assert np.all(res.top_species[res.height == 0] == 0)
+
+
+def naive_perimeter_sinks(mask, neighbours):
+    """Padded grid of the sinks one step (4 or 8 neighbours) from a base site, by loops."""
+    L, M = mask.shape
+    out = np.zeros((L + 2, M + 2), bool)
+    steps = nl.ORDER[:neighbours]
+    for i in range(-1, L + 1):
+        for j in range(-1, M + 1):
+            if 0 <= i < L and 0 <= j < M and mask[i, j]:
+                continue
+            out[i + 1, j + 1] = any(0 <= i + di < L and 0 <= j + dj < M and mask[i + di, j + dj] for di, dj in steps)
+    return out
+
+
+@pytest.mark.parametrize("name", sorted(MASKS))
+@pytest.mark.parametrize("nb", [4, 8])
+def test_perimeter_sinks_match_naive(name, nb):
+    np.testing.assert_array_equal(lattice.perimeter_sinks(MASKS[name], nb), naive_perimeter_sinks(MASKS[name], nb))
 
 
 def compare_with_twin(res, tw):
