@@ -212,6 +212,23 @@ def test_binary_observables():
     # The profile re-weighted by grains per distance is the overall fraction (a sum of O(1) terms).
     np.testing.assert_allclose(np.nansum(prof["fraction_all"] * prof["grains"]) / r.volume, m["species1_fraction"],
                                rtol=0, atol=ROUNDOFF)
+    # Per distance, from the columns one by one and the Dijkstra twin's taxicab distance to a sink
+    # (the identity above holds for any binning, so it cannot tell a wrong distance).
+    d = nl.naive_full_pile(mask, 1, 4)
+    n = int(d.max())
+    grains, ones, tops, top1 = (np.zeros(n + 1) for _ in range(4))
+    for i, j in zip(*np.nonzero(mask)):
+        col = r.column(i, j).tolist()
+        grains[d[i, j]] += len(col)
+        ones[d[i, j]] += col.count(1)
+        if col:
+            tops[d[i, j]] += 1
+            top1[d[i, j]] += col[-1] == 1
+    np.testing.assert_array_equal(prof["d"], np.arange(1, n + 1))
+    np.testing.assert_array_equal(prof["grains"], grains[1:])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        np.testing.assert_allclose(prof["fraction_all"], ones[1:] / grains[1:], rtol=0, atol=ROUNDOFF)
+        np.testing.assert_allclose(prof["fraction_top"], top1[1:] / tops[1:], rtol=0, atol=ROUNDOFF)
 
 
 @pytest.mark.parametrize(
