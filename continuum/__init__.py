@@ -7,6 +7,7 @@ from continuum.fem_ridges import FemRidges, fem_ridges
 from continuum.geojson import ridges_to_geojson
 from continuum.p1 import P1Mesh
 from continuum.solve import FemSolution, solve
+from continuum.valley_lines import ValleyLine, axis_crests, l1_valleys
 from continuum.valleys import Valley, valleys
 
 __all__ = [
@@ -19,9 +20,12 @@ __all__ = [
     "SegmentIndex",
     "SolverError",
     "Valley",
+    "ValleyLine",
+    "axis_crests",
     "exact_distance",
     "exact_ridges",
     "fem_ridges",
+    "l1_valleys",
     "nearest_segment",
     "ridges_to_geojson",
     "solve",

@@ -9,10 +9,12 @@ import numpy as np
 
 from meshes.errors import InputError
 
-__all__ = ["COLUMNS", "convergence_study", "fitted_orders", "markdown_table", "plot_error_vs_time"]
+__all__ = ["COLUMNS", "MESHES", "convergence_study", "fitted_orders", "markdown_table", "plot_error_vs_time"]
 
 #: Columns of ``convergence.csv``, one row per method and level.
 COLUMNS = ("method", "norm", "h", "dofs", "linf", "l2", "ridge_hausdorff", "seconds")
+#: Mesh kinds of :func:`convergence_study`.
+MESHES = ("gmsh", "gmsh-valleys", "gmsh-kinks", "grid")
 
 
 def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscosity"), levels: int = 5,
@@ -46,8 +48,12 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
     max_dofs : dict, optional
         ``{method: n}``: skip that method's rows on meshes with more than n nodes (``lp``'s
         cost grows faster than linearly).
-    mesh : {"gmsh", "grid"}
-        ``"gmsh"``: :func:`meshes.mesh` (or ``mesher``). ``"grid"``: :func:`meshes.grid_mesh`,
+    mesh : {"gmsh", "gmsh-valleys", "gmsh-kinks", "grid"}
+        ``"gmsh"``: :func:`meshes.mesh` (or ``mesher``). ``"gmsh-valleys"``: the same with the
+        l1 valleys (:func:`continuum.valley_lines.l1_valleys`) embedded as mesh edges, whatever
+        ``norm`` (the l2 pile does not kink there, so it only matters for l1). ``"gmsh-kinks"``:
+        the valleys and the axis-parallel l1 crests (:func:`continuum.valley_lines.axis_crests`),
+        the other kinks that run along l1 characteristics. ``"grid"``: :func:`meshes.grid_mesh`,
         the integer grid's cells cut by both diagonals, ``n = n0 * 2**level`` cells per unit
         with ``n0`` the smallest multiple of the base's denominator for which ``1/n0 <= h0``;
         the rows' ``h`` is then the cell side ``1/n``. Needs an integer, axis-parallel base
@@ -67,8 +73,8 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
     for m in methods:
         if m not in METHODS:
             raise InputError(f"method {m!r} is not one of {', '.join(METHODS)}")
-    if mesh not in ("gmsh", "grid"):
-        raise InputError(f"mesh must be 'gmsh' or 'grid', got {mesh!r}")
+    if mesh not in MESHES:
+        raise InputError(f"mesh must be one of {', '.join(MESHES)}, got {mesh!r}")
     sizes = [h0 / 2**level for level in range(levels)]
     if mesh == "grid":
         import meshes
@@ -83,6 +89,16 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
 
         def mesher(b, h, r):
             return meshes.grid_mesh(b, int(round(1.0 / h)))
+    elif mesh in ("gmsh-valleys", "gmsh-kinks"):
+        import meshes
+        from continuum.valley_lines import axis_crests, l1_valleys
+
+        if mesher is not None:
+            raise InputError(f"mesh={mesh!r} takes no mesher (it calls meshes.mesh with embed=)")
+        lines = [v.points for v in l1_valleys(base)] + (axis_crests(base) if mesh == "gmsh-kinks" else [])
+
+        def mesher(b, h, r):
+            return meshes.mesh(b, h, refine=r, embed=lines)
     elif mesher is None:
         import meshes
 

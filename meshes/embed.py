@@ -55,12 +55,22 @@ def embedded_segments(base: Base, polylines) -> np.ndarray:
 
     lines = []
     for k, c in enumerate(polylines):
-        c = np.asarray(c, dtype=float)
+        c = np.array(c, dtype=float)
         if c.ndim != 2 or c.shape[1] != 2 or len(c) < 2 or not np.isfinite(c).all():
             raise InputError(f"mesh: embedded line {k} must be a finite (n >= 2, 2) polyline")
-        lines.append(shapely.LineString(c))
+        lines.append(c)
     if not lines:
         return np.empty((0, 2, 2))
+    # Ends computed in floats (a ridge reaching a corner) miss the vertex by ulps: snap them.
+    from scipy.spatial import cKDTree
+
+    verts = np.vstack(base.rings)
+    tree = cKDTree(verts)
+    for c in lines:
+        d, i = tree.query(c, distance_upper_bound=MERGE)
+        c[np.isfinite(d)] = verts[i[np.isfinite(d)]]
+    polylines = lines
+    lines = [shapely.LineString(c) for c in lines]
     poly = base.to_shapely()
     boundary = poly.boundary
     for k, line in enumerate(lines):
@@ -74,7 +84,6 @@ def embedded_segments(base: Base, polylines) -> np.ndarray:
         xy = np.asarray(part.coords)
         segs += [(a, b) for a, b in zip(xy[:-1], xy[1:]) if (a != b).any()]
     # Base vertices on a segment must become nodes of it (Gmsh needs a shared geometry point).
-    verts = np.vstack(base.rings)
     vpts = shapely.points(verts)
     out = []
     for a, b in segs:
@@ -83,7 +92,7 @@ def embedded_segments(base: Base, polylines) -> np.ndarray:
         inner = list(verts[on])
         chain = [a, *sorted(inner, key=lambda v: float((v - a) @ (b - a))), b]
         out += [sorted([tuple(u), tuple(w)]) for u, w in zip(chain[:-1], chain[1:])]
-    return _merge(np.array(out, dtype=float).reshape(-1, 2, 2), [verts, *(np.asarray(c) for c in polylines)])
+    return _merge(np.array(out, dtype=float).reshape(-1, 2, 2), [verts, *polylines])
 
 
 def _merge(segs: np.ndarray, given) -> np.ndarray:

@@ -31,8 +31,9 @@ def register(subparsers) -> None:
     p.add_argument("--levels", type=int, default=5, help="number of meshes (default 5)")
     p.add_argument("--h0", type=positive_float, default=0.1, help="coarsest target edge length (default 0.1)")
     p.add_argument("--k", type=positive_float, default=1.0)
-    p.add_argument("--mesh", choices=("gmsh", "grid"), default="gmsh",
-                   help="gmsh: unstructured (default); grid: the integer grid's cells cut by both diagonals "
+    p.add_argument("--mesh", choices=("gmsh", "gmsh-valleys", "gmsh-kinks", "grid"), default="gmsh",
+                   help="gmsh: unstructured (default); gmsh-valleys: the same with the l1 valleys (axis lines "
+                   "from the reflex corners) as mesh edges; gmsh-kinks: valleys and axis-parallel l1 crests; grid: the integer grid's cells cut by both diagonals "
                    "(integer, axis-parallel bases; h is rounded down to 1/n, n a multiple of the denominator)")
     p.add_argument("--lp-max-dofs", type=int, default=10_000, metavar="N",
                    help="no lp rows on meshes with more than N nodes (its cost is superlinear; default 10000)")
@@ -59,7 +60,9 @@ def run(args) -> int:
     rows = convergence_study(base, args.norm, args.method, args.levels, args.h0, args.refine, args.k,
                              args.angle, progress=True, max_dofs={"lp": args.lp_max_dofs}, mesh=args.mesh)
     title = f"{args.spec}, norm {args.norm}, k = {args.k:g}" + (", refined at reflex corners" if args.refine else "")
-    title += ", grid mesh (cells cut by both diagonals)" if args.mesh == "grid" else ""
+    title += {"grid": ", grid mesh (cells cut by both diagonals)",
+              "gmsh-valleys": ", l1 valleys embedded as mesh edges",
+              "gmsh-kinks": ", l1 valleys and axis-parallel crests embedded as mesh edges"}.get(args.mesh, "")
     with atomic_dir(args.out) as tmp:
         with open(tmp / "convergence.csv", "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=COLUMNS)

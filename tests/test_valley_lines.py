@@ -1,0 +1,101 @@
+"""The l1 valley lines (``continuum.valley_lines``) and meshes that have them as edges."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import meshes
+from continuum.convergence import convergence_study, fitted_orders
+from continuum.exact_distance import exact_distance
+from continuum.valley_lines import END_TOL, axis_crests, l1_valleys
+from tolerances import FEM_ORDER_TOL, ROUNDOFF
+
+
+def _notch():
+    # A convex hexagon with one reflex notch whose sides are oblique, one of them at 45 degrees.
+    return meshes.make_base(np.array([[0, 0], [1, 0.1], [0.9, 0.8], [0.55, 0.45], [0.3, 0.9], [0, 0.6]]),
+                            name="notch")
+
+
+def test_lshape_valleys_closed_form():
+    # The reflex corner (1/2, 1/2); the valleys continue its sides, x = 1/2 down and y = 1/2
+    # left, until the bottom (left) side is as near as the corner: t = 1/2 - t, t = 1/4.
+    vs = l1_valleys(meshes.parse_base("lshape"))
+    assert len(vs) == 2
+    ends = sorted(tuple(v.points[1]) for v in vs)
+    assert_allclose(ends, [(0.25, 0.5), (0.5, 0.25)], rtol=0, atol=END_TOL)
+    for v in vs:
+        assert (v.corner == [0.5, 0.5]).all() and v.vertex == 3
+        assert_allclose(v.length, 0.25, rtol=0, atol=END_TOL)
+    assert axis_crests(meshes.parse_base("lshape")) == []  # its axis crests are flat (y = 1/4 in the arm)
+
+
+@pytest.mark.parametrize("base", [meshes.parse_base("koch:2"), _notch(), meshes.parse_base("vicsek:2")],
+                         ids=["koch:2", "notch", "vicsek:2"])
+def test_valleys_are_convex_kinks_while_the_corner_is_nearest(base):
+    vs = l1_valleys(base)
+    assert len(vs) >= len(base.reflex_vertices)  # at least one valley per reflex corner
+    kinked = 0
+    for v in vs:
+        u, c, T = v.direction, v.corner, v.length
+        # On the valley the corner is the nearest feature: d1 = t exactly (round-off) ...
+        t = T * np.array([0.2, 0.5, 0.8])
+        p = c + t[:, None] * u
+        assert_allclose(exact_distance(base, p, "l1"), t, rtol=0, atol=ROUNDOFF)
+        # ... and just past the end it is not: t - d1 has grown past round-off. The end is
+        # where equality stops, within the bisection's END_TOL (rate of growth >= 0.1 here).
+        past = c + (T + 100 * END_TOL) * u
+        assert (T + 100 * END_TOL) - exact_distance(base, past[None], "l1")[0] > 10 * END_TOL - ROUNDOFF
+        # A convex kink across the line: second difference >= 0 (d1 is piecewise affine, so
+        # exactly eps * jump), at eps well inside the pieces (1e-3 T).
+        n = np.array([-u[1], u[0]])
+        eps = 1e-3 * T
+        d = [exact_distance(base, p + s * eps * n, "l1") for s in (-1, 0, 1)]
+        second = (d[0] + d[2] - 2 * d[1]) / eps
+        assert (second >= -ROUNDOFF / eps).all()
+        kinked += bool((second > 1e-3).all())
+    # Every valley kinks except the rays along which a 45-degree side ties (the notch has one).
+    assert kinked >= len(vs) - 1
+
+
+def test_notch_has_the_valley_the_rounded_wedge_misses():
+    # The notch's 45-degree side rounds to x in continuum.valleys; the ray straight down from
+    # the corner is a valley too (the cone |x - c|_1 against the side's (1, -1) slope).
+    (down,) = [v for v in l1_valleys(_notch()) if (v.direction == [0, -1]).all()]
+    assert down.length > 0.1
+
+
+def test_valley_meshes_converge_at_first_order_on_lshape():
+    # Measured (5 levels, h = 0.1 ... 0.00625, hopf-lax, l1): gmsh 0.66, gmsh-valleys 0.97.
+    # Order 1 within the Gmsh meshes' scatter FEM_ORDER_TOL, and the plain Gmsh mesh outside it.
+    base = meshes.parse_base("lshape")
+    kw = dict(norm="l1", methods=("hopf-lax",), levels=5, h0=0.1, ridges=False)
+    plain = convergence_study(base, mesh="gmsh", **kw)
+    valley = convergence_study(base, mesh="gmsh-valleys", **kw)
+    o_plain, o_valley = (fitted_orders(r)["hopf-lax"]["linf"] for r in (plain, valley))
+    assert o_valley >= 1 - FEM_ORDER_TOL, o_valley
+    assert o_plain < 1 - FEM_ORDER_TOL, o_plain
+    # First order: the finest error is half a mesh size or less (measured 0.55 h) and below
+    # half the plain mesh's (measured 3.4e-3 against 8.4e-3).
+    assert valley[-1]["linf"] <= 0.6 * valley[-1]["h"]
+    assert valley[-1]["linf"] < 0.5 * plain[-1]["linf"]
+
+
+def test_kink_meshes_converge_at_first_order_on_the_notch():
+    # The oblique notch: its axis crest y = 0.6 (from the convex corner (0, 0.6), rising at the
+    # full slope) is an l1 characteristic too, so the valleys alone are not enough. Measured
+    # (5 levels, h = 0.1 ... 0.00625): gmsh 0.58, gmsh-valleys 0.73, gmsh-kinks 0.89.
+    rows = convergence_study(_notch(), "l1", ("hopf-lax",), 5, 0.1, ridges=False, mesh="gmsh-kinks")
+    assert fitted_orders(rows)["hopf-lax"]["linf"] >= 1 - FEM_ORDER_TOL
+    assert rows[-1]["linf"] <= 0.7 * rows[-1]["h"]  # measured 0.66 h (gmsh: 1.9 h)
+    with pytest.raises(meshes.InputError, match="mesher"):
+        convergence_study(_notch(), "l1", ("hopf-lax",), 1, 0.1, mesh="gmsh-kinks", mesher=meshes.mesh)
+
+
+def test_cli_convergence_gmsh_valleys(tmp_path):
+    from compare.cli import main
+
+    out = tmp_path / "conv"
+    assert main(["continuum", "convergence", "lshape", "--norm", "l1", "--method", "hopf-lax", "--levels", "1",
+                 "--mesh", "gmsh-valleys", "--out", str(out)]) == 0
+    assert "l1 valleys embedded" in (out / "convergence.md").read_text()
