@@ -70,7 +70,7 @@ def height_comparison(base, size: int, z_c: int, height=None, mask=None) -> dict
     dict
         Scalars ``height_linf_l1``, ``height_linf_l1_offset`` (after the half-site shift),
         ``height_linf_l2``, ``height_mean_l2``, ``l2_excess_in_wedges_and_oblique`` (fraction of
-        the excess's sum located there), ``l2_excess_max_axis`` (largest excess on axis-edge
+        the excess's sum located there; NaN when there is no excess), ``l2_excess_max_axis`` (largest excess on axis-edge
         sites), per-region maxima ``l2_excess_max_<region>``; and maps ``delta_l1``,
         ``delta_l2``, ``region`` (NaN / -1 off the base), ``mask``, ``height``.
     """
@@ -103,7 +103,10 @@ def height_comparison(base, size: int, z_c: int, height=None, mask=None) -> dict
         "height_mean_l2": float(np.abs(e2).mean()),
     }
     total = float(excess.sum())
-    out["l2_excess_in_wedges_and_oblique"] = float(excess[(reg == 1) | (reg == 2)].sum() / total) if total > 0 else 1.0
+    # No excess anywhere (e.g. the square, d_1 = d_2 at every centre): the fraction is undefined,
+    # NaN, not a pass-looking 1.
+    out["l2_excess_in_wedges_and_oblique"] = (float(excess[(reg == 1) | (reg == 2)].sum() / total) if total > 0
+                                              else float("nan"))
     for code, name in enumerate(REGIONS):
         sel = reg == code
         out[f"l2_excess_max_{name.replace(' ', '_')}"] = float(excess[sel].max()) if sel.any() else 0.0

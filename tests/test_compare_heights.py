@@ -31,6 +31,14 @@ def test_l2_excess_lives_in_reflex_wedges_only_on_axis_aligned_bases(spec, L):
     assert r["l2_excess_max_reflex_wedge"] > 3 * (np.sqrt(2) - 1)
 
 
+def test_no_excess_on_the_square_is_not_reported_as_located():
+    # Inside the square the nearest side is perpendicular: d_1 = d_2 at every centre, no excess
+    # at all, so "the fraction of the excess in the wedges" has no value (it used to read 1).
+    r = height_comparison(meshes.parse_base("square"), 16, 2)
+    assert r["l2_excess_max_axis_edge"] <= 16 * ROUNDOFF and r["sites_reflex_wedge"] == 0
+    assert np.isnan(r["l2_excess_in_wedges_and_oblique"])
+
+
 def test_l2_excess_on_oblique_edges_of_a_disk():
     L = 64
     r = height_comparison(meshes.parse_base("disk"), L, 1)
