@@ -54,6 +54,8 @@ def cone_comparison(base, size: int, z_c: int, *, seed: int = 0, move: str = "do
     import lattice
 
     res = lattice.run(base, z_c, size=size, source="center", stop="first-contact", seed=seed, move=move)
+    if res.first_contact is None:  # a budget cut the run short: there is no pile at first contact to compare
+        raise RuntimeError(f"centre source on {base.name!r} stopped ({res.stop_reason}) before first contact")
     src = lattice.center_site(res.mask)
     cone = inscribed_cone(res.mask, z_c, src)
     h = res.height.astype(np.int64)
@@ -64,7 +66,7 @@ def cone_comparison(base, size: int, z_c: int, *, seed: int = 0, move: str = "do
         "cone_mean_abs": float(np.abs(h - cone)[foot].mean()),
         "cone_volume_ratio": float(h.sum() / cone.sum()),
         "cone_jaccard": float((a & b).sum() / (a | b).sum()),
-        "first_contact": int(res.first_contact or res.grains_dropped),
+        "first_contact": int(res.first_contact),
         "cone_first_contact": int(cone.sum()),
         "height": h,
         "cone": cone,
