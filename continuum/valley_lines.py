@@ -146,7 +146,7 @@ def l1_valleys(base: Base) -> list[ValleyLine]:
     Examples
     --------
     >>> import meshes
-    >>> [(v.direction.tolist(), v.length) for v in l1_valleys(meshes.parse_base("lshape"))]
+    >>> [(v.direction.tolist(), round(v.length, 12)) for v in l1_valleys(meshes.parse_base("lshape"))]
     [([-1.0, 0.0], 0.25), ([0.0, -1.0], 0.25)]
     """
     if not isinstance(base, Base):
