@@ -15,18 +15,21 @@ from continuum.fem_error import fem_errors
 from continuum.solve import solve
 from meshes.errors import InputError
 
-# Measured linf / h for hopf-lax on the cases below: 0.34 (dumbbell), 0.47 (1e-6 slit),
-# 0.50 (square with a hole, l2), 0.55 (same, l1), 0.44 / 1.45 (16-point star, l2 / l1),
-# 0.50 (vicsek:4), 0.58 (minkowski:3).
+# Measured linf / h for hopf-lax on the cases below: 0.34 (dumbbell, l2 and l1), 0.47 (1e-6 slit),
+# 0.50 (square with a hole, l2), 0.55 (same, l1), 0.44 / 1.45 (16-point star, l2 / l1), 0.50
+# (lshape, every k), 0.50 (vicsek:4), 0.58 (minkowski:3). Each fast case asserts its own constant
+# (measured x 1.3, rounded up); C_L2 / C_L1 (the largest, x 1.3) bound the unmeasured ones.
 C_L2 = 0.75
 C_L1 = 2.0
+C = {"dumbbell": 0.45, "slit": 0.62, "frame-l2": 0.65, "frame-l1": 0.72, "star-l2": 0.57, "star-l1": 1.9,
+     "lshape": 0.65}
 
 
-def _check(base, h, norm="l2", method="hopf-lax", k=1.0):
+def _check(base, h, norm="l2", method="hopf-lax", k=1.0, c=None):
     sol = solve(meshes.mesh(base, h), norm, k, method)
     assert np.all(np.isfinite(sol.h)) and np.all(np.isfinite(sol.grad))
     err = fem_errors(sol, base)
-    bound = (C_L1 if norm == "l1" else C_L2) * h * k
+    bound = (c if c is not None else C_L1 if norm == "l1" else C_L2) * h * k
     assert err["linf"] <= bound, (base.name, norm, err, bound)
     return sol, err
 
@@ -40,7 +43,7 @@ def dumbbell(neck=1e-3):
 
 @pytest.mark.parametrize("norm", ["l2", "l1"])
 def test_dumbbell_with_a_1e_3_neck(norm):
-    sol, _ = _check(dumbbell(), 0.02, norm)
+    sol, _ = _check(dumbbell(), 0.02, norm, c=C["dumbbell"])
     # Inside the neck the pile is at most k * neck / 2: the neck's elements are resolved.
     x, y = sol.mesh.p
     neck = (x > 0.46) & (x < 0.54)
@@ -52,7 +55,7 @@ def test_boundary_pieces_1e_6_apart():
     w = 5e-7
     slit = meshes.make_base(np.array([[0, 0], [1, 0], [1, 1], [0.5 + w, 1], [0.5 + w, 0.3], [0.5 - w, 0.3],
                                       [0.5 - w, 1], [0, 1]]), name="slit")
-    sol, _ = _check(slit, 0.02)
+    sol, _ = _check(slit, 0.02, c=C["slit"])
     assert sol.p1.areas.min() > 0
 
 
@@ -65,7 +68,7 @@ def test_hole_whose_vertices_are_all_reflex(norm):
     frame = meshes.make_base(np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]),
                              [np.array([[0.3, 0.3], [0.7, 0.3], [0.7, 0.7], [0.3, 0.7]])], name="frame")
     assert len(frame.reflex_vertices) == 4
-    sol, _ = _check(frame, 0.02, norm)
+    sol, _ = _check(frame, 0.02, norm, c=C[f"frame-{norm}"])
     import networkx as nx
 
     assert len(nx.cycle_basis(fem_ridges(sol).graph)) >= 1
@@ -77,14 +80,14 @@ def test_star_with_every_other_vertex_reflex(norm):
     r = np.where(np.arange(16) % 2 == 0, 1.0, 0.5)
     star = meshes.make_base(np.column_stack([r * np.cos(ang), r * np.sin(ang)]), name="star")
     assert len(star.reflex_vertices) == 8
-    _check(star, 0.02, norm)
+    _check(star, 0.02, norm, c=C[f"star-{norm}"])
 
 
 @pytest.mark.parametrize("k", [1e-3, 1e3])
 def test_extreme_slopes_scale_exactly(k):
     b = meshes.parse_base("lshape")
-    _, err_k = _check(b, 0.05, "l2", k=k)
-    _, err_1 = _check(b, 0.05, "l2", k=1.0)
+    _, err_k = _check(b, 0.05, "l2", k=k, c=C["lshape"])
+    _, err_1 = _check(b, 0.05, "l2", k=1.0, c=C["lshape"])
     # The routes solve k = 1 and scale: errors scale with k to round-off.
     np.testing.assert_allclose(err_k["linf"], k * err_1["linf"], rtol=1e-12)
 
