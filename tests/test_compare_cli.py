@@ -21,7 +21,9 @@ def test_compare_writes_metrics_and_report(tmp_path):
     # the ridges agree within a half-diagonal (see tests/test_compare_ridges.py).
     assert m["height_linf_l1"] == pytest.approx(2.0, abs=1e-9)
     assert m["ridge_hausdorff"] <= RIDGE_HALF_DIAGONAL
-    assert m["outflow_correlation"] > 0.5
+    # Outflow in bins 1/16 base units long (2 sites): measured correlation 0.835 at the default seed
+    # 0 (0.827-0.850 over seeds 0-5), KS 0.027-0.030; bounds with room for the counting noise only.
+    assert m["outflow_correlation"] > 0.8 and m["outflow_ks"] < 0.035
     for f in ("report.md", "ridges.png", "heights.png", "outflow.png"):
         assert (out / f).stat().st_size > 0
     assert "ridges.png" in (out / "report.md").read_text()
