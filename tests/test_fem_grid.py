@@ -10,7 +10,7 @@ import meshes
 from compare.lattice_ridges import ridge_sites
 from compare.ridges import fem_mesh_kind, fem_ridge_comparison
 from continuum.convergence import convergence_study, fitted_orders
-from tolerances import FEM_ORDER_TOL, RIDGE_HALF_DIAGONAL, ROUNDOFF
+from tolerances import RIDGE_HALF_DIAGONAL, ROUNDOFF
 
 
 def lattice_ridges(base, L):
@@ -91,8 +91,13 @@ def test_l1_convergence_grid_against_gmsh():
     # nothing propagates from a crest, so the error is first order (measured exactly h/2, fitted
     # 1.00); on Gmsh meshes the valleys cut elements too and the fitted order drops to ~0.66.
     base = meshes.parse_base("lshape")
-    grid = fitted_orders(convergence_study(base, "l1", ("hopf-lax",), 4, 0.1, ridges=False, mesh="grid"))
-    assert abs(grid["hopf-lax"]["linf"] - 1.0) < FEM_ORDER_TOL
+    rows = convergence_study(base, "l1", ("hopf-lax",), 4, 0.1, ridges=False, mesh="grid")
+    # The claim is exact: linf = h/2 at every level (the grid is structured, no mesh noise), to
+    # round-off of O(1) heights; so the fitted order is 1 to round-off too.
+    for r in rows:
+        assert abs(r["linf"] - r["h"] / 2) <= ROUNDOFF, r
+    grid = fitted_orders(rows)
+    assert abs(grid["hopf-lax"]["linf"] - 1.0) < 1e-9
     # vicsek:2: every kink on the grid from n = 2D on: round-off at every level.
     rows = convergence_study(meshes.parse_base("vicsek:2"), "l1", ("hopf-lax",), 3, 0.1, ridges=False, mesh="grid")
     assert [r["h"] for r in rows] == [1 / 18, 1 / 36, 1 / 72]
