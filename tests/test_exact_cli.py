@@ -58,8 +58,6 @@ def test_exact_command_bad_input(tmp_path, capsys):
 def test_registered_in_the_sandpile_cli(tmp_path):
     from compare.cli import main
 
-    try:
-        rc = main(["continuum", "exact", "square", "--grid", "8", "--out", str(tmp_path / "sq")])
-    except SystemExit:  # the continuum group is not wired yet
-        pytest.skip("sandpile continuum group does not register 'exact' yet")
+    # The group is wired (README): an argparse exit here is a failure, not a reason to skip.
+    rc = main(["continuum", "exact", "square", "--grid", "8", "--out", str(tmp_path / "sq")])
     assert rc == 0 and (tmp_path / "sq" / "fields.npz").exists()
