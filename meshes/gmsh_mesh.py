@@ -12,7 +12,9 @@ ridges) with a Gmsh ``Distance`` + ``Threshold`` field:
     h & d \\ge r_1 \\end{cases}
 
 with :math:`d` the distance to the nearest refinement target. Every polygon edge is a mesh
-edge, so the boundary nodes lie on the polygon exactly (to round-off).
+edge, so the boundary nodes lie on the polygon exactly (to round-off). Polylines passed as
+``embed`` (e.g. the l1 valleys) become interior mesh edges (``gmsh.model.mesh.embed``; noded
+and snapped by :mod:`meshes.embed`).
 """
 
 from __future__ import annotations
