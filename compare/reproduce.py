@@ -237,7 +237,7 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
         seg_rows.append({"base": spec, "L": L, "source": source, "valley": s["valley_mean"],
                          "valley_std": s["valley_std"], "ridge": s["ridge_mean"], "ridge_std": s["ridge_std"],
                          "contrast": s["contrast_mean"], "contrast_std": s["contrast_std"],
-                         "seeds": len(cfg.binary_seeds)})
+                         "seeds": s["contrast_n"], "seeds_run": len(cfg.binary_seeds)})
         if source == "center":
             name = "fig6_binary.png" if spec.startswith("vicsek") else "fig6_binary_minkowski.png"
             figures.plot_binary(out / name, b, s["example"], L,
@@ -385,7 +385,7 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
           "sites (ridges of the base's maximal pile, grown by one site), mean and spread over seeds. The paper: "
           "valleys dark (species 1), ridges white: a positive contrast.", "",
           table(s["segregation"], ["base", "L", "source", "valley", "valley_std", "ridge", "ridge_std", "contrast",
-                                   "contrast_std", "seeds"]),
+                                   "contrast_std", "seeds", "seeds_run"]),
           "## Continuum solvers: speed against error", "",
           "scikit-fem on Gmsh meshes (mesh = gmsh) or on the integer grid's cells cut by both diagonals (mesh = "
           "grid, `meshes.grid_mesh`, h = the cell side), h halved per level; errors of h against "
