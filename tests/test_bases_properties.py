@@ -54,3 +54,20 @@ def test_validation_is_invariant_under_lattice_symmetries(ring, quarter_turns, m
         except meshes.GeometryError as exc:
             results.append(type(exc))
     assert results[0] == results[1]
+
+
+@settings(max_examples=300, deadline=None)
+@given(point_lists)
+def test_accepted_exactly_when_shapely_finds_a_simple_polygon(points):
+    # The validator must not refuse good rings either: accept iff the ring, read as a polygon
+    # by shapely (GEOS, an independent implementation), is valid with a positive area.
+    try:
+        meshes.make_base(np.array(points, dtype=np.int64).reshape(-1, 2))
+        accepted = True
+    except meshes.GeometryError:
+        accepted = False
+    ring = [p for i, p in enumerate(points) if i == 0 or p != points[i - 1]]
+    if len(ring) > 1 and ring[0] == ring[-1]:
+        ring = ring[:-1]
+    good = len(ring) >= 3 and shapely.Polygon(ring).is_valid and shapely.Polygon(ring).area > 0
+    assert accepted == good, (points, accepted, good)
