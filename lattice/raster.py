@@ -11,6 +11,10 @@ from meshes.errors import InputError
 
 __all__ = ["rasterise"]
 
+#: The largest lattice size: 2**28 sites, a few GB of heights and outflow; beyond it numpy would
+#: try (and the kernel fail) to allocate, so it is refused up front.
+MAX_SIZE = 16384
+
 #: Scaled integer coordinates must stay below this so every product of the scanline is exact in int64.
 _INT_LIMIT = 1 << 30
 
@@ -51,6 +55,8 @@ def rasterise(base, size: int, *, check: bool = True) -> np.ndarray:
     """
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
         raise InputError(f"lattice size must be a positive integer, got {size!r}")
+    if size > MAX_SIZE:
+        raise InputError(f"lattice size {int(size):,} is more than the limit of {MAX_SIZE:,} sites per side")
     L = int(size)
     out = np.zeros((L, L), np.uint8)
     edge = np.zeros((L, L), np.uint8)

@@ -54,6 +54,8 @@ def parse_source(spec: str, mask: np.ndarray) -> tuple[int, int] | int:
             x, y = (float(v) for v in spec[6:].split(","))
         except ValueError:
             raise InputError(f"source {spec!r}: expected point:X,Y with two numbers") from None
+        if not (np.isfinite(x) and np.isfinite(y)):
+            raise InputError(f"source {spec!r}: X and Y must be finite numbers")
         L = m.shape[0]
         i, j = int(np.floor(x * L)), int(np.floor(y * L))
         if not (0 <= i < m.shape[0] and 0 <= j < m.shape[1]) or not m[i, j]:

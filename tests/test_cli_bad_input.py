@@ -25,6 +25,8 @@ FILES = {
     "sizeneg.toml": '[[lattice]]\nbase = "square"\nsize = -3\nz_c = 1\n',
     "family.toml": '[[lattice]]\nbase = "blob:3"\nsize = 8\nz_c = 1\n',
     "planfile.toml": '[[continuum]]\nbase = "file:missing.csv"\n',
+    "nanpoint.toml": '[[lattice]]\nbase = "square"\nsize = 8\nz_c = 1\nsource = "point:nan,0.5"\n',
+    "hugesize.toml": '[[lattice]]\nbase = "square"\nsize = 100000\nz_c = 1\n',
     "notes/": None,
     "notes/mine.txt": "someone's notes\n",
 }
@@ -102,6 +104,24 @@ CASES = [
     ("frobnicate", ["invalid choice", "frobnicate"]),
     ("lattice run square --size 8 --zc 2 --out o --bogus", ["unrecognized", "--bogus"]),
     ("reproduce --bogus", ["unrecognized", "--bogus"]),
+    # found by hand (README/UX review): refused up front, before any progress line or output
+    ("lattice run square --size 8 --zc 2 --source point:nan,0.5 --out o", ["point:nan,0.5", "finite"]),
+    ("lattice run square --size 100000 --zc 2 --out o", ["100,000", "limit"]),
+    ("sweep hugesize.toml --out o", ["lattice[0].size", "limit"]),
+    ("sweep nanpoint.toml --out o", ["lattice[0].source", "finite"]),
+    ("lattice run square --size 8 --zc 2 --mix 0.5 --out o", ["--mix", "--species 2"]),
+    ("lattice run square --size 8 --zc 2 --species 2 --out o", ["--zc", "--species 2"]),
+    ("lattice run square --size 8 --zc 2 --checkpoint-every 0 --out o", ["--checkpoint-every", "'0'"]),
+    ("lattice run square --size 8 --zc 2 --max-seconds -1 --out o", ["--max-seconds", "'-1'"]),
+    ("mesh square --h 0.1 --h-min 0.5 --refine --out m.msh", ["h_min", "0.5"]),
+    ("mesh square --h 1e-6 --out m.msh", ["triangles", "larger h"]),
+    ("bases show square --out x.txt", ["x.txt", ".png"]),
+    ("continuum solve square --h 0.1 --method heat --norm l1 --out o", ["heat", "l2"]),
+    ("continuum solve square --h 0.1 --angle 200 --out o", ["--angle", "'200'"]),
+    ("continuum solve square --h 0.1 --adapt -1 --out o", ["--adapt", "'-1'"]),
+    ("continuum solve square --h 5 --out o", ["h = 5", "exceeds"]),
+    ("continuum exact square --k 0 --out o", ["--k", "'0'"]),
+    ("compare square --size 8 --zc 2 --seed -1 --out o", ["--seed", "'-1'"]),
     # an output folder that is someone else's non-empty folder (sweeps only write into their own)
     ("sweep good.toml --out notes", ["notes", "not empty", "holds no sweep"]),
 ]

@@ -6,7 +6,7 @@ import argparse
 import math
 from pathlib import Path
 
-__all__ = ["output_dir", "positive_float", "positive_int"]
+__all__ = ["angle_deg", "check_mesh_options", "fraction", "nonneg_int", "output_dir", "positive_float", "positive_int"]
 
 
 def positive_int(s: str) -> int:
@@ -29,6 +29,47 @@ def positive_float(s: str) -> float:
     if not (math.isfinite(v) and v > 0):
         raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}")
     return v
+
+
+def nonneg_int(s: str) -> int:
+    """An integer >= 0."""
+    try:
+        v = int(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {s!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {s!r}")
+    return v
+
+
+def fraction(s: str) -> float:
+    """A number in [0, 1]."""
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {s!r}") from None
+    if not 0 <= v <= 1:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {s!r}")
+    return v
+
+
+def angle_deg(s: str) -> float:
+    """An angle in degrees strictly between 0 and 180 (a ridge turn threshold)."""
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an angle in degrees in (0, 180), got {s!r}") from None
+    if not 0 < v < 180:
+        raise argparse.ArgumentTypeError(f"expected an angle in degrees in (0, 180), got {s!r}")
+    return v
+
+
+def check_mesh_options(base, h: float, refine: bool = False, h_min: float | None = None) -> None:
+    """Refuse mesh options Gmsh would refuse (h too large, h_min > h, too many triangles) before any
+    progress line or work: the same checks as :func:`meshes.mesh`, which costs nothing here."""
+    from meshes import gmsh_mesh
+
+    gmsh_mesh._options(base, h, refine=refine, h_min=h_min, radius=None, points=None, curves=None)
 
 
 def output_dir(s: str) -> Path:

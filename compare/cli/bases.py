@@ -17,7 +17,7 @@ def register(subparsers) -> None:
     sh = sub.add_parser("show", help="print a base's numbers; draw it with --out",
                         description="Print vertex counts, area, perimeter, reflex corners and dimensions; with "
                         "--out draw the polygon with its reflex corners marked.")
-    sh.add_argument("spec", help="e.g. vicsek:3, minkowski:2, koch-quadratic:3:1/4, file:PATH")
+    sh.add_argument("spec", metavar="SPEC", help="the base, e.g. vicsek:3, minkowski:2, koch-quadratic:3:1/4, file:PATH")
     sh.add_argument("--out", metavar="PNG", help="write a picture of the base here")
     sh.set_defaults(func=run)
 
@@ -84,14 +84,15 @@ def run(args) -> int:
         for f in meshes.FAMILIES:
             print(f"{f.syntax:<{width}}  {f.description}  (e.g. {f.example})")
         return 0
-    base = meshes.parse_base(args.spec)
-    print("\n".join(_describe(base)))
-    if args.out:
-        out = Path(args.out)
+    out = Path(args.out) if args.out else None
+    if out is not None:  # checked before anything is printed
         if out.suffix.lower() != ".png":
             raise meshes.InputError(f"--out {args.out!r}: expected a .png file name")
         if out.is_dir():
             raise meshes.InputError(f"--out {args.out!r} is a folder")
+    base = meshes.parse_base(args.spec)
+    print("\n".join(_describe(base)))
+    if out is not None:
         _draw(base, out)
         print(f"picture         {out}")
     return 0

@@ -2,17 +2,24 @@
 
 from __future__ import annotations
 
+from compare.cli._args import nonneg_int, output_dir
+
 __all__ = ["register", "run"]
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("compare", help="compare the lattice pile with the continuum on one base",
-                              description=__doc__)
-    p.add_argument("spec", help="base spec, e.g. square, lshape, vicsek:2, minkowski:2, disk:64")
-    p.add_argument("--size", type=int, default=64, help="lattice size L (sites along the longer side)")
-    p.add_argument("--zc", type=int, default=2, help="critical height difference z_c (positive integer)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the rain run (outflow)")
-    p.add_argument("--out", required=True, help="output folder (replaced when it exists)")
+                              description="Every lattice-against-continuum comparison for one base (heights, "
+                              "ridges, FEM ridges, outflow): writes DIR/metrics.json, DIR/report.md and figures. "
+                              "Progress on stderr.")
+    p.add_argument("spec", metavar="SPEC",
+                   help="the base: square, lshape, vicsek:2, minkowski:2, disk:64, ... ('sandpile bases list')")
+    p.add_argument("--size", type=int, default=64, metavar="L",
+                   help="lattice sites along the longer side, >= 4 (default 64)")
+    p.add_argument("--zc", type=int, default=2, metavar="Z",
+                   help="critical slope z_c in grains per site, a positive integer (default 2)")
+    p.add_argument("--seed", type=nonneg_int, default=0, metavar="S", help="seed of the rain run (outflow) (default 0)")
+    p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
     p.set_defaults(func=run)
 
 

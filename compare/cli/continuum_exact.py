@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from compare.cli._args import output_dir
+from compare.cli._args import output_dir, positive_float
 
 __all__ = ["register", "run"]
 
@@ -42,11 +42,13 @@ def register(subparsers) -> None:
         "exact", help="exact distance on a grid and the exact ridge network; writes DIR/fields.npz, ridges.geojson",
         description="Sample the exact boundary distance (closed form per segment) at the centres of an N x N grid "
         "over the unit square and write the exact ridge network (l2: segment Voronoi diagram; l1: concave kinks).")
-    p.add_argument("spec", help="the base: square, lshape, vicsek:3, minkowski:3, file:PATH, ... (meshes.parse_base)")
+    p.add_argument("spec", metavar="SPEC",
+                   help="the base: square, lshape, vicsek:3, minkowski:3, file:PATH, ... ('sandpile bases list')")
     p.add_argument("--norm", choices=("l2", "l1"), default="l2",
-                   help="l2: Euclidean distance; l1: taxicab distance (the 4-neighbour lattice's limit)")
-    p.add_argument("--grid", type=_grid, default=512, metavar="N", help="grid cells per side (default 512)")
-    p.add_argument("--k", type=_nonneg, default=1.0, help="slope tan(theta) for the ridge heights (default 1)")
+                   help="l2 (default): Euclidean distance; l1: taxicab distance (the 4-neighbour lattice's limit)")
+    p.add_argument("--grid", type=_grid, default=512, metavar="N", help=f"grid cells per side of the unit square, 1 .. {_MAX_GRID} (default 512)")
+    p.add_argument("--k", type=positive_float, default=1.0, metavar="K",
+                   help="slope k = tan(theta) for the ridge heights (default 1)")
     p.add_argument("--min-angle", type=_nonneg, default=0.0, metavar="DEG",
                    help="drop ridges across which grad d turns by at most DEG degrees (default 0: keep all)")
     p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")

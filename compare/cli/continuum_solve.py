@@ -4,17 +4,19 @@ from __future__ import annotations
 
 import sys
 
-from compare.cli._args import output_dir, positive_float
+from compare.cli._args import angle_deg, check_mesh_options, nonneg_int, output_dir, positive_float
 
 __all__ = ["register", "run"]
 
 
 
 def add_fem_options(p) -> None:
-    p.add_argument("spec", help="the base: square, lshape, vicsek:3, file:PATH, ... (meshes.parse_base)")
+    p.add_argument("spec", metavar="SPEC",
+                   help="the base: square, lshape, vicsek:3, file:PATH, ... ('sandpile bases list')")
     p.add_argument("--norm", choices=("l2", "l1"), default="l2",
-                   help="l2: |grad h| <= k; l1: max(|h_x|, |h_y|) <= k (the 4-neighbour lattice's limit)")
-    p.add_argument("--angle", type=positive_float, default=30.0, help="ridge turn threshold in degrees (default 30)")
+                   help="l2 (default): |grad h| <= k; l1: max(|h_x|, |h_y|) <= k (the 4-neighbour lattice's limit)")
+    p.add_argument("--angle", type=angle_deg, default=30.0, metavar="DEG",
+                   help="ridge turn threshold in degrees, in (0, 180) (default 30)")
     p.add_argument("--refine", action="store_true", help="Gmsh refinement at the reflex corners")
     p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
 
@@ -24,12 +26,13 @@ def register(subparsers) -> None:
                               description="Mesh the base, solve the critical-slope pile, extract ridges, and "
                               "measure errors against the exact distance.")
     add_fem_options(p)
-    p.add_argument("--h", type=positive_float, required=True, help="target mesh edge length")
-    p.add_argument("--k", type=positive_float, default=1.0, help="slope tan(theta) (default 1)")
-    p.add_argument("--method", choices=("heat", "hopf-lax", "lp", "viscosity"), default="hopf-lax",
-                   help="hopf-lax (default, fastest), lp (exact maximal pile), viscosity, heat (l2 only)")
-    p.add_argument("--adapt", type=int, default=0, metavar="N",
-                   help="N steps of adaptive refinement of marked elements after the first solve")
+    p.add_argument("--h", type=positive_float, required=True, metavar="H",
+                   help="target mesh edge length in base units (the longer side is 1)")
+    p.add_argument("--k", type=positive_float, default=1.0, metavar="K", help="slope k = tan(theta) (default 1)")
+    p.add_argument("--method", choices=("heat", "hopf-lax", "lp", "viscosity"), default="hopf-lax", metavar="METHOD",
+                   help="hopf-lax (default, fastest) | lp (exact maximal pile) | viscosity | heat (l2 only)")
+    p.add_argument("--adapt", type=nonneg_int, default=0, metavar="N",
+                   help="N steps of adaptive refinement of marked elements after the first solve (default 0)")
     p.set_defaults(func=run)
 
 
@@ -45,7 +48,10 @@ def run(args) -> int:
     from continuum.io import write_ridges_geojson, write_solution_vtu
     from continuum.solve import solve
 
+    if args.method == "heat" and args.norm != "l2":  # refused before meshing, like every other bad option
+        raise meshes.InputError("the heat method computes the Euclidean distance only: use norm l2")
     base = meshes.parse_base(args.spec)
+    check_mesh_options(base, args.h, args.refine)
     print(f"continuum solve: meshing {base.name} at h={args.h:g}", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     mesh = meshes.mesh(base, args.h, refine=args.refine)

@@ -5,16 +5,18 @@ from __future__ import annotations
 import sys
 import time
 
-from compare.cli._args import output_dir, positive_int
+from compare.cli._args import fraction, nonneg_int, output_dir, positive_float, positive_int
 
 __all__ = ["register", "run"]
 
 
 
 def _common(p):
-    p.add_argument("spec", help="the base: square, vicsek:3, minkowski:2, file:PATH, ... (meshes.parse_base)")
-    p.add_argument("--size", type=positive_int, required=True, metavar="L", help="sites along the longer side")
-    p.add_argument("--neighbours", type=int, choices=(4, 8), default=4)
+    p.add_argument("spec", metavar="SPEC",
+                   help="the base: square, vicsek:3, minkowski:2, file:PATH, ... ('sandpile bases list')")
+    p.add_argument("--size", type=positive_int, required=True, metavar="L", help="lattice sites along the longer side")
+    p.add_argument("--neighbours", type=int, choices=(4, 8), default=4,
+                   help="4 (the paper) or 8 (diagonals too, threshold floor(z*sqrt 2)) (default 4)")
     p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
 
 
@@ -26,26 +28,35 @@ def register(subparsers) -> None:
                        description="Drop grains and roll them. Progress on stderr. A run killed before it "
                        "finishes resumes from DIR.checkpoint.npz when started again with the same options.")
     _common(r)
-    r.add_argument("--zc", type=int, default=2, metavar="Z", help="critical slope z_c (single species)")
+    r.add_argument("--zc", type=int, default=None, metavar="Z",
+                   help="critical slope z_c in grains per site, single species (default 2)")
     r.add_argument("--source", default="center", help="center | rain | point:X,Y (default center)")
     r.add_argument("--move", default="down-side", help="down-side (default) | down")
-    r.add_argument("--species", type=int, choices=(1, 2), default=1)
-    r.add_argument("--z", default="5,4,3,3", help="binary thresholds z11,z12,z21,z22 (default the paper's 5,4,3,3)")
-    r.add_argument("--mix", type=float, default=0.5, help="fraction of species 1 in the feed (binary)")
-    r.add_argument("--batch", type=int, default=1, metavar="N", help="grains dropped at once (default 1)")
+    r.add_argument("--species", type=int, choices=(1, 2), default=1,
+                   help="1 (default) or 2 (binary, Head-Rodgers; thresholds --z, feed --mix)")
+    r.add_argument("--z", default=None, metavar="Z11,Z12,Z21,Z22",
+                   help="binary thresholds, --species 2 only (default the paper's 5,4,3,3)")
+    r.add_argument("--mix", type=fraction, default=None, metavar="P",
+                   help="fraction of species 1 in the feed, --species 2 only (default 0.5)")
+    r.add_argument("--batch", type=positive_int, default=1, metavar="N", help="grains dropped at once (default 1)")
     r.add_argument("--stop", default="steady", help="steady | first-contact | grains=G | budget (default steady)")
     r.add_argument("--window", type=int, default=None, metavar="W",
                    help="steady window: consecutive lost grains (default the number of base sites)")
-    r.add_argument("--max-moves", type=int, default=None, help="budget: stop after this many moves")
-    r.add_argument("--max-seconds", type=float, default=None, help="budget: stop after this much time")
-    r.add_argument("--series-every", type=int, default=None, metavar="K", help="time-series period in grains")
-    r.add_argument("--seed", type=int, default=0, metavar="S")
-    r.add_argument("--checkpoint-every", type=float, default=60.0, metavar="T", help="seconds (default 60)")
+    r.add_argument("--max-moves", type=positive_int, default=None, metavar="M",
+                   help="stop after M moves (any stop rule; default no limit)")
+    r.add_argument("--max-seconds", type=positive_float, default=None, metavar="T",
+                   help="stop after T seconds of rolling (any stop rule; default no limit)")
+    r.add_argument("--series-every", type=positive_int, default=None, metavar="K",
+                   help="record the time series every K grains (default the number of base sites)")
+    r.add_argument("--seed", type=nonneg_int, default=0, metavar="S", help="random seed (default 0)")
+    r.add_argument("--checkpoint-every", type=positive_float, default=60.0, metavar="T",
+                   help="save DIR.checkpoint.npz every T seconds (default 60)")
     r.add_argument("--quiet", action="store_true", help="no progress line")
     r.set_defaults(func=run)
     f = sub.add_parser("full", help="the exact largest stable pile; writes DIR/fields.npz, metrics.json, top.png")
     _common(f)
-    f.add_argument("--zc", type=int, default=2, metavar="Z")
+    f.add_argument("--zc", type=int, default=2, metavar="Z",
+                   help="critical slope z_c in grains per site (default 2)")
     f.set_defaults(func=run)
 
 
@@ -96,6 +107,14 @@ def run(args) -> int:
     from meshes import parse_base
     from meshes.errors import InputError
 
+    if args.lattice_command == "run":  # options of the other model are refused, not silently ignored
+        if args.species == 1 and (args.z is not None or args.mix is not None):
+            raise InputError(f"{'--z' if args.z is not None else '--mix'} is for the binary pile: add --species 2")
+        if args.species == 2 and args.zc is not None:
+            raise InputError("--zc is for one species: with --species 2 give the thresholds as --z Z11,Z12,Z21,Z22")
+        args.zc = 2 if args.zc is None else args.zc
+        args.z = "5,4,3,3" if args.z is None else args.z
+        args.mix = 0.5 if args.mix is None else args.mix
     base = parse_base(args.spec)
     mask = lattice.rasterise(base, args.size)
     if args.lattice_command == "full":

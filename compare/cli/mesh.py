@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from compare.cli._args import positive_float
+from compare.cli._args import check_mesh_options, positive_float
 
 __all__ = ["register", "run"]
 
@@ -18,11 +18,11 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("mesh", help="mesh a base with Gmsh; write a .msh 4.1 file",
                               description="Triangle mesh of a base (cached by base and options); prints the "
                               "element count and quality.")
-    p.add_argument("spec", help="the base, e.g. vicsek:4 (meshes.parse_base)")
-    p.add_argument("--h", type=positive_float, required=True, metavar="H", help="target edge length (base units)")
+    p.add_argument("spec", metavar="SPEC", help="the base, e.g. vicsek:4 ('sandpile bases list')")
+    p.add_argument("--h", type=positive_float, required=True, metavar="H", help="target edge length in base units (the longer side is 1)")
     p.add_argument("--refine", action="store_true", help="refine near the reflex corners")
-    p.add_argument("--h-min", type=positive_float, default=None, metavar="H", help="edge length at the corners (H/8)")
-    p.add_argument("--out", required=True, metavar="MSH", help="output .msh file")
+    p.add_argument("--h-min", type=positive_float, default=None, metavar="H", help="edge length at the reflex corners, with --refine (default H/8)")
+    p.add_argument("--out", required=True, metavar="MSH", help="output .msh file (Gmsh 4.1)")
     p.set_defaults(func=run)
 
 
@@ -35,6 +35,7 @@ def run(args) -> int:
     if out.is_dir():
         raise meshes.InputError(f"--out {args.out!r} is a folder")
     base = meshes.parse_base(args.spec)
+    check_mesh_options(base, args.h, args.refine, args.h_min)
     print(f"meshing {base.name} ({base.n_vertices} vertices) at h = {args.h:g}"
           + (" with corner refinement" if args.refine else "") + " ...", file=sys.stderr, flush=True)
     t0 = time.perf_counter()

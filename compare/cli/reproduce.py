@@ -7,9 +7,11 @@ __all__ = ["register", "run"]
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("reproduce", help="reproduce and extend the paper: figures and report.md",
-                              description=__doc__)
-    p.add_argument("--quick", action="store_true", help="small sizes, under a minute")
-    p.add_argument("--out", default="out/reproduce", help="output folder, relative to the current folder "
+                              description="The paper's figures and every agreement number with its tolerance "
+                              "in one folder: DIR/report.md (open it first), figures, summary.json. About two "
+                              "minutes on 2 cores; --quick under a minute. Progress on stderr.")
+    p.add_argument("--quick", action="store_true", help="small sizes and fewer seeds, under a minute")
+    p.add_argument("--out", default="out/reproduce", metavar="DIR", help="output folder, relative to the current folder "
                                                           "(default out/reproduce; replaced when it exists)")
     p.set_defaults(func=run)
 

@@ -18,8 +18,8 @@ def register(subparsers) -> None:
         "resumes (finished tasks are skipped). Writes DIR/results.csv, DIR/summary.csv, DIR/tasks/<id>/ "
         "and, for lattice plans, DIR/screening.png. Exit code 1 when some task failed.",
     )
-    p.add_argument("plan", help="the plan file (TOML)")
-    p.add_argument("--out", required=True, help="the sweep folder (created, or resumed)")
+    p.add_argument("plan", metavar="PLAN.toml", help="the plan file (TOML; see the README's sweep section)")
+    p.add_argument("--out", required=True, metavar="DIR", help="the sweep folder (created, or resumed)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running dask scheduler (e.g. tcp://10.0.0.1:8786); default: a local cluster")
     p.add_argument("--workers", type=positive_int, default=2, metavar="N",

@@ -35,7 +35,23 @@ _STOP = re.compile(r"^(steady|first-contact|budget|grains=[1-9][0-9]*)$")
 def _source(value, where):
     if not isinstance(value, str) or not _SOURCE.match(value):
         raise InputError(f"{where}: expected center, rain or point:X,Y; got {value!r}")
+    if value.startswith("point:"):  # two finite numbers, checked before anything runs
+        try:
+            ok = all(np.isfinite(float(v)) for v in value[6:].split(","))
+        except ValueError:
+            ok = False
+        if not ok:
+            raise InputError(f"{where}: expected point:X,Y with two finite numbers; got {value!r}")
     return value
+
+
+def _lattice_size(value, where):
+    from lattice.raster import MAX_SIZE
+
+    L = positive_int(value, where)
+    if L > MAX_SIZE:
+        raise InputError(f"{where}: lattice size {L:,} is more than the limit of {MAX_SIZE:,} sites per side")
+    return L
 
 
 def _stop(value, where):
@@ -142,7 +158,7 @@ def run_continuum(params: dict, seed, folder: Path, scratch: Path) -> dict:
 def _lattice_params(**extra) -> dict:
     return {
         "base": Param(base_spec, axis=True, doc="base spec(s), e.g. 'vicsek:2'"),
-        "size": Param(positive_int, axis=True, doc="lattice size(s) L"),
+        "size": Param(_lattice_size, axis=True, doc="lattice size(s) L"),
         **extra,
         "source": Param(_source, default="center", axis=True, doc="center, rain or point:X,Y"),
         "move": Param(choice("down-side", "down"), default="down-side", axis=True),
@@ -195,7 +211,7 @@ _PILE = Kind(
     name="pile",
     params={
         "base": Param(base_spec, axis=True, doc="base spec(s), e.g. 'vicsek:2'"),
-        "size": Param(positive_int, axis=True, doc="lattice size(s) L"),
+        "size": Param(_lattice_size, axis=True, doc="lattice size(s) L"),
         "z_c": Param(positive_int, axis=True, doc="critical height difference(s)"),
         "neighbours": Param(choice(4, 8), default=4, axis=True, doc="4 or 8"),
     },
