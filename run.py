@@ -53,7 +53,9 @@ def main(argv: list[str]) -> int:
         args = [str(BIN / "sandpile"), "reproduce", *rest]
     else:
         args = [str(BIN / "sandpile"), *rest]
-    return subprocess.run(args, cwd=ROOT).returncode
+    # The tests run from the project folder; CLI commands from the caller's, so that relative
+    # paths (--out DIR, file:PATH) mean what they say.
+    return subprocess.run(args, cwd=ROOT if cmd == "test" else None).returncode
 
 
 if __name__ == "__main__":
