@@ -17,4 +17,5 @@ def test_readme_has_examples():
 def test_readme_example_runs(code, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # examples may write out/...; keep them out of the repo
     monkeypatch.setenv("MPLBACKEND", "Agg")
-    exec(compile(code, str(README), "exec"), {"__name__": "__readme__"})
+    # run as a script would be: blocks that start worker processes guard on __main__
+    exec(compile(code, str(README), "exec"), {"__name__": "__main__"})
