@@ -35,7 +35,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sandpile", description="Sandpiles on fractal bases: the rolling-grain lattice automaton, "
                      "the continuum critical-slope pile, and their cross-checks. 'sandpile SUB --help' for one command.")
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser,
+                                metavar="{" + ",".join(COMMANDS) + "}")
     for name in COMMANDS:
         importlib.import_module(f"compare.cli.{name}").register(sub)
     return parser

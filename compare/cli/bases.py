@@ -11,8 +11,10 @@ __all__ = ["register", "run"]
 def register(subparsers) -> None:
     p = subparsers.add_parser("bases", help="list the base families, or show one base",
                               description="The named families of bases and their properties.")
-    sub = p.add_subparsers(dest="bases_command", required=True, parser_class=type(p))
-    ls = sub.add_parser("list", help="the families and their spec syntax")
+    sub = p.add_subparsers(dest="bases_command", required=True, parser_class=type(p), metavar="{list,show}")
+    ls = sub.add_parser("list", help="the families and their spec syntax",
+                        description="Every base family with its spec syntax (SPEC of every other command) "
+                        "and an example.")
     ls.set_defaults(func=run)
     sh = sub.add_parser("show", help="print a base's numbers; draw it with --out",
                         description="Print vertex counts, area, perimeter, reflex corners and dimensions; with "

@@ -10,7 +10,8 @@ __all__ = ["register"]
 def register(subparsers) -> None:
     p = subparsers.add_parser("continuum", help="the continuum pile: FEM solves, convergence studies, exact references",
                               description="The critical-slope pile |grad h| = k, h = 0 on the boundary.")
-    sub = p.add_subparsers(dest="continuum_command", required=True, parser_class=type(p))
+    sub = p.add_subparsers(dest="continuum_command", required=True, parser_class=type(p),
+                           metavar="{solve,convergence,exact}")
     from compare.cli import continuum_convergence, continuum_solve
 
     continuum_solve.register(sub)

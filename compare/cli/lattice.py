@@ -23,7 +23,7 @@ def _common(p):
 def register(subparsers) -> None:
     p = subparsers.add_parser("lattice", help="the rolling-grain lattice automaton",
                               description="The rolling-grain automaton (run) and its exact largest pile (full).")
-    sub = p.add_subparsers(dest="lattice_command", required=True, parser_class=type(p))
+    sub = p.add_subparsers(dest="lattice_command", required=True, parser_class=type(p), metavar="{run,full}")
     r = sub.add_parser("run", help="run the automaton; writes DIR/fields.npz, DIR/metrics.json, DIR/top.png",
                        description="Drop grains and roll them. Progress on stderr. A run killed before it "
                        "finishes resumes from DIR.checkpoint.npz when started again with the same options.")
@@ -53,7 +53,10 @@ def register(subparsers) -> None:
                    help="save DIR.checkpoint.npz every T seconds (default 60)")
     r.add_argument("--quiet", action="store_true", help="no progress line")
     r.set_defaults(func=run)
-    f = sub.add_parser("full", help="the exact largest stable pile; writes DIR/fields.npz, metrics.json, top.png")
+    f = sub.add_parser("full", help="the exact largest stable pile; writes DIR/fields.npz, metrics.json, top.png",
+                       description="The largest stable pile, z_c x the taxicab distance to the nearest sink "
+                       "(8 neighbours: steps z_c and floor(z_c sqrt 2)), in O(sites); no randomness. "
+                       "DIR/fields.npz holds height and mask.")
     _common(f)
     f.add_argument("--zc", type=int, default=2, metavar="Z",
                    help="critical slope z_c in grains per site (default 2)")
