@@ -63,6 +63,8 @@ def read_rings(path) -> tuple[np.ndarray, list[np.ndarray]]:
         text = p.read_text()
     except OSError as exc:
         raise InputError(f"{where}: cannot be read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{where}: not a text file (expected WKT, GeoJSON or two-column CSV)") from None
     ext = p.suffix.lower()
     stripped = text.lstrip()
     if ext in (".geojson", ".json") or (ext not in (".wkt", ".csv", ".txt") and stripped.startswith("{")):

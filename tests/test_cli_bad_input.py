@@ -27,6 +27,7 @@ FILES = {
     "planfile.toml": '[[continuum]]\nbase = "file:missing.csv"\n',
     "nanpoint.toml": '[[lattice]]\nbase = "square"\nsize = 8\nz_c = 1\nsource = "point:nan,0.5"\n',
     "hugesize.toml": '[[lattice]]\nbase = "square"\nsize = 100000\nz_c = 1\n',
+    "binary.csv": b"\x00\x01\x02\xff\xfe",
     "notes/": None,
     "notes/mine.txt": "someone's notes\n",
 }
@@ -122,6 +123,14 @@ CASES = [
     ("continuum solve square --h 5 --out o", ["h = 5", "exceeds"]),
     ("continuum exact square --k 0 --out o", ["--k", "'0'"]),
     ("compare square --size 8 --zc 2 --seed -1 --out o", ["--seed", "'-1'"]),
+    ("bases show file:binary.csv", ["binary.csv", "not a text file"]),
+    ("lattice run square --size 8 --zc 2 --out afile/sub", ["afile", "is a file, not a folder"]),
+    ("compare square --size 8 --zc 2 --out afile/sub", ["afile", "is a file, not a folder"]),
+    ("sweep good.toml --out afile/sub", ["afile", "is a file, not a folder"]),
+    ("reproduce --quick --out afile/sub", ["afile", "is a file, not a folder"]),
+    ("continuum exact square --grid 16 --out afile/sub", ["afile", "is a file, not a folder"]),
+    ("mesh square --h 0.1 --out afile/m.msh", ["afile", "is a file, not a folder"]),
+    ("bases show square --out afile/x.png", ["afile", "is a file, not a folder"]),
     # an output folder that is someone else's non-empty folder (sweeps only write into their own)
     ("sweep good.toml --out notes", ["notes", "not empty", "holds no sweep"]),
 ]
@@ -136,6 +145,8 @@ def workdir(tmp_path, monkeypatch):
     for name, text in FILES.items():
         if text is None:
             (tmp_path / name).mkdir()
+        elif isinstance(text, bytes):
+            (tmp_path / name).write_bytes(text)
         else:
             (tmp_path / name).write_text(text)
     monkeypatch.chdir(tmp_path)

@@ -6,7 +6,8 @@ import argparse
 import math
 from pathlib import Path
 
-__all__ = ["angle_deg", "check_mesh_options", "fraction", "nonneg_int", "output_dir", "positive_float", "positive_int"]
+__all__ = ["angle_deg", "check_mesh_options", "fraction", "nonneg_int", "output_dir", "output_file", "positive_float",
+           "positive_int"]
 
 
 def positive_int(s: str) -> int:
@@ -72,9 +73,38 @@ def check_mesh_options(base, h: float, refine: bool = False, h_min: float | None
     gmsh_mesh._options(base, h, refine=refine, h_min=h_min, radius=None, points=None, curves=None)
 
 
+def _check_parents(p: Path, s: str, what: str) -> None:
+    """Refuse a path below an existing file (its folder could never be created)."""
+    for parent in p.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise argparse.ArgumentTypeError(f"{what} {s!r}: {str(parent)!r} is a file, not a folder")
+            return
+
+
 def output_dir(s: str) -> Path:
-    """An output folder: refused before any work when the path is an existing file."""
+    """An output folder: refused before any work when the path is an existing file, is empty, or
+    lies below a file."""
     p = Path(s)
+    if not s.strip() or not p.name or p.name in (".", ".."):
+        raise argparse.ArgumentTypeError(f"expected an output folder name, got {s!r}")
     if p.exists() and not p.is_dir():
         raise argparse.ArgumentTypeError(f"output folder {s!r} is an existing file")
+    _check_parents(p, s, "output folder")
     return p
+
+
+def output_file(suffix: str):
+    """An output file ending in ``suffix``: refused when it is a folder or lies below a file."""
+
+    def check(s: str) -> Path:
+        p = Path(s)
+        if p.suffix.lower() != suffix:
+            raise argparse.ArgumentTypeError(f"expected a {suffix} file name, got {s!r}")
+        if p.is_dir():
+            raise argparse.ArgumentTypeError(f"{s!r} is a folder")
+        _check_parents(p, s, "output file")
+        return p
+
+    check.__name__ = f"{suffix[1:]}_file"
+    return check

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
 import os
 from pathlib import Path
+
+from compare.cli._args import output_file
 
 __all__ = ["register", "run"]
 
@@ -92,6 +95,10 @@ def run(args) -> int:
             raise meshes.InputError(f"--out {args.out!r}: expected a .png file name")
         if out.is_dir():
             raise meshes.InputError(f"--out {args.out!r} is a folder")
+        try:
+            output_file(".png")(args.out)  # not below an existing file
+        except argparse.ArgumentTypeError as exc:
+            raise meshes.InputError(f"--out: {exc}") from None
     base = meshes.parse_base(args.spec)
     print("\n".join(_describe(base)))
     if out is not None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from compare.cli._args import output_dir
+
 __all__ = ["register", "run"]
 
 
@@ -11,7 +13,7 @@ def register(subparsers) -> None:
                               "in one folder: DIR/report.md (open it first), figures, summary.json. About two "
                               "minutes on 2 cores; --quick under a minute. Progress on stderr.")
     p.add_argument("--quick", action="store_true", help="small sizes and fewer seeds, under a minute")
-    p.add_argument("--out", default="out/reproduce", metavar="DIR", help="output folder, relative to the current folder "
+    p.add_argument("--out", type=output_dir, default="out/reproduce", metavar="DIR", help="output folder, relative to the current folder "
                                                           "(default out/reproduce; replaced when it exists)")
     p.set_defaults(func=run)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from compare.cli._args import positive_int
+from compare.cli._args import output_dir, positive_int
 
 __all__ = ["register", "run"]
 
@@ -19,7 +19,7 @@ def register(subparsers) -> None:
         "and, for lattice plans, DIR/screening.png. Exit code 1 when some task failed.",
     )
     p.add_argument("plan", metavar="PLAN.toml", help="the plan file (TOML; see the README's sweep section)")
-    p.add_argument("--out", required=True, metavar="DIR", help="the sweep folder (created, or resumed)")
+    p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="the sweep folder (created, or resumed)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running dask scheduler (e.g. tcp://10.0.0.1:8786); default: a local cluster")
     p.add_argument("--workers", type=positive_int, default=2, metavar="N",
