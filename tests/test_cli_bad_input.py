@@ -28,6 +28,7 @@ FILES = {
     "nanpoint.toml": '[[lattice]]\nbase = "square"\nsize = 8\nz_c = 1\nsource = "point:nan,0.5"\n',
     "hugesize.toml": '[[lattice]]\nbase = "square"\nsize = 100000\nz_c = 1\n',
     "binary.csv": b"\x00\x01\x02\xff\xfe",
+    "h0.toml": '[[continuum]]\nbase = "square"\nh0 = 2\n',
     "notes/": None,
     "notes/mine.txt": "someone's notes\n",
 }
@@ -110,6 +111,7 @@ CASES = [
     ("lattice run square --size 100000 --zc 2 --out o", ["100,000", "limit"]),
     ("sweep hugesize.toml --out o", ["lattice[0].size", "limit"]),
     ("sweep nanpoint.toml --out o", ["lattice[0].source", "finite"]),
+    ("sweep h0.toml --out o", ["continuum[0].h0", "exceeds"]),
     ("lattice run square --size 8 --zc 2 --mix 0.5 --out o", ["--mix", "--species 2"]),
     ("lattice run square --size 8 --zc 2 --species 2 --out o", ["--zc", "--species 2"]),
     ("lattice run square --size 8 --zc 2 --checkpoint-every 0 --out o", ["--checkpoint-every", "'0'"]),

@@ -45,6 +45,13 @@ def _source(value, where):
     return value
 
 
+def _mesh_h0(value, where):
+    h0 = positive_float(value, where)
+    if h0 > 1:
+        raise InputError(f"{where}: mesh size {h0:g} exceeds the base's size 1 (bounding box longer side)")
+    return h0
+
+
 def _lattice_size(value, where):
     from lattice.raster import MAX_SIZE
 
@@ -195,7 +202,7 @@ _CONTINUUM = Kind(
     params={
         "base": Param(base_spec, axis=True, doc="base spec(s)"),
         "level": Param(non_negative_int, default=0, axis=True, doc="mesh level: h = h0 / 2**level"),
-        "h0": Param(positive_float, default=0.1, doc="mesh size at level 0"),
+        "h0": Param(_mesh_h0, default=0.1, doc="mesh size at level 0 (at most 1)"),
         "method": Param(choice("hopf-lax", "lp", "viscosity"), default="hopf-lax", axis=True),
         "norm": Param(choice("l2", "l1"), default="l2", axis=True),
         "k": Param(positive_float, default=1.0, doc="the slope bound tan(theta)"),
