@@ -29,7 +29,7 @@ def test_bases_show_prints_and_draws(tmp_path, capsys):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["bases", "show", "koch-quadratic:2"], "sandpile bases: error: koch-quadratic:2 is not a simple polygon"),
+        (["bases", "show", "koch-quadratic:2"], "sandpile bases show: error: koch-quadratic:2 is not a simple polygon"),
         (["bases", "show", "nope"], "unknown family 'nope'"),
         (["bases", "show", "square", "--out", "x.jpg"], "expected a .png file name"),
     ],

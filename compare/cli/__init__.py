@@ -46,11 +46,13 @@ def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 success, 2 bad input)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # the same prefix as argparse's own errors: "sandpile lattice run: error: ..."
+    name = " ".join(filter(None, ("sandpile", args.command, getattr(args, f"{args.command}_command", None))))
     try:
         return int(args.func(args) or 0)
     except InputError as exc:
-        print(f"sandpile {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"sandpile {args.command}: interrupted", file=sys.stderr)
+        print(f"{name}: interrupted", file=sys.stderr)
         return 130
