@@ -6,6 +6,7 @@
 
 The first call creates ``.venv`` beside this file and installs the project with its
 test extra into it; later calls reinstall only when ``pyproject.toml`` changed.
+``reproduce`` and ``sandpile`` work in the current folder (``out/reproduce`` lands there).
 """
 
 import hashlib
@@ -43,7 +44,7 @@ def ensure_env() -> None:
 
 def main(argv: list[str]) -> int:
     if not argv or argv[0] not in {"reproduce", "test", "sandpile"}:
-        print(__doc__)
+        print(__doc__, file=sys.stderr if argv else sys.stdout)  # an unknown command is an error
         return 2
     ensure_env()
     cmd, rest = argv[0], argv[1:]
