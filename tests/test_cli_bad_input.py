@@ -125,6 +125,8 @@ CASES = [
     ("continuum solve square --h 5 --out o", ["h = 5", "exceeds"]),
     ("continuum exact square --k 0 --out o", ["--k", "'0'"]),
     ("compare square --size 8 --zc 2 --seed -1 --out o", ["--seed", "'-1'"]),
+    ("mesh square --h 0.1 --h-min 0.01 --out m.msh", ["--h-min", "--refine"]),
+    ("continuum exact square --grid 16 --min-angle 200 --out o", ["--min-angle", "'200'"]),
     ("bases show file:binary.csv", ["binary.csv", "not a text file"]),
     ("lattice run square --size 8 --zc 2 --out afile/sub", ["afile", "is a file, not a folder"]),
     ("compare square --size 8 --zc 2 --out afile/sub", ["afile", "is a file, not a folder"]),

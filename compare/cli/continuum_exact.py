@@ -37,6 +37,13 @@ def _nonneg(s: str) -> float:
     return v
 
 
+def _min_angle(s: str) -> float:
+    v = _nonneg(s)
+    if v >= 180:
+        raise argparse.ArgumentTypeError(f"expected an angle in degrees in [0, 180), got {s!r}")
+    return v
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "exact", help="exact distance on a grid and the exact ridge network; writes DIR/fields.npz, ridges.geojson",
@@ -49,7 +56,7 @@ def register(subparsers) -> None:
     p.add_argument("--grid", type=_grid, default=512, metavar="N", help=f"grid cells per side of the unit square, 1 .. {_MAX_GRID} (default 512)")
     p.add_argument("--k", type=positive_float, default=1.0, metavar="K",
                    help="slope k = tan(theta) for the ridge heights (default 1)")
-    p.add_argument("--min-angle", type=_nonneg, default=0.0, metavar="DEG",
+    p.add_argument("--min-angle", type=_min_angle, default=0.0, metavar="DEG",
                    help="drop ridges across which grad d turns by at most DEG degrees (default 0: keep all)")
     p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
     p.set_defaults(func=run)

@@ -34,6 +34,8 @@ def run(args) -> int:
         raise meshes.InputError(f"--out {args.out!r}: expected a .msh file name")
     if out.is_dir():
         raise meshes.InputError(f"--out {args.out!r} is a folder")
+    if args.h_min is not None and not args.refine:
+        raise meshes.InputError("--h-min sets the size at the reflex corners: add --refine")
     base = meshes.parse_base(args.spec)
     check_mesh_options(base, args.h, args.refine, args.h_min)
     print(f"meshing {base.name} ({base.n_vertices} vertices) at h = {args.h:g}"
