@@ -125,6 +125,7 @@ CASES = [
     ("continuum solve square --h 5 --out o", ["h = 5", "exceeds"]),
     ("continuum exact square --k 0 --out o", ["--k", "'0'"]),
     ("compare square --size 8 --zc 2 --seed -1 --out o", ["--seed", "'-1'"]),
+    ("lattice run square --size 8 --stop first-contact --window 5 --out o", ["--window", "steady"]),
     ("mesh square --h 0.1 --h-min 0.01 --out m.msh", ["--h-min", "--refine"]),
     ("continuum exact square --grid 16 --min-angle 200 --out o", ["--min-angle", "'200'"]),
     ("bases show file:binary.csv", ["binary.csv", "not a text file"]),

@@ -115,6 +115,8 @@ def run(args) -> int:
             raise InputError(f"{'--z' if args.z is not None else '--mix'} is for the binary pile: add --species 2")
         if args.species == 2 and args.zc is not None:
             raise InputError("--zc is for one species: with --species 2 give the thresholds as --z Z11,Z12,Z21,Z22")
+        if args.window is not None and args.stop != "steady":
+            raise InputError(f"--window is the steady stop rule's window: it does nothing with --stop {args.stop}")
         args.zc = 2 if args.zc is None else args.zc
         args.z = "5,4,3,3" if args.z is None else args.z
         args.mix = 0.5 if args.mix is None else args.mix
