@@ -76,6 +76,12 @@ CASES = [
     ("lattice run square --size 8 --zc 2 --source nowhere --out o", ["source", "'nowhere'"]),
     ("continuum solve square --h 0.1 --k -1 --out o", ["--k", "'-1'"]),
     ("continuum convergence square --method magic --out o", ["--method", "'magic'"]),
+    ("continuum convergence square --method hopf-lax, --out o", ["--method", "'hopf-lax,'"]),
+    ("continuum convergence square --levels 50 --out o", ["--levels", "at most 8"]),
+    ("continuum convergence square --h0 5 --out o", ["--h0", "<= 1"]),
+    ("continuum convergence square --lp-max-dofs 0 --out o", ["--lp-max-dofs", "'0'"]),
+    ("continuum convergence square --norm l1 --method heat --out o", ["heat", "l2"]),
+    ("continuum convergence disk --mesh grid --out o", ["grid", "disk"]),
     # files that do not exist or are not polygons
     ("bases show file:missing.csv", ["missing.csv"]),
     ("lattice run file:missing.csv --size 8 --zc 2 --out o", ["missing.csv"]),

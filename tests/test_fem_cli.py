@@ -59,7 +59,7 @@ def test_convergence_csv_columns_and_table(tmp_path):
 
 @pytest.mark.parametrize("argv, message", [
     (["continuum", "solve", "nosuchbase", "--h", "0.1"], "nosuchbase"),
-    (["continuum", "convergence", "square", "--levels", "0"], "levels"),
+    (["continuum", "convergence", "square", "--norm", "l1", "--method", "heat"], "l2 pile only"),
 ])
 def test_bad_input_exits_2(tmp_path, capsys, argv, message):
     assert main([*argv, "--out", str(tmp_path / "x")]) == 2
@@ -68,7 +68,9 @@ def test_bad_input_exits_2(tmp_path, capsys, argv, message):
     assert not (tmp_path / "x").exists()
 
 
-def test_bad_method_is_an_argparse_error(tmp_path, capsys):
+@pytest.mark.parametrize("option", [["--method", "fmm"], ["--levels", "0"], ["--levels", "9"]])
+def test_bad_option_is_an_argparse_error(tmp_path, capsys, option):
     with pytest.raises(SystemExit) as e:
-        main(["continuum", "convergence", "square", "--method", "fmm", "--out", str(tmp_path / "x")])
+        main(["continuum", "convergence", "square", *option, "--out", str(tmp_path / "x")])
     assert e.value.code == 2
+    assert option[0] in capsys.readouterr().err

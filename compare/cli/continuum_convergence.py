@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from compare.cli._args import positive_float
+from compare.cli._args import positive_float, positive_int
 from compare.cli.continuum_solve import add_fem_options
 
 __all__ = ["register", "run"]
@@ -14,11 +14,29 @@ __all__ = ["register", "run"]
 def _methods(s: str) -> tuple[str, ...]:
     from continuum.solve import METHODS
 
-    out = tuple(m.strip() for m in s.split(",") if m.strip())
+    out = tuple(m.strip() for m in s.split(","))
     bad = [m for m in out if m not in METHODS]
     if not out or bad:
         raise argparse.ArgumentTypeError(f"methods must be a comma list of {', '.join(METHODS)}, got {s!r}")
     return out
+
+
+#: Each level quarters the element size; 8 levels from h0 = 0.1 already mean ~1e7 nodes.
+MAX_LEVELS = 8
+
+
+def _levels(s: str) -> int:
+    v = positive_int(s)
+    if v > MAX_LEVELS:
+        raise argparse.ArgumentTypeError(f"at most {MAX_LEVELS} levels (each has 4x the nodes), got {v}")
+    return v
+
+
+def _h0(s: str) -> float:
+    v = positive_float(s)
+    if v > 1:
+        raise argparse.ArgumentTypeError(f"h0 must be <= 1 (the base's longer side), got {s!r}")
+    return v
 
 
 def register(subparsers) -> None:
@@ -28,14 +46,16 @@ def register(subparsers) -> None:
     add_fem_options(p)
     p.add_argument("--method", type=_methods, default=None,
                    help="comma list of heat, hopf-lax, lp, viscosity (default all that apply to the norm)")
-    p.add_argument("--levels", type=int, default=5, help="number of meshes (default 5)")
-    p.add_argument("--h0", type=positive_float, default=0.1, help="coarsest target edge length (default 0.1)")
-    p.add_argument("--k", type=positive_float, default=1.0)
+    p.add_argument("--levels", type=_levels, default=5, metavar="N",
+                   help=f"number of meshes, h halved each time (default 5, at most {MAX_LEVELS})")
+    p.add_argument("--h0", type=_h0, default=0.1, metavar="H",
+                   help="coarsest target edge length in base units (default 0.1)")
+    p.add_argument("--k", type=positive_float, default=1.0, metavar="K", help="slope tan(theta) (default 1)")
     p.add_argument("--mesh", choices=("gmsh", "gmsh-valleys", "gmsh-kinks", "grid"), default="gmsh",
                    help="gmsh: unstructured (default); gmsh-valleys: the same with the l1 valleys (axis lines "
                    "from the reflex corners) as mesh edges; gmsh-kinks: valleys and axis-parallel l1 crests; grid: the integer grid's cells cut by both diagonals "
                    "(integer, axis-parallel bases; h is rounded down to 1/n, n a multiple of the denominator)")
-    p.add_argument("--lp-max-dofs", type=int, default=10_000, metavar="N",
+    p.add_argument("--lp-max-dofs", type=positive_int, default=10_000, metavar="N",
                    help="no lp rows on meshes with more than N nodes (its cost is superlinear; default 10000)")
     p.set_defaults(func=run)
 
@@ -48,13 +68,16 @@ def run(args) -> int:
     from continuum.convergence import COLUMNS, convergence_study, fitted_orders, markdown_table, plot_error_vs_time
     from meshes.errors import InputError
 
-    if args.levels < 1:
-        raise InputError(f"--levels must be >= 1, got {args.levels}")
     from continuum.solve import METHODS
+    from meshes.grid_mesh import grid_aligned
 
     if args.method is None:
         args.method = tuple(m for m in METHODS if not (m == "heat" and args.norm == "l1"))
+    if "heat" in args.method and args.norm == "l1":
+        raise InputError("--method heat solves the l2 pile only; use --norm l2 or another method")
     base = meshes.parse_base(args.spec)
+    if args.mesh == "grid" and not grid_aligned(base):
+        raise InputError(f"--mesh grid needs a base with an integer form and axis-parallel edges; {base.name} is not one")
     print(f"continuum convergence: {base.name}, {args.norm}, {', '.join(args.method)}, {args.levels} levels",
           file=sys.stderr, flush=True)
     rows = convergence_study(base, args.norm, args.method, args.levels, args.h0, args.refine, args.k,
