@@ -10,59 +10,40 @@ __all__ = ["angle_deg", "check_mesh_options", "fraction", "nonneg_int", "output_
            "positive_int"]
 
 
+def _parsed(s: str, cast, ok, expected: str):
+    """``cast(s)`` if it parses and passes ``ok``, else an argparse error saying what was expected."""
+    try:
+        v = cast(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {s!r}") from None
+    if not ok(v):
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {s!r}")
+    return v
+
+
 def positive_int(s: str) -> int:
     """An integer >= 1."""
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {s!r}")
-    return v
+    return _parsed(s, int, lambda v: v >= 1, "a positive integer")
 
 
 def positive_float(s: str) -> float:
     """A finite number > 0."""
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {s!r}")
-    return v
+    return _parsed(s, float, lambda v: math.isfinite(v) and v > 0, "a positive number")
 
 
 def nonneg_int(s: str) -> int:
     """An integer >= 0."""
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {s!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {s!r}")
-    return v
+    return _parsed(s, int, lambda v: v >= 0, "an integer >= 0")
 
 
 def fraction(s: str) -> float:
     """A number in [0, 1]."""
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {s!r}") from None
-    if not 0 <= v <= 1:
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {s!r}")
-    return v
+    return _parsed(s, float, lambda v: 0 <= v <= 1, "a number in [0, 1]")
 
 
 def angle_deg(s: str) -> float:
     """An angle in degrees strictly between 0 and 180 (a ridge turn threshold)."""
-    try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an angle in degrees in (0, 180), got {s!r}") from None
-    if not 0 < v < 180:
-        raise argparse.ArgumentTypeError(f"expected an angle in degrees in (0, 180), got {s!r}")
-    return v
+    return _parsed(s, float, lambda v: 0 < v < 180, "an angle in degrees in (0, 180)")
 
 
 def check_mesh_options(base, h: float, refine: bool = False, h_min: float | None = None) -> None:
