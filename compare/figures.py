@@ -34,6 +34,15 @@ def _plt():
     return plt
 
 
+def _finish(plt, fig, path, title=""):
+    """Title (if any), tight layout, save at 150 dpi, close: every figure ends the same way."""
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
 def _perimeter(ax, base, lw=1.2):
     for r in base.rings:
         c = np.vstack([r, r[:1]])
@@ -91,9 +100,7 @@ def plot_ridge_overlay(path, base, ridge_mask, size, ridges, title="", metrics=N
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5, 5))
     _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics, ridges_l2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    _finish(plt, fig, path)
 
 
 def plot_ridge_panels(path, panels, suptitle=""):
@@ -105,11 +112,7 @@ def plot_ridge_panels(path, panels, suptitle=""):
         _draw_ridge_panel(ax, p["base"], p["ridge_mask"], p["size"], p["ridges"], f"({letter}) {p['title']}",
                           p.get("metrics"), p.get("ridges_l2"), p.get("height"), p.get("zoom"),
                           p.get("site_color", _LATTICE_GREY))
-    if suptitle:
-        fig.suptitle(suptitle, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    _finish(plt, fig, path, suptitle)
 
 
 def plot_height_difference(path, base, comparison, size, title=""):
@@ -124,11 +127,7 @@ def plot_height_difference(path, base, comparison, size, title=""):
         _square_axes(ax)
         ax.set_title(f"{label} (grains), max {np.nanmax(np.abs(d)):.2f}", fontsize=9)
         fig.colorbar(im, ax=ax, shrink=0.8)
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    _finish(plt, fig, path, title)
 
 
 def plot_outflow(path, comparisons, title=""):
@@ -146,11 +145,7 @@ def plot_outflow(path, comparisons, title=""):
         ax.tick_params(labelsize=7)
     axes[-1, 0].set_xlabel("perimeter coordinate s (base units)", fontsize=8)
     axes[0, 0].legend(fontsize=7, loc="upper right")
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    _finish(plt, fig, path, title)
 
 
 def plot_screening(path, study, cone=None, title=""):
@@ -184,11 +179,7 @@ def plot_screening(path, study, cone=None, title=""):
         axes[2].set_ylabel("height (grains)", fontsize=8)
         axes[2].legend(fontsize=6, loc="upper left")
         axes[2].tick_params(labelsize=7)
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    _finish(plt, fig, path, title)
 
 
 def plot_binary(path, base, example, size, title=""):
@@ -229,11 +220,7 @@ def plot_binary(path, base, example, size, title=""):
     axes[1].set_xlabel("site i along the blue row", fontsize=8)
     axes[1].set_ylabel("grain layer", fontsize=8)
     axes[1].set_title("vertical section (stratification)", fontsize=8)
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    _finish(plt, fig, path, title)
 
 
 def plot_convergence(path, rows, title=""):
@@ -251,8 +238,4 @@ def plot_convergence(path, rows, title=""):
         ax.set_ylabel("L-infinity error of h", fontsize=8)
         ax.tick_params(labelsize=7)
     axes[0].legend(fontsize=7)
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
+    _finish(plt, fig, path, title)
