@@ -18,7 +18,7 @@ def register(subparsers) -> None:
         "resumes (finished tasks are skipped). Writes DIR/results.csv, DIR/summary.csv, DIR/tasks/<id>/ "
         "and, for lattice plans, DIR/screening.png. Exit code 1 when some task failed.",
     )
-    p.add_argument("plan", metavar="PLAN.toml", help="the plan file (TOML; see the README's sweep section)")
+    p.add_argument("plan", metavar="PLAN.toml", help="the plan file (TOML; see docs/sweep.md)")
     p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="the sweep folder (created, or resumed)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="address of a running dask scheduler (e.g. tcp://10.0.0.1:8786); default: a local cluster")
