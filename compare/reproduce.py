@@ -87,7 +87,7 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     import lattice
     import meshes
     from compare import figures
-    from compare.cli._io import write_json
+    from compare.outputs import write_json
     from compare.heights import height_comparison, height_convergence
     from compare.lattice_ridges import ridge_sites
     from compare.outflow import outflow_comparison, steady_outflow

@@ -16,7 +16,10 @@ from meshes.base import Base
 from meshes.errors import InputError
 from meshes.validate import make_base
 
-__all__ = ["load_base", "read_rings"]
+__all__ = ["MAX_COORDINATE", "load_base", "read_rings"]
+
+#: Largest coordinate magnitude accepted: squares and products of coordinates stay finite.
+MAX_COORDINATE = 1e150
 
 
 def _rings_of(geom, where: str):
@@ -31,24 +34,54 @@ def _rings_of(geom, where: str):
     return shell, holes
 
 
+def _number(s: str) -> float | None:
+    try:
+        return float(s)
+    except ValueError:
+        return None
+
+
 def _read_csv(text: str, where: str):
+    """Rows ``x, y`` (commas, semicolons or blanks); ``#`` starts a comment.
+
+    Only a first row in which no field is a number is a header (``x,y``); a row that is partly
+    numeric (``0,0x``) or any later non-numeric row is an error naming its line, never skipped.
+    """
     rows = []
+    first = True
     for k, line in enumerate(text.splitlines(), start=1):
         line = line.split("#", 1)[0].strip()
         if not line:
             continue
-        parts = [p for p in line.replace(",", " ").replace(";", " ").split()]
+        parts = line.replace(",", " ").replace(";", " ").split()
+        values = [_number(p) for p in parts]
+        if first and all(v is None for v in values):
+            first = False
+            continue  # the header row
+        first = False
         if len(parts) != 2:
             raise InputError(f"{where}, line {k}: expected two columns x, y, got {len(parts)}")
-        try:
-            rows.append((float(parts[0]), float(parts[1])))
-        except ValueError:
-            if not rows:  # a header line
-                continue
-            raise InputError(f"{where}, line {k}: not a number in {line!r}") from None
+        if any(v is None for v in values):
+            raise InputError(f"{where}, line {k}: not a number in {line!r}")
+        rows.append((values[0], values[1]))
     if not rows:
         raise InputError(f"{where}: no vertices found")
     return np.array(rows), []
+
+
+def _geojson_object(obj, where: str) -> dict:
+    if not isinstance(obj, dict):
+        raise InputError(f"{where}: expected a GeoJSON object, got {type(obj).__name__ if obj is not None else 'null'}")
+    return obj
+
+
+def _check_magnitude(rings, where: str):
+    """Refuse coordinates whose squares overflow (distances and areas would be inf)."""
+    for r in rings:
+        with np.errstate(invalid="ignore"):
+            big = np.abs(r[np.isfinite(r)]).max(initial=0.0)
+        if big > MAX_COORDINATE:
+            raise InputError(f"{where}: coordinate {big:.3g} is too large (limit {MAX_COORDINATE:.0e}: its square overflows)")
 
 
 def read_rings(path) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -60,7 +93,7 @@ def read_rings(path) -> tuple[np.ndarray, list[np.ndarray]]:
     p = Path(path)
     where = f"file {str(path)!r}"
     try:
-        text = p.read_text()
+        text = p.read_text(encoding="utf-8-sig")  # a byte-order mark is not part of the first row
     except OSError as exc:
         raise InputError(f"{where}: cannot be read ({exc.strerror or exc})") from None
     except UnicodeDecodeError:
@@ -72,13 +105,15 @@ def read_rings(path) -> tuple[np.ndarray, list[np.ndarray]]:
             obj = json.loads(text)
         except json.JSONDecodeError as exc:
             raise InputError(f"{where}: invalid JSON ({exc.msg} at line {exc.lineno})") from None
+        obj = _geojson_object(obj, where)
         if obj.get("type") == "FeatureCollection":
-            feats = obj.get("features", [])
-            if len(feats) != 1:
-                raise InputError(f"{where}: expected one feature, got {len(feats)}")
-            obj = feats[0]
+            feats = obj.get("features")
+            if not isinstance(feats, list) or len(feats) != 1:
+                n = len(feats) if isinstance(feats, list) else "no list of"
+                raise InputError(f"{where}: expected one feature, got {n}")
+            obj = _geojson_object(feats[0], where + ", feature 1")
         if obj.get("type") == "Feature":
-            obj = obj.get("geometry") or {}
+            obj = _geojson_object(obj.get("geometry"), where + ", geometry")
         try:
             geom = shapely.geometry.shape(obj)
         except Exception as exc:  # shapely raises several types for malformed GeoJSON
@@ -100,6 +135,7 @@ def load_base(path, name: str | None = None) -> Base:
     """
     shell, holes = read_rings(path)
     rings = [shell, *holes]
+    _check_magnitude(rings, f"file {str(path)!r}")
     finite = all(np.isfinite(r).all() for r in rings)
     if finite and all(np.array_equal(r, np.rint(r)) for r in rings) and max(np.abs(r).max() for r in rings) < 2**30:
         rings = [np.rint(r).astype(np.int64) for r in rings]

@@ -1,6 +1,5 @@
 """``sandpile continuum exact``: files, NaN off the base, agreement with the library, bad input."""
 
-import argparse
 import json
 
 import numpy as np
@@ -8,23 +7,12 @@ import pytest
 from numpy.testing import assert_allclose
 
 import meshes
-from compare.cli import continuum_exact
+from compare.cli import main
 from continuum.exact_distance import exact_distance
-from meshes import InputError
 
 
 def _main(argv):
-    # A stand-alone group, so the command is tested whatever the state of the CLI group.
-    parser = argparse.ArgumentParser(prog="sandpile")
-    sub = parser.add_subparsers(dest="command", required=True)
-    group = sub.add_parser("continuum").add_subparsers(dest="continuum_command", required=True)
-    continuum_exact.register(group)
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except InputError as exc:
-        print(f"error: {exc}")
-        return 2
+    return main(argv)
 
 
 @pytest.mark.parametrize("norm", ["l2", "l1"])

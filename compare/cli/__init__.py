@@ -6,6 +6,7 @@ import argparse
 import importlib
 import sys
 
+from compare.outputs import check_out_dir, check_out_file, project_version
 from meshes.errors import InputError
 
 __all__ = ["main"]
@@ -22,19 +23,10 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _version() -> str:
-    import importlib.metadata
-
-    try:
-        return importlib.metadata.version("fractal-sandpiles")
-    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - running from a bare checkout
-        return "unknown"
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sandpile", description="Sandpiles on fractal bases: the rolling-grain lattice automaton, "
                      "the continuum critical-slope pile, and their cross-checks. 'sandpile SUB --help' for one command.")
-    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {project_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser,
                                 metavar="{" + ",".join(COMMANDS) + "}")
     for name in COMMANDS:
@@ -48,7 +40,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     # the same prefix as argparse's own errors: "sandpile lattice run: error: ..."
     name = " ".join(filter(None, ("sandpile", args.command, getattr(args, f"{args.command}_command", None))))
+    args.command_name = name.removeprefix("sandpile ")
     try:
+        # an existing --out that is not this command's own earlier output is refused before any work
+        if getattr(args, "out_kind", None) == "dir" and args.out is not None:
+            check_out_dir(args.out, args.command_name, args.overwrite)
+        elif getattr(args, "out_kind", None) == "file" and args.out is not None:
+            check_out_file(args.out, args.overwrite)
         return int(args.func(args) or 0)
     except InputError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)

@@ -6,8 +6,8 @@ import argparse
 import math
 from pathlib import Path
 
-__all__ = ["angle_deg", "check_mesh_options", "fraction", "nonneg_int", "output_dir", "output_file", "positive_float",
-           "positive_int"]
+__all__ = ["add_out_dir", "add_out_file", "angle_deg", "check_mesh_options", "fraction", "nonneg_int", "output_dir",
+           "output_file", "positive_float", "positive_int"]
 
 
 def _parsed(s: str, cast, ok, expected: str):
@@ -67,12 +67,37 @@ def output_dir(s: str) -> Path:
     """An output folder: refused before any work when the path is an existing file, is empty, or
     lies below a file."""
     p = Path(s)
-    if not s.strip() or not p.name or p.name in (".", ".."):
+    if not s.strip():
+        raise argparse.ArgumentTypeError(f"expected an output folder name, got {s!r}")
+    r = p.resolve()
+    cwd = Path.cwd().resolve()
+    if cwd == r or cwd.is_relative_to(r):  # replacing it would delete the user's work, --overwrite or not
+        raise argparse.ArgumentTypeError(f"output folder {s!r} is the working folder or holds it: give a new folder")
+    if not p.name or p.name in (".", ".."):
         raise argparse.ArgumentTypeError(f"expected an output folder name, got {s!r}")
     if p.exists() and not p.is_dir():
         raise argparse.ArgumentTypeError(f"output folder {s!r} is an existing file")
     _check_parents(p, s, "output folder")
     return p
+
+
+def add_out_dir(p, help: str, **kw) -> None:
+    """``--out DIR`` (checked by :func:`output_dir`) and ``--overwrite``.
+
+    The CLI's ``main`` refuses an existing folder that is not this command's earlier output
+    (``compare.outputs.check_out_dir``) before any work.
+    """
+    p.add_argument("--out", type=output_dir, metavar="DIR", help=help, **kw)
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing --out that is not an earlier output of this command")
+    p.set_defaults(out_kind="dir")
+
+
+def add_out_file(p, suffix: str, help: str, **kw) -> None:
+    """``--out FILE`` ending in ``suffix`` and ``--overwrite`` (an existing file is refused without it)."""
+    p.add_argument("--out", type=output_file(suffix), help=help, **kw)
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+    p.set_defaults(out_kind="file")
 
 
 def output_file(suffix: str):

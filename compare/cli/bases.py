@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 from compare.cli._args import output_file
+from compare.outputs import check_out_file
 
 __all__ = ["register", "run"]
 
@@ -24,6 +25,7 @@ def register(subparsers) -> None:
                         "--out draw the polygon with its reflex corners marked.")
     sh.add_argument("spec", metavar="SPEC", help="the base, e.g. vicsek:3, minkowski:2, koch-quadratic:3:1/4, file:PATH")
     sh.add_argument("--out", metavar="PNG", help="write a picture of the base here")
+    sh.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     sh.set_defaults(func=run)
 
 
@@ -99,6 +101,7 @@ def run(args) -> int:
             output_file(".png")(args.out)  # not below an existing file
         except argparse.ArgumentTypeError as exc:
             raise meshes.InputError(f"--out: {exc}") from None
+        check_out_file(out, args.overwrite)  # someone's file of that name is never replaced silently
     base = meshes.parse_base(args.spec)
     print("\n".join(_describe(base)))
     if out is not None:

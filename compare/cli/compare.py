@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from compare.cli._args import nonneg_int, output_dir
+from compare.cli._args import add_out_dir, nonneg_int
 
 __all__ = ["register", "run"]
 
@@ -19,7 +19,7 @@ def register(subparsers) -> None:
     p.add_argument("--zc", type=int, default=2, metavar="Z",
                    help="critical slope z_c in grains per site, a positive integer (default 2)")
     p.add_argument("--seed", type=nonneg_int, default=0, metavar="S", help="seed of the rain run (outflow) (default 0)")
-    p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
+    add_out_dir(p, "output folder (created; an earlier output of this command is replaced)", required=True)
     p.set_defaults(func=run)
 
 
@@ -27,7 +27,7 @@ def run(args) -> int:
     import sys
 
     import meshes
-    from compare.cli._io import atomic_dir, write_json
+    from compare.outputs import atomic_dir, write_json
     from compare.report import compare_base, jsonable
     from lattice.full import check_zc
     from meshes.errors import InputError
@@ -36,7 +36,7 @@ def run(args) -> int:
     if args.size < 4:
         raise InputError(f"--size must be an integer >= 4, got {args.size}")
     z = check_zc(args.zc, "--zc")
-    with atomic_dir(args.out) as tmp:
+    with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         m = compare_base(base, args.size, z, seed=args.seed, out_dir=tmp, progress=True)
         write_json(tmp / "metrics.json", jsonable(m))
     print(f"sandpile compare: {base.name} L={args.size} z_c={z}: height_linf_l1 {m['height_linf_l1']:.3g} grains, "

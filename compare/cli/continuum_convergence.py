@@ -64,7 +64,7 @@ def run(args) -> int:
     import csv
 
     import meshes
-    from compare.cli._io import atomic_dir, write_json
+    from compare.outputs import atomic_dir, write_json
     from continuum.convergence import COLUMNS, convergence_study, fitted_orders, markdown_table, plot_error_vs_time
     from meshes.errors import InputError
 
@@ -86,7 +86,7 @@ def run(args) -> int:
     title += {"grid": ", grid mesh (cells cut by both diagonals)",
               "gmsh-valleys": ", l1 valleys embedded as mesh edges",
               "gmsh-kinks": ", l1 valleys and axis-parallel crests embedded as mesh edges"}.get(args.mesh, "")
-    with atomic_dir(args.out) as tmp:
+    with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         with open(tmp / "convergence.csv", "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=COLUMNS)
             w.writeheader()

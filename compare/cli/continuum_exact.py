@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from compare.cli._args import output_dir, positive_float
+from compare.cli._args import add_out_dir, positive_float
 
 __all__ = ["register", "run"]
 
@@ -58,7 +58,7 @@ def register(subparsers) -> None:
                    help="slope k = tan(theta) for the ridge heights (default 1)")
     p.add_argument("--min-angle", type=_min_angle, default=0.0, metavar="DEG",
                    help="drop ridges across which grad d turns by at most DEG degrees (default 0: keep all)")
-    p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
+    add_out_dir(p, "output folder (created; an earlier output of this command is replaced)", required=True)
     p.set_defaults(func=run)
 
 
@@ -69,7 +69,7 @@ def run(args) -> int:
     import shapely
 
     import meshes
-    from compare.cli._io import atomic_dir, write_json
+    from compare.outputs import atomic_dir, write_json
     from continuum.exact_distance import exact_distance
     from continuum.exact_ridges import exact_ridges
     from continuum.geojson import network_nodes, write_geojson
@@ -93,7 +93,7 @@ def run(args) -> int:
     vs = valleys(base, args.norm)
     t_ridges = time.perf_counter() - t0
     junctions, endpoints = network_nodes(ridges)
-    with atomic_dir(args.out) as tmp:
+    with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         np.savez_compressed(tmp / "fields.npz", x=c, y=c, distance=d)
         write_geojson(tmp / "ridges.geojson", ridges, k=args.k, valleys=vs,
                       properties={"base": base.name, "norm": args.norm, "k": args.k})

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from compare.cli._args import angle_deg, check_mesh_options, nonneg_int, output_dir, positive_float
+from compare.cli._args import add_out_dir, angle_deg, check_mesh_options, nonneg_int, positive_float
 
 __all__ = ["register", "run"]
 
@@ -18,7 +18,7 @@ def add_fem_options(p) -> None:
     p.add_argument("--angle", type=angle_deg, default=30.0, metavar="DEG",
                    help="ridge turn threshold in degrees, in (0, 180) (default 30)")
     p.add_argument("--refine", action="store_true", help="Gmsh refinement at the reflex corners")
-    p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
+    add_out_dir(p, "output folder (created; an earlier output of this command is replaced)", required=True)
 
 
 def register(subparsers) -> None:
@@ -42,7 +42,7 @@ def run(args) -> int:
     import numpy as np
 
     import meshes
-    from compare.cli._io import atomic_dir, write_json
+    from compare.outputs import atomic_dir, write_json
     from continuum.fem_error import fem_errors, ridge_hausdorff
     from continuum.fem_ridges import fem_ridges
     from continuum.io import write_ridges_geojson, write_solution_vtu
@@ -75,7 +75,7 @@ def run(args) -> int:
                "n_junctions": len(ridges.junctions), "n_endpoints": len(ridges.endpoints),
                "max_slope_over_k": float(sol.slope().max() / sol.k), "seconds_solve": sol.seconds,
                "seconds_mesh": t_mesh, "solver": sol.info}
-    with atomic_dir(args.out) as tmp:
+    with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         write_solution_vtu(tmp / "solution.vtu", sol, error=nodal_error)
         write_ridges_geojson(tmp / "ridges.geojson", ridges, {"spec": args.spec, "norm": args.norm, "k": args.k})
         write_json(tmp / "metrics.json", metrics)

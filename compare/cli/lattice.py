@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import time
 
-from compare.cli._args import fraction, nonneg_int, output_dir, positive_float, positive_int
+from compare.cli._args import add_out_dir, fraction, nonneg_int, positive_float, positive_int
 
 __all__ = ["register", "run"]
 
@@ -17,7 +17,7 @@ def _common(p):
     p.add_argument("--size", type=positive_int, required=True, metavar="L", help="lattice sites along the longer side")
     p.add_argument("--neighbours", type=int, choices=(4, 8), default=4,
                    help="4 (the paper) or 8 (diagonals too, threshold floor(z*sqrt 2)) (default 4)")
-    p.add_argument("--out", type=output_dir, required=True, metavar="DIR", help="output folder (replaced atomically)")
+    add_out_dir(p, "output folder (created; an earlier output of this command is replaced)", required=True)
 
 
 def register(subparsers) -> None:
@@ -63,15 +63,6 @@ def register(subparsers) -> None:
     f.set_defaults(func=run)
 
 
-def _version():
-    import importlib.metadata
-
-    try:
-        return importlib.metadata.version("fractal-sandpiles")
-    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - not installed
-        return None
-
-
 def _plot(path, height, mask, top_species, title):
     import matplotlib
 
@@ -106,7 +97,7 @@ def run(args) -> int:
     import numpy as np
 
     import lattice
-    from compare.cli._io import atomic_dir, write_json
+    from compare.outputs import atomic_dir, project_version, write_json
     from meshes import parse_base
     from meshes.errors import InputError
 
@@ -129,9 +120,9 @@ def run(args) -> int:
             "max_height": int(h.max(initial=0)),
             "params": {"base": args.spec, "size": args.size, "z": args.zc, "neighbours": args.neighbours,
                        "kind": "full_pile"},
-            "version": _version(),
+            "version": project_version(),
         }
-        with atomic_dir(args.out) as tmp:
+        with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
             np.savez_compressed(tmp / "fields.npz", height=h, mask=mask)
             write_json(tmp / "metrics.json", metrics)
             _plot(tmp / "top.png", h, mask, None, f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
@@ -168,8 +159,8 @@ def run(args) -> int:
     metrics = res.metrics()
     metrics["params"] = {**res.params, "base": args.spec, "size": args.size}
     metrics["seed"] = args.seed
-    metrics["version"] = _version()
-    with atomic_dir(out) as tmp:
+    metrics["version"] = project_version()
+    with atomic_dir(out, args.command_name, args.overwrite) as tmp:
         fields = {"height": res.height, "mask": res.mask, "outflow": res.outflow}
         fields.update({f"series_{k}": v for k, v in res.series.items()})
         if res.top_species is not None:

@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from compare.cli._args import check_mesh_options, output_file, positive_float
+from compare.cli._args import add_out_file, check_mesh_options, positive_float
 
 __all__ = ["register", "run"]
 
@@ -22,7 +22,7 @@ def register(subparsers) -> None:
     p.add_argument("--h", type=positive_float, required=True, metavar="H", help="target edge length in base units (the longer side is 1)")
     p.add_argument("--refine", action="store_true", help="refine near the reflex corners")
     p.add_argument("--h-min", type=positive_float, default=None, metavar="H", help="edge length at the reflex corners, with --refine (default H/8)")
-    p.add_argument("--out", type=output_file(".msh"), required=True, metavar="MSH", help="output .msh file (Gmsh 4.1)")
+    add_out_file(p, ".msh", "output .msh file (Gmsh 4.1)", required=True, metavar="MSH")
     p.set_defaults(func=run)
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from compare.cli._args import output_dir
+from compare.cli._args import add_out_dir
 
 __all__ = ["register", "run"]
 
@@ -13,8 +13,8 @@ def register(subparsers) -> None:
                               "in one folder: DIR/report.md (open it first), figures, summary.json. About two "
                               "minutes on 2 cores; --quick under a minute. Progress on stderr.")
     p.add_argument("--quick", action="store_true", help="small sizes and fewer seeds, under a minute")
-    p.add_argument("--out", type=output_dir, default="out/reproduce", metavar="DIR", help="output folder, relative to the current folder "
-                                                          "(default out/reproduce; replaced when it exists)")
+    add_out_dir(p, "output folder, relative to the current folder (default out/reproduce; an earlier "
+                "reproduce output there is replaced)", default="out/reproduce")
     p.set_defaults(func=run)
 
 
@@ -22,10 +22,10 @@ def run(args) -> int:
     import sys
     from pathlib import Path
 
-    from compare.cli._io import atomic_dir
+    from compare.outputs import atomic_dir
     from compare.reproduce import reproduce
 
-    with atomic_dir(args.out) as tmp:
+    with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         reproduce(Path(tmp), quick=args.quick, progress=True)
     print(f"sandpile reproduce: wrote {Path(args.out) / 'report.md'}", file=sys.stderr)
     return 0

@@ -26,7 +26,7 @@ import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
-from compare.cli._io import write_json
+from compare.outputs import write_json
 from compare.sweep.plan import Plan
 from compare.sweep.table import write_table
 from compare.sweep.tasks import finish, is_finished, read_result, run_task

@@ -23,7 +23,7 @@ import time
 import traceback
 from pathlib import Path
 
-from compare.cli._io import write_json
+from compare.outputs import write_json
 
 __all__ = ["RESULT", "finish", "is_finished", "read_result", "run_task", "scratch_dir"]
 
