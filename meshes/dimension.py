@@ -12,11 +12,14 @@ the scales must stay above the finest detail (the default range stops at 2 short
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from meshes.base import Base
 from meshes.errors import InputError
+
+if TYPE_CHECKING:  # for annotations only: Base.box_counting_dimension calls into this module
+    from meshes.base import Base
 
 __all__ = ["BoxCounting", "box_count", "box_counting_dimension"]
 
