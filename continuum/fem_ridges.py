@@ -134,8 +134,127 @@ def _junction_chains(g):
     return out
 
 
+def _edge_length(p, u, v) -> float:
+    return float(np.hypot(*(p[:, u] - p[:, v])))
+
+
+def _bridge(g, sol) -> None:
+    """Join each end point to the nearest node of another component that shares an element with
+    it: a ridge crossing the mesh obliquely marks edges that touch only every other element."""
+    import networkx as nx
+
+    mesh, p = sol.mesh, sol.mesh.p
+    comp = {n: c for c, nodes in enumerate(nx.connected_components(g)) for n in nodes}
+    ends = [n for n in g.nodes if g.degree(n) == 1]
+    if not ends:
+        return
+    ptr, elem, _ = sol.p1.node_elements
+    for u in ends:
+        around = np.unique(mesh.t[:, elem[ptr[u]:ptr[u + 1]]])
+        cand = [int(v) for v in around if v in comp and comp[v] != comp[u]]
+        if cand:
+            v = min(cand, key=lambda w: np.hypot(*(p[:, w] - p[:, u])))
+            g.add_edge(u, v, turn=0.0, length=_edge_length(p, u, v))
+            old, new = comp[v], comp[u]
+            for n in [n for n, c in comp.items() if c == old]:
+                comp[n] = new
+
+
+def _thin(g, p, band: int) -> None:
+    """Remove edges, weakest first, only while a detour of <= ``band`` edges keeps the ends joined."""
+    import networkx as nx
+
+    for u, v, t in sorted(g.edges(data="turn"), key=lambda e: e[2]):
+        g.remove_edge(u, v)
+        near = nx.single_source_shortest_path_length(g, u, cutoff=band)
+        if v not in near:
+            g.add_edge(u, v, turn=t, length=_edge_length(p, u, v))
+    g.remove_nodes_from([n for n in list(g.nodes) if g.degree(n) == 0])
+
+
+def _prune(g, heights, min_branch: float, spur_height: float, spur_length: float) -> int:
+    """Cut interior spurs (band artefacts), branches shorter than ``min_branch`` and whole
+    components shorter than it (boundary detail that does not join the network); returns the
+    number of edges cut."""
+    import networkx as nx
+
+    pruned = 0
+    while True:
+        cut = []
+        for path in _terminal_branches(g):
+            if g.degree(path[-1]) < 3:
+                continue  # an isolated path: the whole component, never pruned away
+            length = sum(g.edges[a, b]["length"] for a, b in zip(path[:-1], path[1:]))
+            interior = heights[path[0]] > spur_height
+            if length < min_branch or (interior and length < spur_length):
+                cut.append(path)
+        if not cut:
+            break
+        for path in cut:
+            for a, b in zip(path[:-1], path[1:]):
+                if g.has_edge(a, b):
+                    g.remove_edge(a, b)
+                    pruned += 1
+        g.remove_nodes_from([n for n in list(g.nodes) if g.degree(n) == 0])
+    for comp in list(nx.connected_components(g)):
+        if sum(d for _, _, d in g.subgraph(comp).edges(data="length")) < min_branch:
+            pruned += g.subgraph(comp).number_of_edges()
+            g.remove_nodes_from(comp)
+    return pruned
+
+
+def _merge_close_junctions(g, p, heights, spur_length: float) -> None:
+    """Contract junction-to-junction chains shorter than ``spur_length`` into their highest node:
+    one junction seen twice (the square's centre on a mesh without its diagonals)."""
+    while True:
+        chain = next((c for c in _junction_chains(g) if c[-1] != c[0] and sum(
+            g.edges[u, v]["length"] for u, v in zip(c[:-1], c[1:])) < spur_length), None)
+        if chain is None:
+            return
+        keep = max(chain, key=lambda n: heights[n])
+        for drop in chain:
+            if drop == keep:
+                continue
+            for nb in list(g.neighbors(drop)):
+                if nb != keep and nb not in chain and not g.has_edge(keep, nb):
+                    g.add_edge(keep, nb, turn=g.edges[drop, nb]["turn"], length=_edge_length(p, keep, nb))
+            g.remove_node(drop)
+
+
+def _node_paths(g) -> list[list[int]]:
+    """Polylines of nodes between nodes of degree != 2, then the junction-free cycles."""
+    import networkx as nx
+
+    ridges, seen = [], set()
+    stops = {n for n in g.nodes if g.degree(n) != 2}
+    for s in stops:
+        for nb in g.neighbors(s):
+            if (s, nb) in seen:
+                continue
+            path, prev, cur = [s], s, nb
+            seen.add((s, nb))
+            while True:
+                path.append(cur)
+                if cur in stops:
+                    seen.add((cur, prev))
+                    break
+                nxt = [m for m in g.neighbors(cur) if m != prev][0]
+                prev, cur = cur, nxt
+            ridges.append(path)
+    on_paths = {n for r in ridges for n in r}
+    for comp in nx.connected_components(g):
+        if not comp & on_paths:
+            cyc = [u for u, _ in nx.find_cycle(g.subgraph(comp))]
+            ridges.append(cyc + cyc[:1])
+    return ridges
+
+
 def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: int = 3) -> FemRidges:
     """Ridge network of a P1 pile.
+
+    The mesh edges across which the pile turns by more than ``angle`` are bridged where a ridge
+    crosses the mesh obliquely, thinned to a one-edge-wide network, pruned of spurs and short
+    branches, and cut into polylines between junctions and end points.
 
     Parameters
     ----------
@@ -164,95 +283,13 @@ def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: 
     g = nx.Graph()
     for f, t in zip(facets, turn):
         u, v = int(mesh.facets[0, f]), int(mesh.facets[1, f])
-        g.add_edge(u, v, turn=float(t), length=float(np.hypot(*(p[:, u] - p[:, v]))))
-    # 0. bridging: a ridge crossing the mesh obliquely marks edges that touch only every
-    # other element; join each end point to the nearest node of another component that
-    # shares an element with it.
-    comp = {n: c for c, nodes in enumerate(nx.connected_components(g)) for n in nodes}
-    ends = [n for n in g.nodes if g.degree(n) == 1]
-    if ends:
-        ptr, elem, _ = sol.p1.node_elements
-        for u in ends:
-            around = np.unique(mesh.t[:, elem[ptr[u]:ptr[u + 1]]])
-            cand = [int(v) for v in around if v in comp and comp[v] != comp[u]]
-            if cand:
-                v = min(cand, key=lambda w: np.hypot(*(p[:, w] - p[:, u])))
-                g.add_edge(u, v, turn=0.0, length=float(np.hypot(*(p[:, u] - p[:, v]))))
-                old, new = comp[v], comp[u]
-                for n in [n for n, c in comp.items() if c == old]:
-                    comp[n] = new
-    # 1. thinning: weakest edges first, only while a short detour keeps the ends connected.
-    for u, v, t in sorted(g.edges(data="turn"), key=lambda e: e[2]):
-        g.remove_edge(u, v)
-        near = nx.single_source_shortest_path_length(g, u, cutoff=band)
-        if v not in near:
-            g.add_edge(u, v, turn=t, length=float(np.hypot(*(p[:, u] - p[:, v]))))
-    g.remove_nodes_from([n for n in list(g.nodes) if g.degree(n) == 0])
-    # 2. pruning: interior spurs (band artefacts) and branches shorter than min_branch.
-    pruned = 0
-    spur_height, spur_length = sol.k * h_max, 5.0 * h_max
-    while True:
-        cut = []
-        for path in _terminal_branches(g):
-            if g.degree(path[-1]) < 3:
-                continue  # an isolated path: the whole component, never pruned away
-            length = sum(g.edges[a, b]["length"] for a, b in zip(path[:-1], path[1:]))
-            interior = sol.h[path[0]] > spur_height
-            if length < min_branch or (interior and length < spur_length):
-                cut.append(path)
-        if not cut:
-            break
-        for path in cut:
-            for a, b in zip(path[:-1], path[1:]):
-                if g.has_edge(a, b):
-                    g.remove_edge(a, b)
-                    pruned += 1
-        g.remove_nodes_from([n for n in list(g.nodes) if g.degree(n) == 0])
-    # (c) whole components shorter than min_branch: ridges of boundary detail that do not
-    # even join the network.
-    for comp in list(nx.connected_components(g)):
-        if sum(d for _, _, d in g.subgraph(comp).edges(data="length")) < min_branch:
-            pruned += g.subgraph(comp).number_of_edges()
-            g.remove_nodes_from(comp)
-    # Junctions joined by a chain shorter than a few edges are one junction seen twice (the
-    # square's centre on a mesh without its diagonals): contract the chain into its highest node.
-    while True:
-        chain = next((c for c in _junction_chains(g) if c[-1] != c[0] and sum(
-            g.edges[u, v]["length"] for u, v in zip(c[:-1], c[1:])) < spur_length), None)
-        if chain is None:
-            break
-        keep = max(chain, key=lambda n: sol.h[n])
-        for drop in chain:
-            if drop == keep:
-                continue
-            for nb in list(g.neighbors(drop)):
-                if nb != keep and nb not in chain and not g.has_edge(keep, nb):
-                    g.add_edge(keep, nb, turn=g.edges[drop, nb]["turn"],
-                               length=float(np.hypot(*(p[:, keep] - p[:, nb]))))
-            g.remove_node(drop)
-    # 3. polylines between nodes of degree != 2, then the junction-free cycles.
-    ridges, seen = [], set()
-    stops = {n for n in g.nodes if g.degree(n) != 2}
-    for s in stops:
-        for nb in g.neighbors(s):
-            if (s, nb) in seen:
-                continue
-            path, prev, cur = [s], s, nb
-            seen.add((s, nb))
-            while True:
-                path.append(cur)
-                if cur in stops:
-                    seen.add((cur, prev))
-                    break
-                nxt = [m for m in g.neighbors(cur) if m != prev][0]
-                prev, cur = cur, nxt
-            ridges.append(path)
-    on_paths = {n for r in ridges for n in r}
-    for comp in nx.connected_components(g):
-        if not comp & on_paths:
-            cyc = [u for u, _ in nx.find_cycle(g.subgraph(comp))]
-            ridges.append(cyc + cyc[:1])
-    lines = [FemRidge(points=p[:, r].T.copy(), heights=sol.h[r].copy()) for r in ridges]
+        g.add_edge(u, v, turn=float(t), length=_edge_length(p, u, v))
+    _bridge(g, sol)
+    _thin(g, p, band)
+    spur_length = 5.0 * h_max
+    pruned = _prune(g, sol.h, min_branch, spur_height=sol.k * h_max, spur_length=spur_length)
+    _merge_close_junctions(g, p, sol.h, spur_length)
+    lines = [FemRidge(points=p[:, r].T.copy(), heights=sol.h[r].copy()) for r in _node_paths(g)]
     junctions = np.array([p[:, n] for n in g.nodes if g.degree(n) >= 3]).reshape(-1, 2)
     endpoints = np.array([p[:, n] for n in g.nodes if g.degree(n) == 1]).reshape(-1, 2)
     return FemRidges(ridges=lines, junctions=junctions, endpoints=endpoints, graph=g, pruned_edges=pruned)
