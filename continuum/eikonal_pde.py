@@ -73,7 +73,6 @@ def viscosity_newton(p1: P1Mesh, norm: str = "l2", k: float = 1.0, c_eps: float 
         too many iterations).
     """
     import skfem
-    from skfem.helpers import dot, grad
 
     check_norm(norm)
     if factor <= 1 or c_eps <= 0:
@@ -87,6 +86,27 @@ def viscosity_newton(p1: P1Mesh, norm: str = "l2", k: float = 1.0, c_eps: float 
     # The smoothing of |.| costs O(delta) in u; keep it below the viscosity's own error.
     delta = 0.1 * eps_final
 
+    residual, jacobian = _viscous_forms(norm, delta)
+    u = np.zeros(p1.n_nodes)
+    eps = max(1.0, eps_final)
+    stages, total = 0, 0
+    while True:
+        stages += 1
+        u, its = _newton_stage(u, eps, basis, free, residual, jacobian, rtol, max_newton)
+        total += its
+        if eps <= eps_final:
+            break
+        eps = max(eps / factor, eps_final)
+    if not np.all(np.isfinite(u)):
+        raise SolverError("vanishing-viscosity solution has non-finite values")
+    return k * u, {"solver": "viscosity-newton", "stages": stages, "newton": total, "eps": eps}
+
+
+def _viscous_forms(norm: str, delta: float):
+    """The residual and Jacobian forms of :math:`-\\varepsilon\\Delta u + H_\\delta(\\nabla u) = 1`."""
+    import skfem
+    from skfem.helpers import dot, grad
+
     @skfem.BilinearForm
     def jacobian(u, v, w):
         _, bx, by = _hamiltonian(w.gx, w.gy, norm, delta)
@@ -97,46 +117,41 @@ def viscosity_newton(p1: P1Mesh, norm: str = "l2", k: float = 1.0, c_eps: float 
         val, _, _ = _hamiltonian(w.gx, w.gy, norm, delta)
         return w.eps * (w.gx * grad(v)[0] + w.gy * grad(v)[1]) + (val - 1.0) * v
 
-    u = np.zeros(p1.n_nodes)
-    eps = max(1.0, eps_final)
-    stages, total = 0, 0
-    while True:
-        stages += 1
-        r0 = None
-        for it in range(max_newton + 1):
-            g = basis.interpolate(u).grad
-            fields = {"gx": g[0], "gy": g[1], "eps": eps}
-            r = residual.assemble(basis, **fields)[free]
-            rn = float(np.abs(r).max())
-            r0 = rn if r0 is None else r0
-            if rn <= rtol * max(r0, 1e-300) or rn < 1e-14:
+    return residual, jacobian
+
+
+def _newton_stage(u, eps, basis, free, residual, jacobian, rtol, max_newton):
+    """Damped Newton at one viscosity ``eps`` from ``u``; returns the solution and its iterations."""
+    n_nodes = u.size
+    r0 = None
+    for it in range(max_newton + 1):
+        g = basis.interpolate(u).grad
+        fields = {"gx": g[0], "gy": g[1], "eps": eps}
+        r = residual.assemble(basis, **fields)[free]
+        rn = float(np.abs(r).max())
+        r0 = rn if r0 is None else r0
+        if rn <= rtol * max(r0, 1e-300) or rn < 1e-14:
+            return u, it
+        if it == max_newton:
+            raise SolverError(f"Newton did not converge at viscosity {eps:.3g} in {max_newton} "
+                              f"iterations (residual {rn:.3g}, started at {r0:.3g}) on {n_nodes} nodes")
+        a = jacobian.assemble(basis, **fields)
+        du = np.zeros_like(u)
+        du[free] = _solve_free(a, -r, free)
+        # Damped Newton: halve the step until the residual's max norm decreases.
+        step = 1.0
+        while True:
+            un = u + step * du
+            gn = basis.interpolate(un).grad
+            rn_new = float(np.abs(residual.assemble(basis, gx=gn[0], gy=gn[1], eps=eps)[free]).max())
+            if rn_new < rn or step < 1e-4:
                 break
-            if it == max_newton:
-                raise SolverError(f"Newton did not converge at viscosity {eps:.3g} in {max_newton} "
-                                  f"iterations (residual {rn:.3g}, started at {r0:.3g}) on {p1.n_nodes} nodes")
-            a = jacobian.assemble(basis, **fields)
-            du = np.zeros_like(u)
-            du[free] = _solve_free(a, -r, free)
-            # Damped Newton: halve the step until the residual's max norm decreases.
-            step = 1.0
-            while True:
-                un = u + step * du
-                gn = basis.interpolate(un).grad
-                rn_new = float(np.abs(residual.assemble(basis, gx=gn[0], gy=gn[1], eps=eps)[free]).max())
-                if rn_new < rn or step < 1e-4:
-                    break
-                step *= 0.5
-            if rn_new >= rn:
-                raise SolverError(f"Newton stalled at viscosity {eps:.3g}: no decrease along the damped "
-                                  f"direction (residual {rn:.3g}) on {p1.n_nodes} nodes")
-            u = un
-            total += 1
-        if eps <= eps_final:
-            break
-        eps = max(eps / factor, eps_final)
-    if not np.all(np.isfinite(u)):
-        raise SolverError("vanishing-viscosity solution has non-finite values")
-    return k * u, {"solver": "viscosity-newton", "stages": stages, "newton": total, "eps": eps}
+            step *= 0.5
+        if rn_new >= rn:
+            raise SolverError(f"Newton stalled at viscosity {eps:.3g}: no decrease along the damped "
+                              f"direction (residual {rn:.3g}) on {n_nodes} nodes")
+        u = un
+    raise AssertionError("unreachable")  # pragma: no cover
 
 
 def _solve_free(a, rhs_free, free):
