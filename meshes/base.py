@@ -1,4 +1,4 @@
-"""The base: an exact simple polygon (optionally with holes) in normalised coordinates."""
+"""The base: an exact polygon (holes allowed, rings touching at isolated points) in normalised coordinates."""
 
 from __future__ import annotations
 
@@ -21,11 +21,14 @@ class IntegerForm:
         Clockwise inner rings.
     denominator : int
         The longer side of the bounding box in integer units (e.g. 3**n for ternary families).
+    pinches : ndarray of int64, shape (k, 2)
+        The points where rings touch (see :attr:`Base.pinches`), exact.
     """
 
     shell: np.ndarray
     holes: tuple[np.ndarray, ...] = ()
     denominator: int = 1
+    pinches: np.ndarray = field(default_factory=lambda: np.empty((0, 2), np.int64))
 
     @property
     def rings(self) -> tuple[np.ndarray, ...]:
@@ -52,6 +55,9 @@ class Base:
         Similarity dimension of the generator, the root of :math:`\\sum_i r_i^D = 1`.
     repairs : tuple of str
         Repairs made on input (reorientation, merged repeated or collinear vertices).
+    pinches : ndarray of float64, shape (k, 2)
+        Points where the boundary touches itself (a vertex shared by two rings of the OGC
+        normal form: the shell and a hole, or two holes), sorted. Empty for a simple polygon.
     """
 
     name: str
@@ -60,6 +66,7 @@ class Base:
     integer: IntegerForm | None = None
     similarity_dimension: float | None = None
     repairs: tuple[str, ...] = field(default=())
+    pinches: np.ndarray = field(default_factory=lambda: np.empty((0, 2)))
 
     @property
     def rings(self) -> tuple[np.ndarray, ...]:

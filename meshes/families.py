@@ -178,7 +178,7 @@ def koch(level: int) -> Base:
 
 
 def koch_quadratic_generator(bump) -> tuple:
-    """The 5-segment quadratic Koch generator: the middle third raised outward by ``bump``."""
+    """The 5-segment quadratic Koch generator: the middle third raised by ``bump`` (outward if positive)."""
     b = Fraction(bump) if not isinstance(bump, float) else Fraction(bump).limit_denominator(10**6)
     if isinstance(bump, float) and float(b) != bump:
         b = bump
@@ -189,26 +189,34 @@ def koch_quadratic_generator(bump) -> tuple:
 def koch_quadratic(level: int, bump="1/3") -> Base:
     """The quadratic Koch island with the 5-segment generator on a unit-square initiator.
 
-    The middle third of every edge is raised outward by ``bump`` (default 1/3, which gives
-    :math:`D = \\ln 5 / \\ln 3`). A rational bump builds exactly on its grid.
+    The middle third of every edge is raised by ``bump``: outward for a positive bump,
+    inward for a negative one. A rational bump builds exactly on its grid. ``bump = 1/3``
+    gives :math:`D = \\ln 5 / \\ln 3`; at level 3 it is the base of the paper's Figure 1d.
+
+    With ``bump = 1/3`` the island touches itself from level 2 on, at isolated points only:
+    the base is then the OGC normal form, one shell plus the pockets of the outside closed
+    off by touching bumps as holes (8 at level 2, 72 at level 3, 464 at level 4), and
+    ``base.pinches`` lists the touching points. Inward bumps build at every level for
+    :math:`|\\mathrm{bump}| < 1/3` (e.g. ``-1/4``); at ``-1/3`` the corner squares hang on
+    to the rest by single points from level 1 on, so the interior falls apart and the base
+    is refused naming that point.
 
     Raises
     ------
+    InputError
+        A bump that is not a number in (-1, 1) other than 0.
     GeometryError
-        If the island touches or crosses itself (bump 1/3 from level 2 on).
+        If the island crosses or overlaps itself (large bumps), naming a point.
     """
     level = _level(level, "koch-quadratic")
     try:
         b = Fraction(bump) if isinstance(bump, (str, int, Fraction)) else float(bump)
     except (ValueError, ZeroDivisionError):
-        raise InputError(f"koch-quadratic: BUMP must be a number like 0.25 or 1/4, got {bump!r}") from None
-    if not (0 < float(b) < 1):
-        raise InputError(f"koch-quadratic: BUMP must lie strictly between 0 and 1, got {bump!r}")
+        raise InputError(f"koch-quadratic: BUMP must be a number like 0.25 or -1/4, got {bump!r}") from None
+    if not (-1 < float(b) < 1) or b == 0:
+        raise InputError(f"koch-quadratic: BUMP must lie strictly between -1 and 1 and not be 0, got {bump!r}")
     name = f"koch-quadratic:{level}" + ("" if b == Fraction(1, 3) else f":{bump}")
     try:
         return koch_base(_UNIT_SQUARE, koch_quadratic_generator(b), level, name=name)
     except GeometryError as exc:
-        raise GeometryError(
-            f"{name} is not a simple polygon: {exc}; use 'vicsek:{level}' (the simple island with the same "
-            f"dimension ln5/ln3) or a smaller BUMP"
-        ) from None
+        raise GeometryError(f"{name} is not a valid base: {exc}; use a smaller BUMP") from None

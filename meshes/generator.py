@@ -147,8 +147,10 @@ def iterate_generator(initiator, generator, levels: int, *, what: str | None = N
 def koch_base(initiator, generator, levels: int, *, name: str = "koch-type") -> Base:
     """A validated :class:`Base` from a Koch-type construction (see :func:`iterate_generator`).
 
-    The generator's similarity dimension is stored; a self-touching or self-crossing result
-    raises :class:`~meshes.errors.GeometryError` naming a point.
+    The generator's similarity dimension is stored. A result touching itself at isolated
+    points is returned in OGC normal form (see :func:`~meshes.validate.make_base`); one that
+    crosses or overlaps itself, or falls apart, raises :class:`~meshes.errors.GeometryError`
+    naming a point.
     """
     ring, _ = iterate_generator(initiator, generator, levels, what=name)
     g = [[float(Fraction(c)) if isinstance(c, str) else float(c) for c in p] for p in generator]

@@ -29,8 +29,9 @@ FAMILIES: tuple[Family, ...] = (
     Family("file", "file:PATH", "polygon from a WKT, GeoJSON or two-column CSV file", "file:base.wkt"),
     Family("koch", "koch:L", "triangular Koch snowflake, D = ln4/ln3", "koch:3"),
     Family("koch-quadratic", "koch-quadratic:L[:BUMP]",
-           "5-segment quadratic Koch island, middle third raised by BUMP (default 1/3: touches itself from L = 2)",
-           "koch-quadratic:3:1/4"),
+           "5-segment quadratic Koch island, D = ln5/ln3, middle third raised by BUMP (default 1/3, negative "
+           "inward); koch-quadratic:3 is the paper's Figure 1d base (72 holes, touching at points)",
+           "koch-quadratic:3"),
     Family("lshape", "lshape", "L-shaped domain, one reflex corner", "lshape"),
     Family("minkowski", "minkowski:L", "8-segment quadratic Koch island (Minkowski sausage), D = 3/2",
            "minkowski:2"),

@@ -2,9 +2,11 @@
 
 Validation never changes the shape. The only repairs are the shape-preserving ones (a
 clockwise shell or counter-clockwise hole is reversed; repeated and exactly collinear
-vertices are merged); they are reported in ``Base.repairs``. Everything else that is not
-a simple polygon with disjoint, strictly interior holes raises :class:`GeometryError`
-naming the offending ring and a point.
+vertices are merged); they are reported in ``Base.repairs``. Rings may touch at isolated
+points (:mod:`meshes.weakly_simple` puts them in OGC normal form); everything else that is
+not a valid polygon raises :class:`GeometryError` naming the offending ring and a point.
+Float rings are checked after normalising to the unit square, integer rings exactly on
+their grid and again, as floats, after the division.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 
 from meshes.base import Base, IntegerForm
 from meshes.errors import GeometryError, InputError
+from meshes.weakly_simple import normal_form
 
 __all__ = ["MAX_VERTICES", "check_vertex_budget", "make_base"]
 
@@ -116,12 +119,19 @@ _POINT = re.compile(r"\[([-+0-9.eE]+) ([-+0-9.eE]+)\]")
 class _Where:
     """Formats a point of the raw input, adding its normalised coordinates when they differ."""
 
-    def __init__(self, lo: np.ndarray, side: float):
+    def __init__(self, lo: np.ndarray, side: float, *, shifted: bool = False, normalised: bool = False):
+        # The rings being checked are shifted by ``lo`` (integer) or also divided by ``side`` (float).
         self.lo, self.side = lo.astype(float), float(side)
+        self.shifted, self.normalised = shifted, normalised
 
     def __call__(self, p) -> str:
         p = np.asarray(p, dtype=float)
-        q = (p - self.lo) / self.side
+        if self.normalised:
+            p, q = self.lo + p * self.side, p
+        elif self.shifted:
+            p, q = p + self.lo, p / self.side
+        else:
+            q = (p - self.lo) / self.side
         if np.allclose(p, q, rtol=0, atol=1e-15):
             return _fmt(p)
         return f"{_fmt(p)} (normalised {_fmt(q)})"
@@ -137,44 +147,41 @@ class _Where:
         return self(pts[0]) if len(pts) else "an unknown point"
 
 
-def _check_simple(ring: np.ndarray, label: str, where: _Where) -> None:
+def _check_holes(rings: list[np.ndarray], labels: list[str], where: _Where) -> None:
+    """Holes must lie inside the shell and not inside or over each other (touching at points is allowed)."""
     import shapely
 
-    reason = shapely.is_valid_reason(shapely.Polygon(ring))
-    if reason == "Valid Geometry":
-        return
-    where = where.reason(reason)
-    if reason.startswith("Ring Self-intersection"):
-        raise GeometryError(f"{label} touches itself at {where}")
-    if reason.startswith("Self-intersection"):
-        raise GeometryError(f"{label} intersects itself at {where}")
-    raise GeometryError(f"{label} is not a simple polygon: {reason}")
-
-
-def _check_holes(shell: np.ndarray, holes: list[np.ndarray], where: _Where) -> None:
-    import shapely
-
-    outer = shapely.Polygon(shell)
-    shell_line = shapely.LinearRing(shell)
-    polys = [shapely.Polygon(h) for h in holes]
-    lines = [shapely.LinearRing(h) for h in holes]
-    for i, (poly, line) in enumerate(zip(polys, lines)):
-        touch = shapely.intersection(line, shell_line)
-        if not touch.is_empty:
-            raise GeometryError(f"hole {i} touches the shell at {where.first(touch)}")
+    outer = shapely.Polygon(rings[0])
+    polys = [shapely.Polygon(h) for h in rings[1:]]
+    for i, poly in enumerate(polys):
         if not outer.contains(poly):
-            raise GeometryError(f"hole {i} lies outside the shell (vertex {where(holes[i][0])})")
-    if len(holes) > 1:
+            raise GeometryError(f"{labels[i + 1]} lies outside the shell (vertex {where(rings[i + 1][0])})")
+    if len(polys) > 1:
         tree = shapely.STRtree(polys)
         for i, j in tree.query(polys, predicate="intersects").T:
             if i < j:
                 common = shapely.intersection(polys[i], polys[j])
                 if common.is_empty or common.area == 0:
-                    raise GeometryError(f"holes {i} and {j} touch at {where.first(common)}")
+                    continue
                 for a, b in ((i, j), (j, i)):
                     if polys[a].contains(polys[b]):
-                        raise GeometryError(f"hole {b} lies inside hole {a} (vertex {where(holes[b][0])})")
-                raise GeometryError(f"holes {i} and {j} overlap (near {where.first(common)})")
+                        raise GeometryError(f"{labels[b + 1]} lies inside {labels[a + 1]} "
+                                            f"(vertex {where(rings[b + 1][0])})")
+                raise GeometryError(f"{labels[i + 1]} and {labels[j + 1]} overlap (near {where.first(common)})")
+
+
+def _check_geos(rings: list[np.ndarray], where: _Where, what: str = "") -> None:
+    """The normal form must be an OGC-valid polygon for GEOS too (shapely, meshing and ridges use it)."""
+    import shapely
+
+    poly = shapely.Polygon(rings[0], rings[1:])
+    reason = shapely.is_valid_reason(poly)
+    if reason == "Valid Geometry":
+        return
+    at = where.reason(reason)
+    if reason.startswith("Interior is disconnected"):
+        raise GeometryError(f"the interior falls apart into pieces joined only at points{what}, near {at}")
+    raise GeometryError(f"not a valid polygon{what}: {reason.split('[')[0]} at {at}")
 
 
 def make_base(
@@ -210,45 +217,64 @@ def make_base(
 
         .. math:: x_\\text{norm} = (x - x_\\min) / \\max(x_\\max - x_\\min,\\ y_\\max - y_\\min).
 
+        Rings may touch themselves and each other at isolated points (vertex on vertex, or
+        vertex on edge): the result is then the OGC normal form of
+        :func:`meshes.weakly_simple.normal_form` (touched edges split, pockets of the outside
+        closed off by the touching become holes) and ``Base.pinches`` lists the touching points.
+
     Raises
     ------
     GeometryError
-        Fewer than 3 distinct vertices, zero area, NaN/inf coordinates, a ring crossing or
-        touching itself, a zero-width spike, holes outside the shell, touching the shell or
-        each other, or overlapping.
+        Fewer than 3 distinct vertices, zero area, NaN/inf coordinates, crossing edges, edges
+        overlapping along a stretch, a zero-width spike, holes outside the shell or inside or
+        over each other, an interior that falls apart into pieces joined only at points, or a
+        float form that is no longer valid after scaling to the unit square.
     """
     repairs: list[str] = []
     rings = [_as_ring(shell, "shell")] + [_as_ring(h, f"hole {i}") for i, h in enumerate(holes)]
     integer = all(np.issubdtype(r.dtype, np.integer) for r in rings)
-    if not integer:
-        rings = [r.astype(np.float64) for r in rings]
     labels = ["shell"] + [f"hole {i}" for i in range(len(rings) - 1)]
-    rings = [_clean(r, lab, repairs) for r, lab in zip(rings, labels)]
+    if integer:
+        rings = [_clean(r, lab, repairs) for r, lab in zip(rings, labels)]
+        lo = rings[0].min(axis=0)
+        side = int((rings[0].max(axis=0) - lo).max())
+        rings = [r - lo for r in rings]
+        where = _Where(lo, side, shifted=True)
+    else:
+        # Floats are validated after normalising: dividing by the side may merge vertices one
+        # ulp apart, and the normalised polygon is the one every consumer uses.
+        rings = [r.astype(np.float64) for r in rings]
+        lo = rings[0].min(axis=0)
+        side = float((rings[0].max(axis=0) - lo).max())
+        if side == 0:
+            raise GeometryError(f"shell has zero area: all {len(rings[0])} vertices coincide")
+        rings = [_clean((r - lo) / side, lab, repairs) for r, lab in zip(rings, labels)]
+        where = _Where(lo, side, normalised=True)
     check_vertex_budget(sum(len(r) for r in rings), f"base {name!r}")
-    lo = rings[0].min(axis=0)
-    side = (rings[0].max(axis=0) - lo).max()
-    where = _Where(lo, side)
-    # Simplicity first: a crossing ring's signed area says nothing about its orientation.
-    for r, lab in zip(rings, labels):
-        _check_simple(r, lab, where)
     for k, (r, lab) in enumerate(zip(rings, labels)):
-        a2 = _signed_area2(r)
-        if a2 == 0:  # unreachable for a simple ring of >= 3 non-collinear vertices; kept as a guard
-            raise GeometryError(f"{lab} has zero area")
         want_ccw = k == 0
-        if (a2 > 0) != want_ccw:
+        if (_signed_area2(r) > 0) != want_ccw:
             rings[k] = r[::-1].copy()
             repairs.append(f"{lab}: reversed to {'counter-clockwise' if want_ccw else 'clockwise'}")
+    # Orientation first (a crossing ring is refused below, whatever its signed area said).
+    rings, pinches = normal_form(rings, labels, where)
+    labels = ["shell"] + [f"hole {i}" for i in range(len(rings) - 1)]
     if len(rings) > 1:
-        _check_holes(rings[0], rings[1:], where)
+        _check_holes(rings, labels, where)
+    _check_geos(rings, where)
     int_form = None
     if integer:
-        int_rings = [np.ascontiguousarray(r - lo, dtype=np.int64) for r in rings]
-        int_form = IntegerForm(shell=int_rings[0], holes=tuple(int_rings[1:]), denominator=int(side))
+        int_rings = [np.ascontiguousarray(r, dtype=np.int64) for r in rings]
+        pinches = np.ascontiguousarray(pinches, dtype=np.int64)
+        int_form = IntegerForm(shell=int_rings[0], holes=tuple(int_rings[1:]), denominator=side, pinches=pinches)
         flt = [r.astype(np.float64) / float(side) for r in int_rings]
+        flt_pinches = pinches.astype(np.float64) / float(side)
+        # The float form is what meshing and shapely see: it must stay valid after the division.
+        _check_geos(flt, _Where(lo, side, normalised=True), " after scaling to the unit square")
     else:
-        flt = [np.ascontiguousarray((r - lo) / side) for r in rings]
-    for r in (int_form.rings if int_form else ()) + tuple(flt):
+        flt = [np.ascontiguousarray(r) for r in rings]
+        flt_pinches = np.ascontiguousarray(pinches, dtype=np.float64)
+    for r in (int_form.rings + (int_form.pinches,) if int_form else ()) + tuple(flt) + (flt_pinches,):
         r.setflags(write=False)
     return Base(
         name=name,
@@ -257,4 +283,5 @@ def make_base(
         integer=int_form,
         similarity_dimension=similarity_dimension,
         repairs=tuple(repairs) if report_repairs else (),
+        pinches=flt_pinches,
     )

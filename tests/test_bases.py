@@ -24,12 +24,20 @@ def _check_normalised(base):
     assert poly.is_valid and poly.exterior.is_simple
     assert shapely.LinearRing(base.shell).is_ccw
     assert all(not shapely.LinearRing(h).is_ccw for h in base.holes)
-    # No repeated or straight vertices survive construction.
+    # No repeated or straight vertices survive construction, except where an edge is split
+    # at a pinch (the touching vertex of another ring lies on it).
+    pinch = {tuple(p) for p in base.pinches.tolist()}
+    n_straight = 0
     for r in base.rings:
         a = r - np.roll(r, 1, axis=0)
         b = np.roll(r, -1, axis=0) - r
-        assert np.all(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] != 0)
-    assert len(base.reflex_vertices) + len(base.convex_vertices) == base.n_vertices
+        straight = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0] == 0
+        assert all(tuple(p) in pinch for p in r[straight].tolist())
+        n_straight += int(straight.sum())
+    assert len(base.reflex_vertices) + len(base.convex_vertices) + n_straight == base.n_vertices
+    # Every pinch is a vertex of at least two rings of the normal form.
+    for p in base.pinches:
+        assert sum(bool(np.all(r == p, axis=1).any()) for r in base.rings) >= 2
     if base.integer is not None:
         for ri, rf in zip(base.integer.rings, base.rings):
             assert ri.dtype == np.int64
@@ -111,23 +119,78 @@ def test_koch_quadratic_small_bump(level, bump):
     assert_allclose(3 * (1 / 3) ** d + 2 * float(b) ** d, 1.0, rtol=ROUNDOFF)
 
 
+def _raw_koch_quadratic(level, bump):
+    return meshes.iterate_generator(np.array([[0, 0], [1, 0], [1, 1], [0, 1]]),
+                                    meshes.families.koch_quadratic_generator(bump), level)
+
+
+def _shoelace_fraction(ring, den):
+    x, y = [int(v) for v in ring[:, 0]], [int(v) for v in ring[:, 1]]
+    n = len(x)
+    return Fraction(sum(x[k] * y[(k + 1) % n] - x[(k + 1) % n] * y[k] for k in range(n)), 2 * den * den)
+
+
+@pytest.mark.parametrize("level, holes", [(0, 0), (1, 0), (2, 8), (3, 72), (4, 464)])
+def test_koch_quadratic_default_bump_builds_with_pinches(level, holes):
+    # The paper's base: bump 1/3 touches itself at isolated points from level 2 on. The normal
+    # form is checked against an independent construction of the raw self-touching ring.
+    base = meshes.parse_base(f"koch-quadratic:{level}")
+    _check_normalised(base)
+    assert len(base.holes) == holes
+    assert len(base.pinches) == holes  # each pocket is closed off at one point
+    assert base.integer.pinches.dtype == np.int64
+    np.testing.assert_array_equal(base.pinches, base.integer.pinches / base.integer.denominator)
+    assert base.similarity_dimension == pytest.approx(math.log(5) / math.log(3), rel=1e-14)
+    ring, _ = _raw_koch_quadratic(level, "1/3")
+    lo, side = ring.min(axis=0), (ring.max(axis=0) - ring.min(axis=0)).max()
+    assert side == base.integer.denominator
+    # (1) the shoelace of the raw ring, exact: pockets run clockwise and subtract themselves
+    raw_area = _shoelace_fraction(ring - lo, side)
+    ours = sum(_shoelace_fraction(r, side) for r in base.integer.rings)
+    assert ours == raw_area
+    assert_allclose(base.area, float(raw_area), rtol=10 * ROUNDOFF)
+    # (2) GEOS's own repair of the raw ring is the same point set
+    fixed = shapely.make_valid(shapely.Polygon((ring - lo) / side))
+    assert fixed.geom_type == "Polygon" and len(fixed.interiors) == holes
+    assert shapely.equals(fixed, base.to_shapely())
+    # (3) the closed form of the small-bump test holds for bump 1/3 too (shoelace is additive)
+    b, s, area = Fraction(1, 3), Fraction(4), Fraction(1)
+    for _ in range(level):
+        area += b / 3 * s
+        s *= Fraction(1, 3) + 2 * b * b
+    assert raw_area == area / Fraction(side, 3**level) ** 2
+    # The touching points are exactly where the raw ring meets itself.
+    keys, counts = np.unique(ring, axis=0, return_counts=True)
+    raw_pinches = keys[counts > 1] - lo
+    line = shapely.LinearRing(ring)
+    assert {tuple(p) for p in raw_pinches.tolist()} <= {tuple(p) for p in base.integer.pinches.tolist()}
+    for p in base.integer.pinches + lo:
+        assert line.distance(shapely.Point(*p)) == 0
+
+
+@pytest.mark.parametrize("bump", ["-1/4", "-1/5", "-0.3"])
 @pytest.mark.parametrize("level", LEVELS)
-def test_koch_quadratic_default_bump_refused_from_level_2(level):
-    if level < 2:
-        base = meshes.parse_base(f"koch-quadratic:{level}")
-        _check_normalised(base)
-        assert base.n_vertices == 4 * 5**level
-        return
+def test_koch_quadratic_inward_bumps(level, bump):
+    base = meshes.parse_base(f"koch-quadratic:{level}:{bump}")
+    _check_normalised(base)
+    assert base.n_vertices == 4 * 5**level
+    ring, _ = _raw_koch_quadratic(level, bump)
+    lo, side = ring.min(axis=0), (ring.max(axis=0) - ring.min(axis=0)).max()
+    assert sum(_shoelace_fraction(r, side) for r in base.integer.rings) == _shoelace_fraction(ring - lo, side)
+    d = base.similarity_dimension
+    assert_allclose(3 * (1 / 3) ** d + 2 * abs(float(Fraction(bump))) ** d, 1.0, rtol=ROUNDOFF)
+
+
+@pytest.mark.parametrize("level", [1, 2, 3])
+def test_koch_quadratic_inward_third_falls_apart(level):
+    # Inward bumps of 1/3 leave the corner squares joined to the rest by single points.
     with pytest.raises(meshes.GeometryError) as err:
-        meshes.parse_base(f"koch-quadratic:{level}")
+        meshes.parse_base(f"koch-quadratic:{level}:-1/3")
     msg = str(err.value)
-    assert "touches itself at (" in msg and f"vicsek:{level}" in msg and "smaller BUMP" in msg
-    # The named point really is a touching point of the (invalid) construction.
-    ring, den = meshes.iterate_generator(np.array([[0, 0], [1, 0], [1, 1], [0, 1]]),
-                                         meshes.families.koch_quadratic_generator("1/3"), level)
-    x, y = (float(v) for v in msg.split("touches itself at (")[1].split(")")[0].split(","))
-    hits = np.all(ring == np.array([x, y]), axis=1).sum()
-    assert hits >= 2 or shapely.LineString(np.vstack([ring, ring[:1]])).distance(shapely.Point(x, y)) == 0
+    assert "falls apart into pieces joined only at points, at (" in msg and "smaller BUMP" in msg
+    ring, _ = _raw_koch_quadratic(level, "-1/3")
+    x, y = (float(v) for v in msg.split("points, at (")[1].split(")")[0].split(","))
+    assert shapely.LinearRing(ring).distance(shapely.Point(x, y)) == 0
 
 
 @pytest.mark.parametrize(

@@ -29,7 +29,8 @@ def test_bases_show_prints_and_draws(tmp_path, capsys):
 @pytest.mark.parametrize(
     "argv, message",
     [
-        (["bases", "show", "koch-quadratic:2"], "sandpile bases show: error: koch-quadratic:2 is not a simple polygon"),
+        (["bases", "show", "koch-quadratic:2:-1/3"],
+         "sandpile bases show: error: koch-quadratic:2:-1/3 is not a valid base: the interior falls apart"),
         (["bases", "show", "nope"], "unknown family 'nope'"),
         (["bases", "show", "square", "--out", "x.jpg"], "expected a .png file name"),
     ],
@@ -38,3 +39,13 @@ def test_bases_show_bad_input(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_bases_show_the_papers_base_prints_holes_and_pinches(capsys):
+    assert main(["bases", "show", "koch-quadratic:3"]) == 0
+    out = capsys.readouterr().out
+    base = __import__("meshes").parse_base("koch-quadratic:3")
+    assert "holes           72" in out and len(base.holes) == 72
+    assert "pinches         72 (points where the rings touch" in out
+    assert f"area            {base.area:.10g}" in out
+    assert "integer form    denominator 53" in out

@@ -16,11 +16,19 @@ SQUARE9 = [(0, 0), (9, 0), (9, 9), (0, 9)]
     [
         # self-intersection (a bow tie), the crossing point named
         ([(0, 0), (1, 1), (1, 0), (0, 1)], [], "shell intersects itself at (0.5, 0.5)"),
-        # touching: two squares joined at one corner, traversed as one ring
+        # crossing through a shared vertex
+        ([(0, 0), (1, 1), (2, 2), (2, 0), (1, 1), (0, 2)], [], "shell intersects itself at (1, 1)"),
+        # ... lobes of opposite orientation: out-going and in-coming edges do not alternate at (2, 2)
+        ([(0, 0), (2, 2), (4, 3), (4, 1), (2, 2), (0, 4)], [],
+         "shell intersects itself at (2, 2) (normalised (0.5, 0.5)) (the boundary crosses through a vertex)"),
+        # touching that cuts the interior: two squares joined at one corner, traversed as one ring
         ([(0, 0), (2, 0), (2, 2), (4, 2), (4, 4), (2, 4), (2, 2), (0, 2)], [],
-         "shell touches itself at (2, 2) (normalised (0.5, 0.5))"),
-        # touching: a vertex on another edge
-        ([(0, 0), (4, 0), (4, 4), (2, 0.0), (0, 4)], [], "shell touches itself at (2, 0)"),
+         "the interior falls apart into pieces joined only at points, at (2, 2) (normalised (0.5, 0.5))"),
+        # ... and a vertex on another edge, cutting off a triangle
+        ([(0, 0), (4, 0), (4, 4), (2, 0.0), (0, 4)], [], "falls apart into pieces joined only at points, at (2, 0)"),
+        # overlap along a stretch (a slit whose sides run on one line)
+        ([(0, 0), (4, 0), (4, 4), (2, 4), (2, 2), (1, 1), (2, 3), (2, 4), (0, 4)], [],
+         "shell overlaps itself along a stretch from (2, 3)"),
         ([(0, 0), (1, 1)], [], "shell: needs at least 3 distinct vertices, got 2"),
         ([(0, 0), (0, 0), (1, 1), (1, 1)], [], "shell: needs at least 3 distinct vertices, got 2"),
         ([(0, 0), (1, 0), (3, 0)], [], "shell has zero area: all 3 vertices are collinear"),
@@ -33,12 +41,18 @@ SQUARE9 = [(0, 0), (9, 0), (9, 9), (0, 9)]
         # holes
         ([(0, 0), (2, 0), (2, 2), (0, 2)], [[(3, 3), (4, 3), (4, 4)]], "hole 0 lies outside the shell"),
         (SQUARE9, [[(1, 1), (4, 1), (4, 4), (1, 4)], [(3, 3), (6, 3), (6, 6), (3, 6)]],
-         "holes 0 and 1 overlap (near ("),
-        (SQUARE9, [[(1, 1), (4, 1), (4, 4), (1, 4)], [(4, 4), (6, 4), (6, 6), (4, 6)]],
-         "holes 0 and 1 touch at (4, 4)"),
+         "hole 0 and hole 1 intersect at (3, 4)"),
+        (SQUARE9, [[(1, 1), (4, 1), (4, 4), (1, 4)], [(2, 1), (3, 1), (3, 2)]],
+         "hole 0 and hole 1 overlap along a stretch from (2, 1)"),
+        # two holes touching each other and the shell cut the interior in two
+        (SQUARE9, [[(0, 1), (4, 1), (4, 4), (1, 4)], [(4, 4), (9, 4), (5, 5)]],
+         "the interior falls apart into pieces joined only at points, near ("),
+        (SQUARE9, [[(1, 1), (3, 1), (3, 3), (1, 3)], [(3, 3), (5, 3), (5, 5), (3, 5)], [(1, 3), (3, 5), (1, 5)]],
+         "the interior falls apart into pieces joined only at points, near ("),
+        # a hole crossing the shell
+        (SQUARE9, [[(1, 1), (10, 1), (4, 4)]], "shell and hole 0 intersect at (9, "),
         (SQUARE9, [[(1, 1), (4, 1), (4, 4), (1, 4)], [(2, 2), (3, 2), (3, 3), (2, 3)]],
          "hole 1 lies inside hole 0"),
-        (SQUARE9, [[(0, 1), (4, 1), (4, 4), (1, 4)]], "hole 0 touches the shell at (0, 1)"),
         (SQUARE9, [[(1, 1), (3, 3), (3, 1), (1, 3)]], "hole 0 intersects itself at (2, 2)"),
         (SQUARE9, [[(1, 1), (2, 1)]], "hole 0: needs at least 3 distinct vertices, got 2"),
     ],
@@ -86,9 +100,9 @@ def test_repairs_are_reported_and_shape_preserving():
         ("disk:2", "disk: the number of sides must be an integer >= 3, got 2"),
         ("convex:5", "base spec 'convex:5': expected convex:N:SEED"),
         ("convex:5:-3", "convex: SEED must be an integer >= 0, got -3"),
-        ("koch-quadratic:2:1", "koch-quadratic: BUMP must lie strictly between 0 and 1, got '1'"),
-        ("koch-quadratic:2:zz", "koch-quadratic: BUMP must be a number like 0.25 or 1/4, got 'zz'"),
-        ("koch-quadratic:2", "koch-quadratic:2 is not a simple polygon: shell touches itself at ("),
+        ("koch-quadratic:2:1", "koch-quadratic: BUMP must lie strictly between -1 and 1 and not be 0, got '1'"),
+        ("koch-quadratic:2:0", "koch-quadratic: BUMP must lie strictly between -1 and 1 and not be 0, got '0'"),
+        ("koch-quadratic:2:zz", "koch-quadratic: BUMP must be a number like 0.25 or -1/4, got 'zz'"),
         ("file:", "base spec 'file:': expected file:PATH"),
         ("file:/nonexistent/base.wkt", "file '/nonexistent/base.wkt': cannot be read"),
     ],

@@ -2,6 +2,7 @@
 
 import numpy as np
 import shapely
+import shapely.affinity
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -56,18 +57,39 @@ def test_validation_is_invariant_under_lattice_symmetries(ring, quarter_turns, m
     assert results[0] == results[1]
 
 
-@settings(max_examples=300, deadline=None)
+def _weakly_simple_by_geos(ring) -> bool:
+    """The acceptance rule, decided by GEOS alone: the ring's repair (make_valid) is one polygon
+    with the ring's own signed area (no crossing: every winding number is 0 or 1) and the
+    ring's own length (no spike, no stretch traversed twice)."""
+    if len(ring) < 3:
+        return False
+    raw = shapely.Polygon(ring)
+    fixed = shapely.make_valid(raw)
+    if fixed.geom_type != "Polygon" or fixed.area == 0:
+        return False
+    closed = np.vstack([ring, ring[:1]]).astype(float)
+    length = np.hypot(*np.diff(closed, axis=0).T).sum()
+    return abs(abs(raw.area) - fixed.area) <= 1e-9 * fixed.area and abs(length - fixed.length) <= 1e-9 * length
+
+
+@settings(max_examples=400, deadline=None)
 @given(point_lists)
-def test_accepted_exactly_when_shapely_finds_a_simple_polygon(points):
-    # The validator must not refuse good rings either: accept iff the ring, read as a polygon
-    # by shapely (GEOS, an independent implementation), is valid with a positive area.
+def test_accepted_exactly_when_geos_finds_a_weakly_simple_polygon(points):
+    # The validator must not refuse good rings either: accept iff GEOS, an independent
+    # implementation, repairs the ring into one valid polygon without changing its area or
+    # its boundary; and then our normal form is GEOS-valid and the same point set.
     try:
-        meshes.make_base(np.array(points, dtype=np.int64).reshape(-1, 2))
+        base = meshes.make_base(np.array(points, dtype=np.int64).reshape(-1, 2))
         accepted = True
     except meshes.GeometryError:
         accepted = False
     ring = [p for i, p in enumerate(points) if i == 0 or p != points[i - 1]]
     if len(ring) > 1 and ring[0] == ring[-1]:
         ring = ring[:-1]
-    good = len(ring) >= 3 and shapely.Polygon(ring).is_valid and shapely.Polygon(ring).area > 0
+    good = _weakly_simple_by_geos(np.array(ring, dtype=float).reshape(-1, 2))
     assert accepted == good, (points, accepted, good)
+    if accepted:
+        poly = shapely.Polygon(base.integer.shell, base.integer.holes)
+        assert shapely.is_valid(poly)
+        lo = np.array(ring).min(axis=0)
+        assert shapely.equals(poly, shapely.affinity.translate(shapely.make_valid(shapely.Polygon(ring)), *-lo))

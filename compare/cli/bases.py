@@ -29,10 +29,14 @@ def register(subparsers) -> None:
 
 def _describe(base) -> list[str]:
     fit = base.box_counting_dimension()
+    straight = base.n_vertices - len(base.reflex_vertices) - len(base.convex_vertices)
     lines = [
         f"base            {base.name}",
-        f"vertices        {base.n_vertices} ({len(base.reflex_vertices)} reflex, {len(base.convex_vertices)} convex)",
+        f"vertices        {base.n_vertices} ({len(base.reflex_vertices)} reflex, {len(base.convex_vertices)} convex"
+        + (f", {straight} straight at pinches)" if straight else ")"),
         f"holes           {len(base.holes)}",
+        f"pinches         {len(base.pinches)}" + ("" if not len(base.pinches) else
+                                                " (points where the rings touch; holes closed off by touching)"),
         f"bounding box    {base.bounds[2]:.6g} x {base.bounds[3]:.6g} (longer side 1, lower-left at 0)",
         f"area            {base.area:.10g}",
         f"perimeter       {base.perimeter:.10g}",
