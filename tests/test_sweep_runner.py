@@ -218,7 +218,7 @@ def test_a_second_sweep_on_a_busy_folder_is_refused(clients, tmp_path):
     out = tmp_path / "busy"
     run_sweep(plan, out, client=clients[1], kinds=KINDS, progress=False)
     (out / "tasks" / plan.tasks[0].id / RESULT).unlink()  # so that there is work to do
-    with open(out / ".sweep.lock") as held:  # another sweep holds the lock
+    with open(out / ".sweep.lock", "a+") as held:  # another sweep holds the lock (created: none is left behind)
         fcntl.flock(held.fileno(), fcntl.LOCK_EX)
         with pytest.raises(InputError, match="in use by another running sweep"):
             run_sweep(plan, out, client=clients[1], kinds=KINDS, progress=False)

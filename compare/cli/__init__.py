@@ -3,9 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import errno
 import importlib
+import io
+import os
+import signal
 import sys
+import warnings
 
+from compare.cli._args import check_writable
 from compare.outputs import check_out_dir, check_out_file, project_version
 from meshes.errors import InputError
 
@@ -14,6 +21,10 @@ __all__ = ["main"]
 #: Subcommand modules of this package; each defines ``register(subparsers)``, which adds its
 #: parser and sets ``func`` to a callable ``func(args) -> int``. Heavy imports live inside ``func``.
 COMMANDS = ("bases", "compare", "continuum", "lattice", "mesh", "reproduce", "sweep")
+
+#: Operating-system errors a user fixes by giving another path (exit 2, like bad input).
+_PATH_ERRNOS = {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENAMETOOLONG, errno.ENOENT, errno.ENOTDIR,
+                errno.EISDIR, errno.EEXIST, errno.EXDEV}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -34,23 +45,107 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@contextlib.contextmanager
+def _sigterm_raises():
+    """SIGTERM raises KeyboardInterrupt (as SIGINT does), so both end in the same clean-up."""
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt("terminated (SIGTERM)")
+
+    try:
+        old = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+@contextlib.contextmanager
+def _one_line_warnings(name: str):
+    """Warnings from the library as one line each: ``sandpile mesh: warning: ...``."""
+    old = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"{name}: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+    warnings.showwarning = show
+    try:
+        yield
+    finally:
+        warnings.showwarning = old
+
+
+def _check_backend() -> None:
+    """Refuse an invalid ``MPLBACKEND`` before any work (matplotlib would raise on import, after it)."""
+    name = os.environ.get("MPLBACKEND")
+    if not name:
+        return
+    try:
+        import matplotlib  # noqa: F401 - importing validates the backend named in the environment
+    except ValueError:
+        raise InputError(f"MPLBACKEND={name!r} is not a matplotlib backend: unset it (the CLI writes "
+                         "files with Agg)") from None
+
+
+def _quiet_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so the interpreter's final flush stays quiet."""
+    try:
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError, io.UnsupportedOperation):  # pytest's capture has no real fd
+        pass
+
+
+def _os_error(name: str, exc: OSError) -> int:
+    """One line for an operating-system error: exit 2 when the user's path is the problem, else 1."""
+    where = f" {exc.filename!r}" if exc.filename else ""
+    why = exc.strerror or str(exc)
+    print(f"{name}: error: cannot write or read{where}: {why}", file=sys.stderr)
+    return 2 if exc.errno in _PATH_ERRNOS else 1
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; returns the exit code (0 success, 2 bad input)."""
+    """Run the CLI; returns the exit code.
+
+    0 success, 1 a failure that is not the input's fault (a task failed, the disk filled up,
+    a bug: one line, ``SANDPILE_TRACEBACK=1`` shows the traceback), 2 bad input, 130 an
+    interrupt (SIGINT or SIGTERM), 141 a closed pipe on stdout (as a process killed by SIGPIPE).
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     # the same prefix as argparse's own errors: "sandpile lattice run: error: ..."
     name = " ".join(filter(None, ("sandpile", args.command, getattr(args, f"{args.command}_command", None))))
     args.command_name = name.removeprefix("sandpile ")
     try:
-        # an existing --out that is not this command's own earlier output is refused before any work
-        if getattr(args, "out_kind", None) == "dir" and args.out is not None:
-            check_out_dir(args.out, args.command_name, args.overwrite)
-        elif getattr(args, "out_kind", None) == "file" and args.out is not None:
-            check_out_file(args.out, args.overwrite)
-        return int(args.func(args) or 0)
+        with _sigterm_raises(), _one_line_warnings(name):
+            _check_backend()
+            # an existing --out that is not this command's own earlier output is refused before any work
+            if getattr(args, "out_kind", None) == "dir" and args.out is not None:
+                check_out_dir(args.out, args.command_name, args.overwrite)
+            elif getattr(args, "out_kind", None) == "file" and args.out is not None:
+                check_out_file(args.out, args.overwrite)
+            if getattr(args, "out", None) is not None:
+                check_writable(args.out)
+            return int(args.func(args) or 0)
     except InputError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"{name}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        # a fresh line: a progress line ending in "\r" may be on the terminal
+        print(f"\n{name}: interrupted{': ' + str(exc) if str(exc) else ''}", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 141
+    except OSError as exc:
+        return _os_error(name, exc)
+    except Exception as exc:
+        if os.environ.get("SANDPILE_TRACEBACK"):
+            raise
+        msg = " ".join(str(exc).split()) or "(no message)"
+        print(f"{name}: error: {type(exc).__name__}: {msg} (a bug? SANDPILE_TRACEBACK=1 shows where)",
+              file=sys.stderr)
+        return 1

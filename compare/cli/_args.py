@@ -6,8 +6,12 @@ import argparse
 import math
 from pathlib import Path
 
-__all__ = ["add_out_dir", "add_out_file", "angle_deg", "check_mesh_options", "fraction", "nonneg_int", "output_dir",
-           "output_file", "positive_float", "positive_int"]
+__all__ = ["add_out_dir", "add_out_file", "angle_deg", "check_mesh_options", "check_writable", "fraction",
+           "nonneg_int", "output_dir", "output_file", "positive_float", "positive_int"]
+
+#: Characters the atomic writers add to an output's name for their temporary sibling
+#: (``.NAME.xxxxxxxx.partial``, ``.NAME.<pid>.partial.msh``): a longer name fails only at the end.
+_TEMP_NAME_EXTRA = 32
 
 
 def _parsed(s: str, cast, ok, expected: str):
@@ -54,6 +58,43 @@ def check_mesh_options(base, h: float, refine: bool = False, h_min: float | None
     gmsh_mesh._options(base, h, refine=refine, h_min=h_min, radius=None, points=None, curves=None)
 
 
+def check_writable(out) -> None:
+    """Refuse an output path that cannot be written, before any work: every name no longer than
+    the file system allows (less room for the temporary sibling), and the nearest existing folder
+    one where a folder can be created (probed: ``/proc``, ``/sys`` and read-only mounts refuse).
+
+    Raises
+    ------
+    InputError
+        One line naming the path and the reason.
+    """
+    import errno
+    import os
+    import tempfile
+
+    from meshes.errors import InputError
+
+    p = Path(out).absolute()
+    parent = next(q for q in p.parents if q.exists())
+    if not parent.is_dir():
+        raise InputError(f"output {str(out)!r}: {str(parent)!r} is a file, not a folder")
+    try:
+        limit = os.pathconf(parent, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    for part in p.relative_to(parent).parts:
+        if len(os.fsencode(part)) + _TEMP_NAME_EXTRA > limit:
+            raise InputError(f"output name {part[:20]!r}... is {len(os.fsencode(part))} bytes long: the limit here "
+                             f"is {limit - _TEMP_NAME_EXTRA} ({limit} less room for a temporary name)")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".sandpile-probe.", dir=parent))
+    except OSError as exc:
+        why = exc.strerror or str(exc)
+        if exc.errno == errno.ENOENT:
+            why = "no folder can be created there"
+        raise InputError(f"output {str(out)!r} cannot be written: {str(parent)!r}: {why}") from None
+
+
 def _check_parents(p: Path, s: str, what: str) -> None:
     """Refuse a path below an existing file (its folder could never be created)."""
     for parent in p.parents:
@@ -63,6 +104,22 @@ def _check_parents(p: Path, s: str, what: str) -> None:
             return
 
 
+def _no_os_error(check):
+    """``check`` with an operating-system error (a name too long, a folder not searchable) as an
+    argparse error on one line."""
+
+    def checked(s: str) -> Path:
+        try:
+            return check(s)
+        except OSError as exc:
+            raise argparse.ArgumentTypeError(f"{s[:40]!r}{'...' if len(s) > 40 else ''}: "
+                                             f"{exc.strerror or exc}") from None
+
+    checked.__name__ = check.__name__
+    return checked
+
+
+@_no_os_error
 def output_dir(s: str) -> Path:
     """An output folder: refused before any work when the path is an existing file, is empty, or
     lies below a file."""
@@ -113,4 +170,4 @@ def output_file(suffix: str):
         return p
 
     check.__name__ = f"{suffix[1:]}_file"
-    return check
+    return _no_os_error(check)

@@ -30,9 +30,19 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+def cores() -> int:
+    """The cores this process may run on."""
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
 def run(args) -> int:
     from compare.sweep.plan import load_plan
-    from compare.sweep.runner import prepare_out, run_sweep
+    from compare.sweep.runner import ClusterError, prepare_out, run_sweep
     from compare.sweep.stats import plot_screening
 
     plan = load_plan(args.plan)
@@ -48,7 +58,16 @@ def run(args) -> int:
         kinds = ", ".join(f"{n} {k}" for k, n in sorted(Counter(t.kind for t in plan.tasks).items()))
         print(f"sweep {plan.name}: {len(plan)} tasks ({kinds}); {done} finished in {args.out}", file=sys.stderr)
         return 0
-    res = run_sweep(plan, args.out, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
+    if args.scheduler is None and args.workers > cores():
+        # more single-threaded workers than cores only slow each other down (and crowd the scheduler)
+        print(f"sandpile sweep: note: --workers {args.workers} capped to {cores()}, the cores of this machine",
+              file=sys.stderr)
+        args.workers = cores()
+    try:
+        res = run_sweep(plan, args.out, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
+    except ClusterError as exc:
+        print(f"sandpile sweep: error: {exc}", file=sys.stderr)
+        return 1
     try:
         png = plot_screening(res.records, res.out / "screening.png")
         print(f"sweep {plan.name}: screening plot {png}", file=sys.stderr)

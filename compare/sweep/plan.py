@@ -12,6 +12,9 @@ A plan has a root ``seed`` and one array of tables per task kind::
 The task's seed comes from ``numpy.random.SeedSequence(seed, spawn_key=...)`` with a spawn key
 hashed from the task's identity (kind, parameters, replicate), never from its position in
 the plan or the order of completion: adding a group or a worker changes no other task's seed.
+A `file:` base also enters the task id through the hash of its normalised polygon, so an
+edited file makes new tasks (never skipped as finished). A plan is sized from its axis
+lengths before it is expanded: at most MAX_TASKS tasks and MAX_PLAN_BYTES of task list.
 """
 
 from __future__ import annotations
@@ -31,10 +34,17 @@ import numpy as np
 from compare.sweep.kinds import Kind
 from meshes.errors import InputError
 
-__all__ = ["Plan", "Task", "load_plan", "parse_plan", "task_seed"]
+__all__ = ["MAX_PLAN_BYTES", "MAX_TASKS", "Plan", "Task", "content_digest", "load_plan", "parse_plan", "plan_size",
+           "task_seed"]
 
 #: Keys of a plan's top level besides the kind names.
 TOP_KEYS = ("name", "seed")
+#: The most tasks a plan may expand to, and the most bytes its ``sweep.json`` may take: both
+#: are checked from the plan's axis lengths before a single task is built.
+MAX_TASKS = 50_000
+MAX_PLAN_BYTES = 100 * 2**20
+#: The largest plan file read (a plan is a few kB; anything near this is a mistake).
+MAX_PLAN_FILE_BYTES = 2**20
 
 
 @dataclass(frozen=True)
@@ -104,8 +114,33 @@ def _slug(value) -> str:
     return s[:24] or "x"
 
 
-def _task_id(kind: Kind, params: dict, replicate, seed) -> str:
-    ident = _identity(kind.name, params, replicate) + f"|seed={seed}"
+def content_digest(spec: str) -> str:
+    """SHA-256 (16 hex digits) of the normalised polygon a ``file:`` spec reads: every ring's
+    float64 vertices in order, as the tasks will use them (so an edited file is a new task)."""
+    from meshes import parse_base
+
+    h = hashlib.sha256()
+    for r in parse_base(spec).rings:
+        h.update(np.ascontiguousarray(r, dtype="<f8").tobytes())
+        h.update(b"|")
+    return h.hexdigest()[:16]
+
+
+def _contents(params: dict, digests: dict) -> str:
+    """The content digests of the ``file:`` bases among ``params`` (``digests`` caches per plan)."""
+    out = []
+    for k, v in sorted(params.items()):
+        if isinstance(v, str) and v.startswith("file:"):
+            if v not in digests:
+                digests[v] = content_digest(v)
+            out.append(f"{k}={digests[v]}")
+    return ",".join(out)
+
+
+def _task_id(kind: Kind, params: dict, replicate, seed, content: str = "") -> str:
+    # A file's content enters the id (not the seed): the same spec over an edited file is
+    # another task, so a resumed sweep runs it instead of skipping it as finished.
+    ident = _identity(kind.name, params, replicate) + f"|seed={seed}" + (f"|content={content}" if content else "")
     h = hashlib.sha256(ident.encode()).hexdigest()[:10]
     parts = [kind.name] + [_slug(params[k]) for k in kind.label if k in params]
     if replicate is not None:
@@ -136,7 +171,55 @@ def _replicates(value, where: str) -> list[int]:
     raise InputError(f"{where}: expected a replicate count or a list of labels, got {value!r}")
 
 
-def _expand_group(kind: Kind, group: dict, where: str, root: int) -> list[Task]:
+def _n_replicates(value, where: str) -> int:
+    """The number of replicates ``seeds`` asks for, without building them."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool) and value > 0:
+        return int(value)
+    return len(_replicates(value, where))  # a list: its length is bounded by the file; errors as usual
+
+
+def _group_size(kind: Kind, group: dict, where: str) -> int:
+    """Tasks the group expands to: the product of its axis lengths and its replicates."""
+    n = 1
+    for name, p in kind.params.items():
+        if p.axis and name in group:
+            n *= len(_values(group[name], f"{where}.{name}"))
+    if kind.random:
+        n *= _n_replicates(group.get("seeds", 1), f"{where}.seeds")
+    return n
+
+
+def _record_bytes(kind: Kind, group: dict, where: str, root: int) -> int:
+    """Bytes of one task's entry in ``sweep.json`` (indented as there), from the group's first task."""
+    first = {k: (v[:1] if isinstance(v, list) and kind.params.get(k) and kind.params[k].axis else v)
+             for k, v in group.items() if k != "seeds"}
+    if kind.random:
+        first["seeds"] = 1
+    t = _expand_group(kind, first, where, root)[0]
+    return len(json.dumps({"tasks": [t.record()]}, indent=2)) - len('{\n  "tasks": [\n  ]\n}') + 2
+
+
+def plan_size(data: dict, kinds: dict[str, Kind], source: str = "plan", root: int = 0) -> tuple[int, int]:
+    """``(tasks, bytes)``: how many tasks a plan expands to (duplicates counted) and about how many
+    bytes their list takes in ``sweep.json``, computed from the axis lengths without expanding."""
+    n_tasks = n_bytes = 0
+    for kname, kind in kinds.items():
+        groups = data.get(kname, [])
+        groups = [groups] if isinstance(groups, dict) else groups
+        if not isinstance(groups, list) or not all(isinstance(g, dict) for g in groups):
+            raise InputError(f"{source}: {kname!r} must be a table or an array of tables ([[{kname}]])")
+        for i, group in enumerate(groups):
+            where = f"{source}: {kname}[{i}]"
+            n = _group_size(kind, group, where)
+            n_tasks += n
+            if n_tasks > MAX_TASKS:
+                raise InputError(f"{where}: the plan expands to at least {n_tasks:,} tasks, more than the limit "
+                                 f"{MAX_TASKS:,}: use fewer seeds or shorter axes (or split the plan)")
+            n_bytes += n * _record_bytes(kind, group, where, root)
+    return n_tasks, n_bytes
+
+
+def _expand_group(kind: Kind, group: dict, where: str, root: int, digests: dict | None = None) -> list[Task]:
     allowed = set(kind.params) | ({"seeds"} if kind.random else set())
     for key in group:
         if key not in allowed:
@@ -156,11 +239,13 @@ def _expand_group(kind: Kind, group: dict, where: str, root: int) -> list[Task]:
     reps = _replicates(group.get("seeds", 1), f"{where}.seeds") if kind.random else [None]
     names = list(axes)
     tasks = []
+    digests = {} if digests is None else digests
     for combo in itertools.product(*(axes[n] for n in names)):
         params = dict(zip(names, combo))
+        content = _contents(params, digests)
         for r in reps:
             seed = task_seed(root, kind.name, params, r) if kind.random else None
-            tasks.append(Task(kind.name, params, r, seed, _task_id(kind, params, r, seed)))
+            tasks.append(Task(kind.name, params, r, seed, _task_id(kind, params, r, seed, content)))
     return tasks
 
 
@@ -191,14 +276,17 @@ def parse_plan(data: dict, kinds: dict[str, Kind], source: str = "plan") -> Plan
     name = data.get("name", Path(source).stem)
     if not isinstance(name, str):
         raise InputError(f"{source}: name must be a string, got {name!r}")
+    n_tasks, n_bytes = plan_size(data, kinds, source, int(seed))  # before anything is built
+    if n_bytes > MAX_PLAN_BYTES:
+        raise InputError(f"{source}: the task list of {n_tasks:,} tasks would take about {n_bytes / 2**20:,.0f} MiB in "
+                         f"sweep.json, more than the limit {MAX_PLAN_BYTES / 2**20:,.0f} MiB: split the plan")
     tasks: dict[str, Task] = {}
+    digests: dict[str, str] = {}
     for kname, kind in kinds.items():
         groups = data.get(kname, [])
         groups = [groups] if isinstance(groups, dict) else groups
-        if not isinstance(groups, list) or not all(isinstance(g, dict) for g in groups):
-            raise InputError(f"{source}: {kname!r} must be a table or an array of tables ([[{kname}]])")
         for i, group in enumerate(groups):
-            for t in _expand_group(kind, group, f"{source}: {kname}[{i}]", int(seed)):
+            for t in _expand_group(kind, group, f"{source}: {kname}[{i}]", int(seed), digests):
                 tasks.setdefault(t.id, t)
     if not tasks:
         raise InputError(f"{source}: the plan has no tasks (add a [[{'|'.join(kinds)}]] group)")
@@ -213,7 +301,14 @@ def load_plan(path: str | os.PathLike, kinds: dict[str, Kind] | None = None) -> 
     if not p.is_file():
         raise InputError(f"plan {str(p)!r}: no such file")
     try:
-        data = tomllib.loads(p.read_text())
+        with open(p, "rb") as f:
+            raw = f.read(MAX_PLAN_FILE_BYTES + 1)
+    except OSError as exc:
+        raise InputError(f"plan {str(p)!r}: cannot be read ({exc.strerror or exc})") from None
+    if len(raw) > MAX_PLAN_FILE_BYTES:
+        raise InputError(f"plan {str(p)!r}: larger than the limit {MAX_PLAN_FILE_BYTES:,} bytes (a plan is a few kB)")
+    try:
+        data = tomllib.loads(raw.decode())
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"plan {str(p)!r}: not valid TOML ({str(exc).splitlines()[0]})") from None
     return parse_plan(data, kinds, source=p.name)

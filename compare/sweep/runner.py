@@ -32,7 +32,7 @@ from compare.sweep.table import write_table
 from compare.sweep.tasks import finish, is_finished, read_result, run_task
 from meshes.errors import InputError
 
-__all__ = ["SweepResult", "connect", "prepare_out", "run_sweep"]
+__all__ = ["ClusterError", "SweepResult", "connect", "prepare_out", "run_sweep"]
 
 #: How long to try reaching a ``--scheduler`` before giving up (bad input, exit code 2).
 CONNECT_TIMEOUT = "10s"
@@ -41,6 +41,10 @@ MARKER = "sweep.json"
 #: Held (flock) by the sweep running in a folder, so a second one is refused instead of
 #: deleting the first one's half-written task folders. The kernel drops it when a sweep dies.
 LOCK = ".sweep.lock"
+
+
+class ClusterError(RuntimeError):
+    """The dask cluster failed (did not start, or lost its connection): the sweep did not run."""
 
 
 @dataclass
@@ -95,11 +99,15 @@ def connect(scheduler: str | None = None, workers: int = 1):
     # worker-saturation 1: a worker holds only the task it runs, so a task that kills its
     # worker takes no queued bystander down with it (tasks are long; prefetching buys nothing).
     # No dashboard; the scheduler's remaining HTTP routes (health) on a free port of 127.0.0.1.
-    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=None, silence_logs=logging.ERROR,
-                               scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
-    client = Client(cluster)
+    try:
+        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=None, silence_logs=logging.ERROR,
+                                   scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
+        client = Client(cluster)
+    except Exception as exc:  # a cluster that cannot start is a failed sweep, not a traceback
+        raise ClusterError(f"the local dask cluster of {workers} workers did not start: "
+                           f"{type(exc).__name__}: {' '.join(str(exc).split())}") from None
     try:
         yield client
     finally:
@@ -124,15 +132,35 @@ class _Progress:
 
 
 def _lock(out: Path):
+    """Take the folder's lock file (flock), refusing when another sweep holds it.
+
+    The file is deleted by :func:`_unlock`; a sweep that opened it just before it was deleted
+    would hold a lock on a dead file, so after locking the file must still be the one at the path.
+    """
     import fcntl
 
-    f = open(out / LOCK, "a+")
+    for _ in range(5):
+        f = open(out / LOCK, "a+")
+        try:
+            fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            raise InputError(f"output folder {str(out)!r} is in use by another running sweep") from None
+        try:
+            if os.stat(out / LOCK).st_ino == os.fstat(f.fileno()).st_ino:
+                return f
+        except FileNotFoundError:
+            pass
+        f.close()  # deleted by a sweep finishing meanwhile: take the new one
+    raise InputError(f"output folder {str(out)!r}: cannot take its lock {LOCK}")
+
+
+def _unlock(out: Path, f) -> None:
+    """Delete the lock file, then release it (in that order: nobody locks a file about to vanish)."""
     try:
-        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
+        (out / LOCK).unlink(missing_ok=True)
+    finally:
         f.close()
-        raise InputError(f"output folder {str(out)!r} is in use by another running sweep") from None
-    return f
 
 
 def _clean_partials(tasks_dir: Path):
@@ -187,10 +215,19 @@ def run_sweep(plan: Plan, out: str | os.PathLike, *, scheduler: str | None = Non
 
     try:
         if pending:
-            ctx = contextlib.nullcontext(client) if client is not None else connect(scheduler, workers)
-            with ctx as c:
-                start()
-                _run_pending(c, pending, tasks_dir, kinds, _Progress(plan.name, len(pending), progress))
+            # a worker beyond the task count would only start, idle and stop
+            ctx = contextlib.nullcontext(client) if client is not None else connect(scheduler,
+                                                                                    min(workers, len(pending)))
+            try:
+                with ctx as c:
+                    start()
+                    _run_pending(c, pending, tasks_dir, kinds, _Progress(plan.name, len(pending), progress))
+            except Exception as exc:
+                if type(exc).__module__.split(".")[0] not in ("distributed", "tornado"):
+                    raise
+                raise ClusterError(f"the dask cluster failed: {type(exc).__name__}: "
+                                   f"{' '.join(str(exc).split())}; finished tasks are kept (run again to "
+                                   "resume)") from None
         else:
             start()
         records = [read_result(tasks_dir / t.id) for t in plan.tasks]
@@ -199,9 +236,9 @@ def run_sweep(plan: Plan, out: str | os.PathLike, *, scheduler: str | None = Non
 
         write_summary(records, out / "summary.csv")
         write_orders(records, out / "orders.csv")
-    finally:
+    finally:  # errors and interrupts included: no lock file outlives its sweep
         for f in lock:
-            f.close()
+            _unlock(out, f)
     return SweepResult(out, records, ran=len(pending), skipped=skipped,
                        failed=sum(r["status"] != "ok" for r in records))
 
