@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from meshes.base import Base
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = [
@@ -112,6 +113,7 @@ def offset_base(base: Base, size: int) -> Base:
     meshes.Base
         Named ``"<name>+Q"``, in the same coordinates (not renormalised), without integer form.
     """
+    base = as_base(base)
     import shapely
 
     r = 0.5 * spacing(size)

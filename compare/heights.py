@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from compare.conventions import site_centres
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["REGIONS", "classify_sites", "fit_order", "height_comparison", "height_convergence"]
@@ -58,7 +59,7 @@ def height_comparison(base, size: int, z_c: int, height=None, mask=None) -> dict
 
     Parameters
     ----------
-    base : meshes.Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
     size : int
         Lattice size L.
     z_c : int
@@ -74,6 +75,7 @@ def height_comparison(base, size: int, z_c: int, height=None, mask=None) -> dict
         sites), per-region maxima ``l2_excess_max_<region>``; and maps ``delta_l1``,
         ``delta_l2``, ``region`` (NaN / -1 off the base), ``mask``, ``height``.
     """
+    base = as_base(base)
     import lattice
     from continuum import exact_distance
 
@@ -81,7 +83,7 @@ def height_comparison(base, size: int, z_c: int, height=None, mask=None) -> dict
         mask = lattice.rasterise(base, size)
     if height is None:
         height = lattice.full_pile(mask, z_c)
-    mask = np.asarray(mask, bool)
+    mask = lattice.as_mask(mask)
     h = np.asarray(height, dtype=float)
     if h.shape != mask.shape:
         raise InputError(f"height {h.shape} and mask {mask.shape} differ in shape")
@@ -143,6 +145,7 @@ def height_convergence(base, sizes, z_c: int) -> dict:
         ``sizes``, ``spacing``, ``linf_l1`` (continuum height units), ``linf_l1_grains``,
         ``order`` (fitted slope of log error against log spacing; 1 is :math:`O(1/L)`).
     """
+    base = as_base(base)
     sizes = [int(s) for s in sizes]
     g = [height_comparison(base, s, z_c)["height_linf_l1"] for s in sizes]
     a = [1.0 / s for s in sizes]

@@ -45,7 +45,9 @@ _KNIGHT = ((2, 1), (1, 2), (2, -1), (1, -2))
 
 def _check(height, mask):
     h = np.asarray(height)
-    m = np.asarray(mask, dtype=bool)
+    from lattice import as_mask
+
+    m = as_mask(mask)
     if h.ndim != 2 or h.shape != m.shape:
         raise InputError(f"height {h.shape} and mask {m.shape} must be 2-D arrays of one shape")
     return np.where(m, h, 0).astype(np.int64), m

@@ -34,6 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from compare.conventions import site_centres
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = [
@@ -177,6 +178,7 @@ def outflow_comparison(base, outflow, size: int, bin_sites: float = 8.0, oversam
         ``outflow_correlation``, ``outflow_l1``, ``outflow_ks``, ``bin_sites``, ``norm``, and arrays ``edges``,
         ``lattice``, ``continuum`` (fractions per bin), ``active_sinks`` (sinks that lost a grain).
     """
+    base = as_base(base)
     edges = perimeter_bins(base, size, bin_sites)
     p = lattice_outflow(base, outflow, size, edges)
     q = continuum_outflow(base, edges, oversample, size, norm)
@@ -199,6 +201,7 @@ def steady_outflow(base, z_c: int, size: int, *, seed: int = 0, grains_per_site:
     result : lattice.LatticeResult
         The longer run.
     """
+    base = as_base(base)
     import lattice
 
     first = lattice.run(base, z_c, size=size, source="rain", stop="steady", seed=seed, move=move)

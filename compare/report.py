@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from meshes.coerce import as_base
+
 __all__ = ["METRIC_KEYS", "compare_base", "jsonable", "markdown_table", "metrics_markdown"]
 
 #: The scalar metrics ``sandpile compare`` always writes, with their units.
@@ -92,6 +94,7 @@ def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, prog
     dict
         Every scalar of :data:`METRIC_KEYS` and more (counts, timings, parameters).
     """
+    base = as_base(base)
     from compare import figures
     from compare.heights import height_comparison
     from compare.outflow import outflow_comparison, steady_outflow

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = [
@@ -217,6 +218,7 @@ def ridge_comparison(base, size: int, z_c: int, height=None, mask=None, *, tau: 
         ``ridges_l1``, ``ridges_l2`` (the strong parts), ``ridges_l1_all``, ``ridges_l2_all``
         (turning by at least ``weak_angle``) for figures.
     """
+    base = as_base(base)
     import lattice
     from continuum import exact_ridges
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["cone_comparison", "inscribed_cone", "screening_study"]
@@ -30,7 +31,7 @@ def inscribed_cone(mask, z_c: int, source) -> np.ndarray:
     """The lattice's inscribed :math:`\\ell_1` cone (grains) about the site ``source``."""
     import lattice
 
-    mask = np.asarray(mask, bool)
+    mask = lattice.as_mask(mask)
     i0, j0 = source
     if not mask[i0, j0]:
         raise InputError(f"cone source {source} is off the base")
@@ -51,6 +52,7 @@ def cone_comparison(base, size: int, z_c: int, *, seed: int = 0, move: str = "do
         ``first_contact`` (grains), ``cone_first_contact`` (the cone's volume: what the
         grains at first contact would be if every grain stayed), and arrays ``height``, ``cone``.
     """
+    base = as_base(base)
     import lattice
 
     res = lattice.run(base, z_c, size=size, source="center", stop="first-contact", seed=seed, move=move)
@@ -85,6 +87,7 @@ def screening_study(base, size: int, zcs=(1, 2, 3, 4), grains_per_site=(1, 2, 4,
         ``active_fraction``, ``footprint_fraction``, ``volume_fraction`` (of the full pile),
         ``lost_fraction`` (of the grains dropped).
     """
+    base = as_base(base)
     import lattice
 
     mask = lattice.rasterise(base, size)

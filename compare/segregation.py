@@ -21,6 +21,7 @@ import numpy as np
 from scipy import ndimage
 
 from compare.conventions import site_centres
+from meshes.coerce import as_base
 
 __all__ = ["segregation_regions", "segregation_study", "species_fractions"]
 
@@ -32,7 +33,7 @@ def segregation_regions(base, mask, size: int, corner_sites: float = 2.0) -> tup
     from compare.heights import classify_sites
     from compare.lattice_ridges import ridge_sites
 
-    mask = np.asarray(mask, bool)
+    mask = lattice.as_mask(mask)
     c = site_centres(size, mask.shape)
     valley = np.zeros(mask.shape, bool)
     valley[mask] = classify_sites(base, c[mask]) == 1
@@ -70,6 +71,7 @@ def segregation_study(base, size: int, z=(5, 4, 3, 3), mix: float = 0.5, *, seed
         region was covered, ``valley_n``/``ridge_n``/``contrast_n`` of them), ``per_seed`` (list of dicts), the parameters, and
         ``example`` (the first seed's ``top_species``, ``height``, ``section``, ``valley``, ``ridge``).
     """
+    base = as_base(base)
     import lattice
 
     mask = lattice.rasterise(base, size)

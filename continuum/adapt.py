@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["adapt", "adaptive_vs_uniform", "jump_indicator"]
@@ -79,6 +80,7 @@ def adaptive_vs_uniform(base, norm: str = "l2", h0: float = 0.1, steps: int = 6,
     is the number of elements uniform refinement needs for the adaptive run's final L-infinity
     error (interpolated on the uniform run's log-log line) divided by the adaptive count.
     """
+    base = as_base(base)
     from continuum.fem_error import fem_errors
     from continuum.solve import solve
 

@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["COLUMNS", "MESHES", "convergence_study", "fitted_orders", "markdown_table", "plot_error_vs_time"]
@@ -25,7 +26,7 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
 
     Parameters
     ----------
-    base : meshes.Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
     norm : {"l2", "l1"}
     methods : sequence of str
         Routes of :func:`continuum.solve`.
@@ -64,6 +65,7 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
     list of dict
         ``seconds`` is the solve time (meshing excluded, error measurement excluded).
     """
+    base = as_base(base)
     from continuum.fem_error import fem_errors, ridge_hausdorff
     from continuum.fem_ridges import fem_ridges
     from continuum.solve import METHODS, solve

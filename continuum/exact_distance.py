@@ -14,6 +14,7 @@ from scipy import ndimage
 
 from continuum import _kernels
 from meshes.base import Base
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["NORMS", "SegmentIndex", "exact_distance", "nearest_segment"]
@@ -110,8 +111,7 @@ def _as_points(points) -> tuple[np.ndarray, tuple[int, ...]]:
 
 
 def _index(base: Base) -> SegmentIndex:
-    if not isinstance(base, Base):
-        raise InputError(f"expected a meshes.Base, got {type(base).__name__}")
+    base = as_base(base)
     idx = _INDEX_CACHE.get(base)
     if idx is None:
         idx = SegmentIndex(base.segments)
@@ -149,7 +149,7 @@ def exact_distance(base: Base, points, norm: str = "l2") -> np.ndarray:
 
     Parameters
     ----------
-    base : meshes.Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
     points : array_like, shape (..., 2)
     norm : {"l2", "l1", "linf"}
 

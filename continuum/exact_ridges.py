@@ -14,6 +14,7 @@ import numpy as np
 
 from continuum.exact_distance import exact_distance
 from meshes.base import Base
+from meshes.coerce import as_base
 from meshes.errors import GeometryError, InputError
 
 __all__ = ["Feature", "Ridge", "exact_ridges", "integer_rings"]
@@ -195,7 +196,7 @@ def exact_ridges(
 
     Parameters
     ----------
-    base : meshes.Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
     norm : {"l2", "l1"}
         ``l2``: the exact interior medial axis (segment Voronoi diagram). ``l1``: the lines
         where the l1 distance has a concave kink (see :func:`continuum.ridges_l1.ridges_l1`).
@@ -216,8 +217,7 @@ def exact_ridges(
         two sides meeting at interior angle :math:`\\varphi` the height rises with slope
         :math:`k \\sin(\\varphi/2)`, e.g. :math:`k/\\sqrt 2` on the square's diagonals.
     """
-    if not isinstance(base, Base):
-        raise InputError(f"expected a meshes.Base, got {type(base).__name__}")
+    base = as_base(base)
     if not (np.isfinite(max_step) and max_step > 0):
         raise InputError(f"max_step must be a positive number, got {max_step!r}")
     if norm == "l2":

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from continuum.errors import SolverError
+from continuum.mesh_input import as_mesh
 from continuum.p1 import P1Mesh, check_norm
 from meshes.errors import InputError
 
@@ -66,18 +67,22 @@ class FemSolution:
         return np.abs(g).max(axis=1) if self.norm == "l1" else np.hypot(g[:, 0], g[:, 1])
 
 
-def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", **options) -> FemSolution:
+def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", *, h: float | None = None,
+          **options) -> FemSolution:
     r"""The critical-slope pile :math:`\|\nabla h\| = k`, :math:`h = 0` on the boundary, on a P1 mesh.
 
     Parameters
     ----------
-    mesh : skfem.MeshTri or P1Mesh
-        Boundary nodes are those of facets with a single element.
+    mesh : skfem.MeshTri, meshio.Mesh, P1Mesh, or a base (meshes.Base, spec str, shapely.Polygon)
+        Boundary nodes are those of facets with a single element. A base is meshed first by
+        :func:`meshes.mesh` at edge length ``h`` (given, then, and only then).
     norm : {"l2", "l1"}
         ``l2``: :math:`|\nabla h|_2 \le k`; ``l1``: :math:`\max(|h_x|, |h_y|) \le k`.
     k : float
         The slope bound :math:`\tan\theta`, finite and > 0.
     method : {"hopf-lax", "lp", "viscosity", "heat"}
+    h : float, optional
+        Target mesh edge length when ``mesh`` is a base.
     **options
         Passed to the route (``rtol``, ``max_sweeps``, ``c_eps``, ...).
 
@@ -98,6 +103,7 @@ def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", **op
     k = float(k)
     if not (np.isfinite(k) and k > 0):
         raise InputError(f"slope k must be finite and > 0, got {k}")
+    mesh = as_mesh(mesh, h)  # meshing a base is not part of the solve's seconds
     t0 = time.perf_counter()
     p1 = mesh if isinstance(mesh, P1Mesh) else P1Mesh.from_mesh(mesh)
     # Every route is homogeneous of degree one in k: solve k = 1, scale at the end, so

@@ -36,6 +36,7 @@ import numpy as np
 from continuum.exact_distance import exact_distance
 from continuum.valleys import valleys
 from meshes.base import Base
+from meshes.coerce import as_base
 from meshes.errors import GeometryError, InputError
 
 __all__ = ["END_TOL", "SNAP", "ValleyLine", "axis_crests", "l1_valleys"]
@@ -135,7 +136,7 @@ def l1_valleys(base: Base) -> list[ValleyLine]:
 
     Parameters
     ----------
-    base : meshes.Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
 
     Returns
     -------
@@ -149,8 +150,7 @@ def l1_valleys(base: Base) -> list[ValleyLine]:
     >>> [(v.direction.tolist(), round(v.length, 12)) for v in l1_valleys(meshes.parse_base("lshape"))]
     [([-1.0, 0.0], 0.25), ([0.0, -1.0], 0.25)]
     """
-    if not isinstance(base, Base):
-        raise InputError(f"expected a meshes.Base, got {type(base).__name__}")
+    base = as_base(base)
     ring_of = [(r, i) for r in base.rings for i in range(len(r))]
     rays = []
     for v in valleys(base, "l1"):
@@ -182,7 +182,7 @@ def axis_crests(base: Base, tol: float = 1e-12) -> list[np.ndarray]:
 
     Parameters
     ----------
-    base : meshes.Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
     tol : float
         A ridge segment is axis-parallel when one coordinate differs by at most ``tol``
         between its ends, and rises at the full slope when its distance changes by its length
@@ -194,6 +194,7 @@ def axis_crests(base: Base, tol: float = 1e-12) -> list[np.ndarray]:
     list of ndarray, shape (2, 2)
         One segment each, exactly axis-parallel.
     """
+    base = as_base(base)
     from continuum.exact_ridges import exact_ridges
 
     out = []

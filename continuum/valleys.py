@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from meshes.base import Base
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["Valley", "valleys"]
@@ -72,7 +73,7 @@ def valleys(base: Base, norm: str = "l2") -> list[Valley]:
 
     Parameters
     ----------
-    base : meshes.Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
     norm : {"l2", "l1"}
 
     Returns
@@ -80,8 +81,7 @@ def valleys(base: Base, norm: str = "l2") -> list[Valley]:
     list of Valley
         In vertex order.
     """
-    if not isinstance(base, Base):
-        raise InputError(f"expected a meshes.Base, got {type(base).__name__}")
+    base = as_base(base)
     if norm not in ("l2", "l1"):
         raise InputError(f"valleys: norm must be 'l2' or 'l1', got {norm!r}")
     out = []

@@ -2,6 +2,7 @@
 
 from lattice.automaton import PAPER_Z, run, run_binary
 from lattice.full import diagonal_threshold, full_pile
+from lattice.masks import as_mask
 from lattice.raster import rasterise
 from lattice.result import LatticeResult, perimeter_sinks
 from lattice.sources import center_site, parse_source
@@ -9,6 +10,7 @@ from lattice.sources import center_site, parse_source
 __all__ = [
     "LatticeResult",
     "PAPER_Z",
+    "as_mask",
     "center_site",
     "diagonal_threshold",
     "full_pile",

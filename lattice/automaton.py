@@ -33,11 +33,13 @@ from pathlib import Path
 import numpy as np
 
 from lattice import _kernels as K
-from lattice.full import check_zc, diagonal_threshold, full_pile, pad
-from lattice.raster import rasterise
 from lattice.checkpoint import State, load, save
+from lattice.full import check_zc, diagonal_threshold, full_pile, pad
+from lattice.masks import as_mask
+from lattice.raster import rasterise
 from lattice.result import LatticeResult
 from lattice.sources import RAIN, parse_source
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["run", "run_binary", "PAPER_Z"]
@@ -104,16 +106,15 @@ def _check_z(z):
 
 
 def _as_mask(base_or_mask, size):
-    if isinstance(base_or_mask, np.ndarray):
-        m = base_or_mask
-        if m.ndim != 2 or m.dtype != bool:
-            raise InputError(f"mask must be a 2-D bool array, got {m.dtype} with shape {m.shape}")
+    if isinstance(base_or_mask, (np.ndarray, list)):
+        m = as_mask(base_or_mask)
         if not m.any():
             raise InputError("the mask has no base site")
         return m, None
     if size is None:
         raise InputError("give size= (sites along the longer side) with a base")
-    return rasterise(base_or_mask, size), getattr(base_or_mask, "name", None)
+    base = as_base(base_or_mask)
+    return rasterise(base, size), base.name
 
 
 def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, batch, stop, window,
@@ -248,7 +249,7 @@ def _finish(mask, st, params, series, reason, seconds, binary, zo, neighbours):
 
 
 _DOC_PARAMS = """
-    base : meshes.Base or ndarray of bool
+    base : meshes.Base, spec str, shapely.Polygon, or a mask (bool or 0/1 integer ndarray)
         A base (rasterised at ``size``) or a mask from :func:`lattice.rasterise`.
     size : int, optional
         Sites along the longer side; required with a base.

@@ -41,10 +41,9 @@ def pad(mask: np.ndarray) -> np.ndarray:
 
 
 def _check_mask(mask) -> np.ndarray:
-    m = np.asarray(mask)
-    if m.ndim != 2 or m.dtype != bool:
-        raise InputError(f"mask must be a 2-D bool array, got {m.dtype} with shape {m.shape}")
-    return m
+    from lattice.masks import as_mask
+
+    return as_mask(mask)
 
 
 def full_pile(mask: np.ndarray, z_c: int, neighbours: int = 4) -> np.ndarray:
@@ -62,8 +61,8 @@ def full_pile(mask: np.ndarray, z_c: int, neighbours: int = 4) -> np.ndarray:
 
     Parameters
     ----------
-    mask : ndarray of bool, shape (L, M)
-        True on the base (``lattice.rasterise``).
+    mask : ndarray of bool or of 0/1 integers, shape (L, M)
+        True (1) on the base (``lattice.rasterise``).
     z_c : int
         Critical height difference, a positive integer.
     neighbours : {4, 8}

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from lattice import _kernels
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["rasterise"]
@@ -41,7 +42,7 @@ def rasterise(base, size: int, *, check: bool = True) -> np.ndarray:
 
     Parameters
     ----------
-    base : meshes.Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
     size : int
         Sites along the longer side of the bounding box (the box is the unit square's corner).
     check : bool
@@ -53,6 +54,7 @@ def rasterise(base, size: int, *, check: bool = True) -> np.ndarray:
     ndarray of bool, shape (size, size)
         ``mask[i, j]`` is True on the base.
     """
+    base = as_base(base)
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
         raise InputError(f"lattice size must be a positive integer, got {size!r}")
     if size > MAX_SIZE:

@@ -6,12 +6,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lattice.masks import as_mask
+
 __all__ = ["LatticeResult", "perimeter_sinks"]
 
 
 def perimeter_sinks(mask: np.ndarray, neighbours: int = 4) -> np.ndarray:
     """Padded (L+2, M+2) bool grid of the sinks a grain can step onto: neighbours of base sites."""
-    m = np.pad(np.asarray(mask, dtype=bool), 1)
+    m = np.pad(as_mask(mask), 1)
     near = np.zeros_like(m)
     steps = [(1, 0), (-1, 0), (0, 1), (0, -1)]
     if neighbours == 8:

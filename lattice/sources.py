@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lattice.masks import as_mask
 from meshes.errors import InputError
 
 __all__ = ["center_site", "parse_source", "RAIN"]
@@ -20,7 +21,7 @@ def center_site(mask: np.ndarray) -> tuple[int, int]:
     that centre, provided it is on the base. Otherwise it is the base site farthest from every
     sink in the Euclidean distance transform (first in C order on ties).
     """
-    m = np.asarray(mask, dtype=bool)
+    m = as_mask(mask)
     ii, jj = np.nonzero(m)
     if ii.size == 0:
         raise InputError("the mask has no base site")
@@ -42,7 +43,7 @@ def parse_source(spec: str, mask: np.ndarray) -> tuple[int, int] | int:
     The point source is the site whose cell ``[i/L, (i+1)/L) x [j/L, (j+1)/L)`` contains ``(X, Y)``;
     it must be a base site.
     """
-    m = np.asarray(mask, dtype=bool)
+    m = as_mask(mask)
     if not isinstance(spec, str):
         raise InputError(f"source must be a string, got {spec!r}")
     if spec in ("center", "centre"):

@@ -1,6 +1,7 @@
 """Sandpile bases: exact polygons, named fractal families, and their Gmsh meshes."""
 
 from meshes.base import Base, IntegerForm
+from meshes.coerce import as_base, as_trimesh
 from meshes.dimension import box_count, box_counting_dimension
 from meshes.errors import GeometryError, InputError
 from meshes.families import convex, disk, koch, koch_quadratic, lshape, minkowski, rect, square, vicsek
@@ -19,6 +20,8 @@ __all__ = [
     "InputError",
     "IntegerForm",
     "MAX_VERTICES",
+    "as_base",
+    "as_trimesh",
     "box_count",
     "box_counting_dimension",
     "convex",

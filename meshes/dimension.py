@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from meshes.base import Base
+from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["BoxCounting", "box_count", "box_counting_dimension"]
@@ -31,6 +32,7 @@ def box_count(base: Base, eps: float) -> int:
     Each segment is sampled at spacing at most ``eps / 8``; a cell clipped by less than that
     at a corner can be missed, so the count is a lower bound sharp to a few percent.
     """
+    base = as_base(base)
     if not (np.isfinite(eps) and eps > 0):
         raise InputError(f"box_count: eps must be positive and finite, got {eps!r}")
     seg = base.segments
@@ -68,7 +70,7 @@ def box_counting_dimension(base: Base, eps_max: float = 1 / 4, eps_min: float | 
 
     Parameters
     ----------
-    base : Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
     eps_max : float
         Largest cell side (default 1/4 of the bounding box).
     eps_min : float, optional
@@ -81,6 +83,7 @@ def box_counting_dimension(base: Base, eps_max: float = 1 / 4, eps_min: float | 
     -------
     BoxCounting
     """
+    base = as_base(base)
     seg = base.segments
     shortest = float(np.hypot(*(seg[:, 1] - seg[:, 0]).T).min())
     if eps_min is None:

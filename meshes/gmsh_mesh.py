@@ -32,6 +32,7 @@ import numpy as np
 from meshes.base import Base
 from meshes.cache import cache_dir, cache_key
 from meshes.embed import embedded_segments, snap_to_segments
+from meshes.coerce import as_base
 from meshes.errors import GeometryError, InputError
 
 __all__ = ["MAX_ELEMENTS", "mesh", "mesh_file", "packaged_mesh", "read_msh"]
@@ -290,6 +291,7 @@ def mesh_file(base: Base, h, refine: bool = False, *, h_min=None, radius=None, p
     Parameters are those of :func:`mesh`. With ``cache=False`` the file goes to a fresh
     temporary folder that the caller owns.
     """
+    base = as_base(base)
     return _mesh(base, h, refine, h_min, radius, points, curves, cache, embed)[0]
 
 
@@ -299,7 +301,7 @@ def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points
 
     Parameters
     ----------
-    base : Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
     h : float
         Target edge length away from refinement (in the base's normalised units).
     refine : bool
@@ -334,6 +336,7 @@ def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points
     GeometryError
         Gmsh failed, its mesh does not tile the base, or an embedded line leaves the base.
     """
+    base = as_base(base)
     return _mesh(base, h, refine, h_min, radius, points, curves, cache, embed)[1]
 
 

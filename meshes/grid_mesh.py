@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from meshes.base import Base
+from meshes.coerce import as_base
 from meshes.errors import GeometryError, InputError
 
 __all__ = ["grid_aligned", "grid_mesh"]
@@ -152,7 +153,7 @@ def grid_mesh(base: Base, n: int):
 
     Parameters
     ----------
-    base : Base
+    base : meshes.Base, spec str or shapely.Polygon (see :func:`meshes.as_base`)
         A base with an integer form (``base.integer``) and axis-parallel edges only.
     n : int
         Cells per unit length; a multiple of ``base.integer.denominator`` (for the lattice of
@@ -173,6 +174,7 @@ def grid_mesh(base: Base, n: int):
     GeometryError
         An edge that is not axis-parallel.
     """
+    base = as_base(base)
     import skfem
 
     n = _check(base, n)
