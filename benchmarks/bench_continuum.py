@@ -48,7 +48,7 @@ def _fmm_rows(base, hs, repeat):
                 out = skfmm.distance(phi, dx=1.0 / n, order=order)
                 times.append(time.perf_counter() - t0)
             err = float(np.abs(out[inside] - d[inside]).max())
-            rows.append({"method": f"scikit-fmm order {order}", "h": 1.0 / n, "dofs": int(inside.sum()),
+            rows.append({"method": f"scikit-fmm order {order}", "h": 1.0 / n, "nodes": int(inside.sum()),
                          "linf": err, "seconds": statistics.median(times)})
     return rows
 
@@ -60,7 +60,7 @@ def main(argv=None) -> int:
     ap.add_argument("--levels", type=int, default=5)
     ap.add_argument("--h0", type=float, default=0.05)
     ap.add_argument("--methods", default="heat,hopf-lax,lp,viscosity")
-    ap.add_argument("--lp-max-dofs", type=int, default=40_000, help="skip lp above this (its cost is superlinear)")
+    ap.add_argument("--lp-max-nodes", "--lp-max-dofs", dest="lp_max_nodes", type=int, default=40_000, help="skip lp above this (its cost is superlinear)")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", default=None, help="folder for bench_continuum.md / .png (default: print only)")
     args = ap.parse_args(argv)
@@ -77,24 +77,24 @@ def main(argv=None) -> int:
     for h in hs:
         mesh = meshes.mesh(base, h)
         for method in methods:
-            if method == "lp" and mesh.p.shape[1] > args.lp_max_dofs:
+            if method == "lp" and mesh.p.shape[1] > args.lp_max_nodes:
                 continue
             times, sol = [], None
             for _ in range(args.repeat if mesh.p.shape[1] < 20_000 else 1):
                 sol = solve(mesh, args.norm, 1.0, method)
                 times.append(sol.seconds)
             err = fem_errors(sol, base)
-            rows.append({"method": method, "h": h, "dofs": sol.dofs, "linf": err["linf"], "l2": err["l2"],
+            rows.append({"method": method, "h": h, "nodes": sol.nodes, "linf": err["linf"], "l2": err["l2"],
                          "ridge_hausdorff": float("nan"), "seconds": statistics.median(times)})
-            print(f"{method:10s} h={h:.4g} dofs={sol.dofs:7d} linf={err['linf']:.3e} {rows[-1]['seconds']:.3f} s",
+            print(f"{method:10s} h={h:.4g} nodes={sol.nodes:7d} linf={err['linf']:.3e} {rows[-1]['seconds']:.3f} s",
                   file=sys.stderr, flush=True)
     fmm = _fmm_rows(base, hs, args.repeat) if args.norm == "l2" else []
     if args.norm == "l1":
         print("scikit-fmm computes Euclidean distances only: no grid curve for l1", file=sys.stderr)
     lines = [f"## {args.spec}, norm {args.norm}: L∞ error against time", "",
-             "| method | h | DOFs / cells | L∞ | seconds |", "|---|---|---|---|---|"]
+             "| method | h | nodes / cells | L∞ | seconds |", "|---|---|---|---|---|"]
     for r in rows + fmm:
-        lines.append(f"| {r['method']} | {r['h']:.4g} | {r['dofs']} | {r['linf']:.3e} | {r['seconds']:.4f} |")
+        lines.append(f"| {r['method']} | {r['h']:.4g} | {r["nodes"]} | {r['linf']:.3e} | {r['seconds']:.4f} |")
     lines += ["", "| method | L∞ order in h |", "|---|---|"]
     for m, fit in fitted_orders(rows + [dict(r, l2=np.nan, ridge_hausdorff=np.nan) for r in fmm]).items():
         lines.append(f"| {m} | {fit['linf']:.2f} |")

@@ -39,6 +39,7 @@ from meshes.errors import InputError
 
 __all__ = [
     "bin_centres",
+    "bins_per_unit",
     "compare_profiles",
     "continuum_outflow",
     "lattice_outflow",
@@ -99,6 +100,20 @@ def _histogram(s, edges, weights=None):
 def bin_centres(edges) -> np.ndarray:
     """Perimeter coordinates of the bins' centres (see the cyclic shift in the binning)."""
     return np.asarray(edges[:-1], dtype=float)
+
+
+def bins_per_unit(base, target: int = 16) -> int:
+    """Outflow bins per base unit, shared by ``compare`` and ``reproduce``: ``target``, or where the
+    base has an integer form of denominator ``D <= target``, the least multiple of ``D`` that is
+    at least ``target`` (so bins sit on the vertex grid: 18 on vicsek:2, D = 9).
+
+    Bins are ``1 / bins_per_unit(base)`` base units long; every output quoting an outflow number
+    states this length beside it.
+    """
+    d = base.integer.denominator if base.integer is not None else None
+    if d is None or d > target:
+        return int(target)
+    return int(d * -(-target // d))
 
 
 def perimeter_bins(base, size: int, bin_sites: float = 4.0) -> np.ndarray:
@@ -175,7 +190,8 @@ def outflow_comparison(base, outflow, size: int, bin_sites: float = 8.0, oversam
     Returns
     -------
     dict
-        ``outflow_correlation``, ``outflow_l1``, ``outflow_ks``, ``bin_sites``, ``norm``, and arrays ``edges``,
+        ``outflow_correlation``, ``outflow_l1``, ``outflow_ks``, ``bin_sites`` (lattice spacings),
+        ``bin_length`` (base units, ``bin_sites / size``), ``norm``, and arrays ``edges``,
         ``lattice``, ``continuum`` (fractions per bin), ``active_sinks`` (sinks that lost a grain).
     """
     base = as_base(base)
@@ -183,7 +199,7 @@ def outflow_comparison(base, outflow, size: int, bin_sites: float = 8.0, oversam
     p = lattice_outflow(base, outflow, size, edges)
     q = continuum_outflow(base, edges, oversample, size, norm)
     out = compare_profiles(p, q)
-    out.update(bin_sites=float(bin_sites), norm=norm, edges=edges, lattice=p, continuum=q,
+    out.update(bin_sites=float(bin_sites), bin_length=float(bin_sites) / size, norm=norm, edges=edges, lattice=p, continuum=q,
                active_sinks=int((np.asarray(outflow) > 0).sum()))
     return out
 

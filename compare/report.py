@@ -27,7 +27,8 @@ METRIC_KEYS = {
     "fem_ridge_hausdorff": "lattice spacings, against the FEM (l1) ridges on the lattice's cells (fem_mesh grid) "
                            "or a Gmsh mesh of h = a",
     "fem_mesh": "grid: meshes.grid_mesh(base, L), cells cut by both diagonals; gmsh: meshes.mesh(base, 1/L)",
-    "outflow_correlation": "Pearson, lattice outflow vs normal-ray prediction per perimeter bin (1/16 long)",
+    "outflow_correlation": "Pearson, lattice outflow vs normal-ray prediction per perimeter bin (bin_length long)",
+    "bin_length": "base units, the length of one outflow bin (1/16; 1/18 on vicsek:2, on its vertex grid)",
     "outflow_l1": "sum of |p - q| over the perimeter bins (0 equal, 2 disjoint)",
     "outflow_ks": "largest gap of the cumulative outflow along the perimeter",
 }
@@ -97,7 +98,7 @@ def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, prog
     base = as_base(base)
     from compare import figures
     from compare.heights import height_comparison
-    from compare.outflow import outflow_comparison, steady_outflow
+    from compare.outflow import bins_per_unit, outflow_comparison, steady_outflow
     from compare.ridges import fem_ridge_comparison, ridge_comparison
 
     t0 = time.perf_counter()
@@ -113,8 +114,8 @@ def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, prog
     out.update({k: v for k, v in fc.items() if isinstance(v, (int, float, str, np.integer, np.floating))})
     _log(progress, f"[compare] {base.name}: outflow under rain")
     flow, res = steady_outflow(base, z_c, size, seed=seed, grains_per_site=outflow_grains_per_site)
-    # Bins 1/16 base units long, centred on multiples of 1/16 (the vertex grid of the dyadic bases).
-    oc = outflow_comparison(base, flow, size, bin_sites=size / 16)
+    # Bins on the vertex grid (compare.outflow.bins_per_unit: 1/16, 1/18 on vicsek:2), as in reproduce.
+    oc = outflow_comparison(base, flow, size, bin_sites=size / bins_per_unit(base))
     out.update({k: v for k, v in oc.items() if isinstance(v, (int, float, np.integer, np.floating))})
     out["rain_reached_full_pile"] = bool(np.array_equal(res.height, hc["height"]))
     out["seconds"] = time.perf_counter() - t0

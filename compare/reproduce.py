@@ -256,8 +256,8 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
             r["base"], r["mesh"] = spec, mesh
         conv += rows_c
     with open(out / "convergence.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["base", "mesh", "method", "norm", "h", "dofs", "linf", "l2",
-                                          "ridge_hausdorff", "seconds"])
+        w = csv.DictWriter(f, fieldnames=["base", "mesh", "method", "norm", "h", "nodes", "linf", "linf_nodes", "l2",
+                                          "ridge_hausdorff", "solve_seconds"])
         w.writeheader()
         for r in conv:
             w.writerow({k: r[k] for k in w.fieldnames})
@@ -341,7 +341,7 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
           "not asserted.", "",
           table(s["ridge_convergence"], ["base", "L", "fem_mesh", "fem_ridge_hausdorff", "fem_ridge_mean_distance",
                                          "fem_ridge_precision", "fem_ridge_recall", "fem_junctions", "fem_end_points",
-                                         "fem_dofs", "fem_seconds"]),
+                                         "fem_nodes", "fem_seconds"]),
           "## Figure 5: the fractal base's ridge network at z_c = 2", "",
           "![Figure 5](fig5_fractal_ridges.png)", "",
           f"Rain to the steady state on vicsek:3 at L = {s['fig5']['L']} ({s['fig5']['rain_grains']} grains; "
@@ -395,7 +395,7 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
           "first order on lshape (its slope-1/2 crests cut cells); on Gmsh meshes the valleys cut elements too "
           "and L-infinity drops to order ~0.6. Fitted orders (slope of log error against log h):", "",
           table(s["convergence_orders"], ["base", "norm", "mesh", "method", "order_linf", "order_l2", "order_ridges"]),
-          table(s["convergence"], ["base", "norm", "mesh", "method", "h", "dofs", "linf", "l2", "ridge_hausdorff",
-                                   "seconds"]),
+          table(s["convergence"], ["base", "norm", "mesh", "method", "h", "nodes", "linf", "linf_nodes", "l2", "ridge_hausdorff",
+                                   "solve_seconds"]),
           "![convergence](convergence.png)", ""]
     return md

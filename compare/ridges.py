@@ -295,7 +295,7 @@ def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", metho
     -------
     dict
         ``fem_ridge_hausdorff``, ``fem_ridge_mean_distance``, ``fem_ridge_precision``,
-        ``fem_ridge_recall`` (lattice spacings / fractions), ``fem_dofs``, ``fem_seconds``,
+        ``fem_ridge_recall`` (lattice spacings / fractions), ``fem_nodes``, ``fem_seconds``,
         ``fem_junctions``, ``fem_end_points``, ``fem_mesh`` (``"grid"`` or ``"gmsh"``), and
         ``fem_ridges`` (polylines).
     """
@@ -316,7 +316,7 @@ def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", metho
     polys = [r.points for r in fr.ridges]
     m = ridge_metrics(site_centres(size, ridge_mask.shape)[ridge_mask], polys, size, tau)
     return {"fem_ridge_hausdorff": m["hausdorff"], "fem_ridge_mean_distance": m["mean_distance"],
-            "fem_ridge_precision": m["precision"], "fem_ridge_recall": m["recall"], "fem_dofs": int(mesh.p.shape[1]),
+            "fem_ridge_precision": m["precision"], "fem_ridge_recall": m["recall"], "fem_nodes": int(mesh.p.shape[1]),
             "fem_seconds": float(sol.seconds), "fem_junctions": int(len(fr.junctions)),
             "fem_end_points": int(len(fr.endpoints)), "fem_norm": norm, "fem_method": method, "fem_mesh": kind,
             "fem_ridges": polys}

@@ -3,6 +3,7 @@
 from continuum.errors import SolverError
 from continuum.exact_distance import NORMS, SegmentIndex, exact_distance, nearest_segment
 from continuum.exact_ridges import Feature, Ridge, exact_ridges
+from continuum.fem_error import fem_errors
 from continuum.fem_ridges import FemRidges, fem_ridges
 from continuum.geojson import ridges_to_geojson
 from continuum.p1 import P1Mesh
@@ -24,6 +25,7 @@ __all__ = [
     "axis_crests",
     "exact_distance",
     "exact_ridges",
+    "fem_errors",
     "fem_ridges",
     "l1_valleys",
     "nearest_segment",

@@ -13,7 +13,7 @@ from meshes.errors import InputError
 __all__ = ["COLUMNS", "MESHES", "convergence_study", "fitted_orders", "markdown_table", "plot_error_vs_time"]
 
 #: Columns of ``convergence.csv``, one row per method and level.
-COLUMNS = ("method", "norm", "h", "dofs", "linf", "l2", "ridge_hausdorff", "seconds")
+COLUMNS = ("method", "norm", "h", "nodes", "linf", "linf_nodes", "l2", "ridge_hausdorff", "solve_seconds")
 #: Mesh kinds of :func:`convergence_study`.
 MESHES = ("gmsh", "gmsh-valleys", "gmsh-kinks", "grid")
 
@@ -21,7 +21,7 @@ MESHES = ("gmsh", "gmsh-valleys", "gmsh-kinks", "grid")
 def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscosity"), levels: int = 5,
                       h0: float = 0.1, refine: bool = False, k: float = 1.0, angle: float = 30.0,
                       ridges: bool = True, progress: bool = False, mesher=None,
-                      max_dofs: dict | None = None, mesh: str = "gmsh") -> list[dict]:
+                      max_nodes: dict | None = None, mesh: str = "gmsh") -> list[dict]:
     """Rows of :data:`COLUMNS` for every method on meshes of size ``h0 / 2**level``.
 
     Parameters
@@ -46,7 +46,7 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
         One line per solve on stderr.
     mesher : callable, optional
         ``mesher(base, h, refine) -> skfem.MeshTri``; default :func:`meshes.mesh`.
-    max_dofs : dict, optional
+    max_nodes : dict, optional
         ``{method: n}``: skip that method's rows on meshes with more than n nodes (``lp``'s
         cost grows faster than linearly).
     mesh : {"gmsh", "gmsh-valleys", "gmsh-kinks", "grid"}
@@ -63,12 +63,15 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
     Returns
     -------
     list of dict
-        ``seconds`` is the solve time (meshing excluded, error measurement excluded).
+        ``solve_seconds`` is the solve time (meshing, error measurement and compilation excluded:
+        :func:`continuum.warmup.warm_up` runs each method once, untimed, on a tiny mesh first). ``linf`` and
+        ``linf_nodes`` are defined in :mod:`continuum.fem_error`.
     """
     base = as_base(base)
     from continuum.fem_error import fem_errors, ridge_hausdorff
     from continuum.fem_ridges import fem_ridges
     from continuum.solve import METHODS, solve
+    from continuum.warmup import warm_up
 
     if levels < 1:
         raise InputError(f"levels must be >= 1, got {levels}")
@@ -111,11 +114,12 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
     for level, h in enumerate(sizes):
         msh = mesher(base, h, refine)
         for method in methods:
-            if max_dofs and msh.p.shape[1] > max_dofs.get(method, np.inf):
+            if max_nodes and msh.p.shape[1] > max_nodes.get(method, np.inf):
                 if progress:
                     print(f"  level {level + 1}/{levels} h={h:.4g} {method}: skipped ({msh.p.shape[1]} nodes "
-                          f"> {max_dofs[method]})", file=sys.stderr, flush=True)
+                          f"> {max_nodes[method]})", file=sys.stderr, flush=True)
                 continue
+            warm_up(method, norm)  # compilation is not part of the timing
             t0 = time.perf_counter()
             sol = solve(msh, norm, k, method)
             seconds = time.perf_counter() - t0
@@ -123,10 +127,11 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
             rh = float("nan")
             if ridges:
                 rh = ridge_hausdorff(fem_ridges(sol, angle), base, norm, angle, step=h / 4)
-            rows.append({"method": method, "norm": norm, "h": h, "dofs": sol.dofs, "linf": err["linf"],
-                         "l2": err["l2"], "ridge_hausdorff": rh, "seconds": seconds})
+            rows.append({"method": method, "norm": norm, "h": h, "nodes": sol.nodes, "linf": err["linf"],
+                         "linf_nodes": err["linf_nodes"],
+                         "l2": err["l2"], "ridge_hausdorff": rh, "solve_seconds": seconds})
             if progress:
-                print(f"  level {level + 1}/{levels} h={h:.4g} {method}: {sol.dofs} dofs, "
+                print(f"  level {level + 1}/{levels} h={h:.4g} {method}: {sol.nodes} nodes, "
                       f"linf {err['linf']:.3g}, {seconds:.2f} s", file=sys.stderr, flush=True)
     return rows
 
@@ -134,14 +139,14 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
 def fitted_orders(rows, x: str = "h") -> dict:
     """Per method, the least-squares slope of log(error) against log(``x``) for linf, l2, ridges.
 
-    With ``x = "dofs"`` the slope is negative; an order in h is minus twice it in 2-D.
+    With ``x = "nodes"`` the slope is negative; an order in h is minus twice it in 2-D.
     """
     out = {}
     for method in dict.fromkeys(r["method"] for r in rows):
         sel = [r for r in rows if r["method"] == method]
         xs = np.array([r[x] for r in sel], dtype=float)
         fit = {}
-        for col in ("linf", "l2", "ridge_hausdorff"):
+        for col in ("linf", "linf_nodes", "l2", "ridge_hausdorff"):
             e = np.array([r[col] for r in sel], dtype=float)
             ok = np.isfinite(e) & (e > 0)
             fit[col] = float(np.polyfit(np.log(xs[ok]), np.log(e[ok]), 1)[0]) if ok.sum() >= 2 else float("nan")
@@ -152,15 +157,18 @@ def fitted_orders(rows, x: str = "h") -> dict:
 def markdown_table(rows, title: str = "") -> str:
     """The rows and the fitted orders (slope of log error against log h) as markdown."""
     lines = [f"## {title}", ""] if title else []
-    lines += ["| method | norm | h | DOFs | L∞ | L2 | ridge Hausdorff | seconds |",
-              "|---|---|---|---|---|---|---|---|"]
+    lines += ["| method | norm | h | nodes | linf | linf_nodes | L2 | ridge Hausdorff | solve_seconds |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['method']} | {r['norm']} | {r['h']:.4g} | {r['dofs']} | {r['linf']:.3e} | "
-                     f"{r['l2']:.3e} | {r['ridge_hausdorff']:.3e} | {r['seconds']:.3f} |")
-    lines += ["", "Fitted orders (slope of log error against log h):", "",
-              "| method | L∞ | L2 | ridge Hausdorff |", "|---|---|---|---|"]
+        lines.append(f"| {r['method']} | {r['norm']} | {r['h']:.4g} | {r['nodes']} | {r['linf']:.3e} | "
+                     f"{r['linf_nodes']:.3e} | {r['l2']:.3e} | {r['ridge_hausdorff']:.3e} | {r['solve_seconds']:.3f} |")
+    lines += ["", "linf: max error over nodes, edge midpoints and centroids; linf_nodes: over nodes only; "
+              "solve_seconds: solve time, compilation excluded (one untimed warm-up solve per method).", "",
+              "Fitted orders (slope of log error against log h):", "",
+              "| method | linf | linf_nodes | L2 | ridge Hausdorff |", "|---|---|---|---|---|"]
     for method, fit in fitted_orders(rows).items():
-        lines.append(f"| {method} | {fit['linf']:.2f} | {fit['l2']:.2f} | {fit['ridge_hausdorff']:.2f} |")
+        lines.append(f"| {method} | {fit['linf']:.2f} | {fit['linf_nodes']:.2f} | {fit['l2']:.2f} | "
+                     f"{fit['ridge_hausdorff']:.2f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -177,14 +185,14 @@ def plot_error_vs_time(rows, path, title: str = "", extra: dict | None = None) -
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for method in dict.fromkeys(r["method"] for r in rows):
         sel = [r for r in rows if r["method"] == method]
-        ax.loglog([max(r["seconds"], 1e-6) for r in sel], [r["linf"] for r in sel], "o-", label=method)
+        ax.loglog([max(r["solve_seconds"], 1e-6) for r in sel], [r["linf"] for r in sel], "o-", label=method)
     for label, (sec, err) in (extra or {}).items():
         ax.loglog(np.maximum(sec, 1e-6), err, "s--", label=label)
-    ax.set_xlabel("wall time [s]")
-    ax.set_ylabel("L∞ error of h")
+    ax.set_xlabel("solve time [s], compilation excluded (warm-up solve untimed)")
+    ax.set_ylabel("L∞ error of h (linf: nodes, edge midpoints, centroids)")
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120)  # the format follows the suffix: .png, .svg, .pdf
     plt.close(fig)

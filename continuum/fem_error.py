@@ -1,7 +1,12 @@
 r"""Errors of a FEM pile against the exact pile :math:`k\,d(x, \partial\Omega)`.
 
+The project's two L-infinity errors, defined here once and used under these names by
+``continuum solve``, ``continuum convergence``, the sweeps and ``compare``:
+
 * ``linf``: the maximum of :math:`|h_h - k d|` over nodes, edge midpoints and centroids (the
   P1 function between nodes counts, which is where a ridge cutting an element is missed);
+* ``linf_nodes``: the same maximum over the nodes only (what a nodal solver controls; on the
+  square at h = 0.1 it is 0.0047 where ``linf`` is 0.034, and its fitted order differs);
 * ``l2``: :math:`\big(\int_\Omega (h_h - k d)^2\big)^{1/2}` by a degree-4 quadrature on every
   element;
 * ``ridge_hausdorff``: symmetric Hausdorff distance between the FEM ridges and the stretches
@@ -12,13 +17,17 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["fem_errors", "ridge_hausdorff"]
+__all__ = ["fem_errors", "ridge_hausdorff", "slope_summary"]
+
+#: The high quantile of the element slopes reported beside their maximum.
+SLOPE_QUANTILE = 0.99
 
 
 def fem_errors(sol, base, reference=None) -> dict:
-    """L-infinity and L2 errors of ``sol`` (a FemSolution) against ``k * reference(base, pts, norm)``.
+    """``linf``, ``linf_nodes`` and ``l2`` errors of ``sol`` (a FemSolution) against ``k * reference(base, pts, norm)``.
 
-    ``reference`` defaults to :func:`continuum.exact_distance`.
+    ``reference`` defaults to :func:`continuum.exact_distance`; see the module docstring for the
+    definitions.
     """
     import skfem
 
@@ -28,13 +37,28 @@ def fem_errors(sol, base, reference=None) -> dict:
     p, t, f = mesh.p, mesh.t, mesh.facets
     pts = np.concatenate([p, 0.5 * (p[:, f[0]] + p[:, f[1]]), p[:, t].mean(axis=1)], axis=1)
     vals = np.concatenate([h, 0.5 * (h[f[0]] + h[f[1]]), h[t].mean(axis=0)])
-    linf = float(np.abs(vals - k * reference(base, pts.T, sol.norm)).max())
+    err = np.abs(vals - k * reference(base, pts.T, sol.norm))
+    linf, linf_nodes = float(err.max()), float(err[: p.shape[1]].max())
     basis = skfem.Basis(mesh, skfem.ElementTriP1(), intorder=4)
     x = basis.mapping.F(basis.X)  # (2, ne, nq)
     hq = np.asarray(basis.interpolate(h))
     dq = k * reference(base, x.reshape(2, -1).T, sol.norm).reshape(hq.shape)
     l2 = float(np.sqrt(np.sum((hq - dq) ** 2 * basis.dx)))
-    return {"linf": linf, "l2": l2}
+    return {"linf": linf, "linf_nodes": linf_nodes, "l2": l2}
+
+
+def slope_summary(sol) -> dict:
+    r"""``max_slope_over_k`` and ``p99_slope_over_k``: the largest and the 99th-percentile element slope over k.
+
+    The exact pile has :math:`\|\nabla h\| = k` almost everywhere, but a P1 pile's gradient is
+    constant per element, and an element that a ridge (or a kink) cuts interpolates both
+    slopes: its gradient can be longer than k. Those elements line the ridges, and their share
+    shrinks like h: on the L-shape (hopf-lax, l2, ``sandpile continuum solve lshape --h H``) the
+    maximum is 1.17 at h = 0.1 and at h = 0.025, while the 99th percentile falls from 1.08 to
+    1.03. So the maximum over k measures the ridge elements; it is not a violated bound.
+    """
+    s = np.asarray(sol.slope(), dtype=float) / sol.k
+    return {"max_slope_over_k": float(s.max()), "p99_slope_over_k": float(np.quantile(s, SLOPE_QUANTILE))}
 
 
 def ridge_hausdorff(ridges, base, norm: str, angle: float, step: float) -> float:

@@ -15,7 +15,7 @@ def write_solution_vtu(path: str | os.PathLike, sol, error: np.ndarray | None = 
     ``grad`` (3 components, z = 0, as ParaView's vectors want), ``slope`` (gradient norm / k)."""
     import meshio
 
-    pts = np.column_stack([sol.mesh.p.T, np.zeros(sol.dofs)])
+    pts = np.column_stack([sol.mesh.p.T, np.zeros(sol.nodes)])
     grad3 = np.column_stack([sol.grad, np.zeros(len(sol.grad))])
     point_data = {"h": sol.h}
     if error is not None:

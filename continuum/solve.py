@@ -54,7 +54,8 @@ class FemSolution:
     geometry: P1Mesh | None = field(default=None, repr=False)
 
     @property
-    def dofs(self) -> int:
+    def nodes(self) -> int:
+        """Mesh nodes (P1: one unknown per node; the project says nodes, never dofs)."""
         return int(self.h.size)
 
     @property

@@ -160,7 +160,7 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     if int(fmax.max()) + batch >= 2**31:
         raise InputError("heights would overflow int32: lower z_c, size or batch")
     params = {
-        "base": name, "shape": [L, M], "z": zcode, "species": 2 if binary else 1, "mix": float(mix) if binary else None,
+        "base": name, "shape": [L, M], ("z" if binary else "z_c"): zcode, "species": 2 if binary else 1, "mix": float(mix) if binary else None,
         "source": source, "move": move, "neighbours": neighbours, "batch": int(batch), "stop": stop,
         "window": win or None, "max_moves": max_moves, "seed": int(seed), "series_every": k_series,
     }

@@ -43,7 +43,9 @@ class LatticeResult:
     stop_reason : str
         ``"first-contact"``, ``"steady"``, ``"grains"``, ``"moves"`` or ``"seconds"``.
     seconds : float
-        Wall time of the kernel (summed over resumed pieces).
+        Wall time inside the rolling kernel (summed over resumed pieces; ``kernel_seconds`` in
+        :meth:`metrics`). Numba caches the compiled kernel on disk, so compilation counts only
+        in the very first run on a machine.
     series : dict of ndarray
         Sampled every ``params["series_every"]`` grains: ``grains``, ``volume``, ``footprint``,
         ``lost``, ``moves``.
@@ -151,7 +153,7 @@ class LatticeResult:
             "first_contact": self.first_contact,
             "active_perimeter_fraction": self.active_perimeter_fraction,
             "stop_reason": self.stop_reason,
-            "seconds": float(self.seconds),
+            "kernel_seconds": float(self.seconds),
             "moves_per_second": float(self.moves / self.seconds) if self.seconds > 0 else None,
         }
         if self.top_species is not None:

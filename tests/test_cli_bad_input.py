@@ -79,7 +79,7 @@ CASES = [
     ("continuum convergence square --method hopf-lax, --out o", ["--method", "'hopf-lax,'"]),
     ("continuum convergence square --levels 50 --out o", ["--levels", "at most 8"]),
     ("continuum convergence square --h0 5 --out o", ["--h0", "<= 1"]),
-    ("continuum convergence square --lp-max-dofs 0 --out o", ["--lp-max-dofs", "'0'"]),
+    ("continuum convergence square --lp-max-nodes 0 --out o", ["--lp-max-nodes", "'0'"]),
     ("continuum convergence square --norm l1 --method heat --out o", ["heat", "l2"]),
     ("continuum convergence disk --mesh grid --out o", ["grid", "disk"]),
     # files that do not exist or are not polygons

@@ -13,8 +13,12 @@ def test_solve_writes_vtu_geojson_metrics(tmp_path):
     out = tmp_path / "solve"
     assert main(["continuum", "solve", "lshape", "--h", "0.05", "--norm", "l1", "--k", "0.5", "--out", str(out)]) == 0
     m = json.loads((out / "metrics.json").read_text())
-    for key in ("linf", "l2", "ridge_hausdorff", "dofs", "seconds_solve", "method", "k", "norm"):
+    for key in ("linf", "linf_nodes", "l2", "ridge_hausdorff", "nodes", "solve_seconds", "seconds", "method", "k",
+                "norm", "max_slope_over_k", "p99_slope_over_k"):
         assert key in m
+    # The command's seconds hold the solve's; linf samples more points than linf_nodes.
+    assert m["seconds"] > m["solve_seconds"] + m["mesh_seconds"] and m["linf"] >= m["linf_nodes"]
+    assert m["p99_slope_over_k"] <= m["max_slope_over_k"]
     assert m["method"] == "hopf-lax" and m["norm"] == "l1" and m["k"] == 0.5
     # First order: C k h with C = 0.536 measured at h = 0.05 (0.0134 at k = 0.5, 0.0268 at k = 1;
     # Gmsh's mesh is deterministic), bounded by 0.6 k h: an error doubled, or k dropped from the
@@ -23,7 +27,7 @@ def test_solve_writes_vtu_geojson_metrics(tmp_path):
     from continuum.io import read_solution_vtu
 
     p, t, h, g = read_solution_vtu(out / "solution.vtu")
-    assert h.shape == (m["dofs"],) and np.all(np.isfinite(h)) and h.max() > 0
+    assert h.shape == (m["nodes"],) and np.all(np.isfinite(h)) and h.max() > 0
     doc = json.loads((out / "ridges.geojson").read_text())
     assert doc["type"] == "FeatureCollection" and any(f["geometry"]["type"] == "LineString" for f in doc["features"])
 
@@ -47,7 +51,8 @@ def test_convergence_csv_columns_and_table(tmp_path):
     assert rc == 0
     with open(out / "convergence.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert list(rows[0].keys()) == ["method", "norm", "h", "dofs", "linf", "l2", "ridge_hausdorff", "seconds"]
+    assert list(rows[0].keys()) == ["method", "norm", "h", "nodes", "linf", "linf_nodes", "l2", "ridge_hausdorff",
+                                 "solve_seconds"]
     assert len(rows) == 6 and {r["method"] for r in rows} == {"hopf-lax", "lp"}
     md = (out / "convergence.md").read_text()
     assert "Fitted orders" in md and "| hopf-lax |" in md

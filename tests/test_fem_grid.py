@@ -67,7 +67,7 @@ def test_grid_fem_ridges_on_minkowski_half_cells(L):
     # Measured 2.06 at both L; on cells of side a: 5.16 (L = 104), 2.97 (208); Gmsh 7.1, 10.6.
     base = meshes.parse_base("minkowski:2")
     f = fem_ridge_comparison(base, L, lattice_ridges(base, L), grid_sub=2)
-    assert f["fem_mesh"] == "grid" and f["fem_dofs"] == meshes.grid_mesh(base, 2 * L).p.shape[1]
+    assert f["fem_mesh"] == "grid" and f["fem_nodes"] == meshes.grid_mesh(base, 2 * L).p.shape[1]
     assert f["fem_ridge_hausdorff"] <= np.sqrt(5) + 1 / 16 + np.sqrt(2) / 2
     assert f["fem_ridge_precision"] >= 0.95 and f["fem_ridge_recall"] >= 0.95
 

@@ -147,7 +147,7 @@ def test_minkowski_3():
 
 
 @pytest.mark.slow
-def test_million_dofs():
+def test_million_nodes():
     # h = 0.0014 on the square: about 5.9e5 nodes, 1.2e6 elements.
     sol, err = _check(meshes.parse_base("square"), 0.0014)
-    assert sol.dofs > 5e5
+    assert sol.nodes > 5e5

@@ -128,7 +128,7 @@ def test_lattice_cli_run_killed_and_resumed_equals_uninterrupted(tmp_path):
         assert a.files == b.files and all((a[k] == b[k]).all() for k in a.files)
     ma, mb = (json.loads((d / "metrics.json").read_text()) for d in (ref, out))
     for m in (ma, mb):
-        for k in ("seconds", "moves_per_second"):
+        for k in ("seconds", "kernel_seconds", "moves_per_second"):
             m.pop(k)
     assert ma == mb
 

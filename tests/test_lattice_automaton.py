@@ -24,7 +24,7 @@ MASKS = masks()
 
 def check_invariants(res):
     """Exact conservation and the slope invariant, on every run the tests make."""
-    zmax = max(res.params["z"]) if isinstance(res.params["z"], list) else res.params["z"]
+    zmax = max(res.params["z"]) if "z" in res.params else res.params["z_c"]
     assert res.grains_on_pile == res.grains_dropped - res.grains_lost
     assert int(res.outflow.sum()) == res.grains_lost
     assert np.all(res.height >= 0) and np.all(res.height[~res.mask] == 0)

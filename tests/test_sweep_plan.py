@@ -188,11 +188,11 @@ def test_convergence_orders_recover_a_power_law(rng):
             h = 0.1 * 0.5**level
             recs.append({"id": f"{method}{level}", "kind": "continuum", "status": "ok",
                          "params": {"base": "square", "method": method, "level": level},
-                         "observables": {"mesh_h": h, "linf_error": 3.0 * h**p_true}})
+                         "observables": {"mesh_h": h, "linf": 3.0 * h**p_true}})
     for level, err in enumerate([0.0, 3e-17, 2e-16]):  # an exact scheme: round-off carries no rate
         recs.append({"id": f"exact{level}", "kind": "continuum", "status": "ok",
                      "params": {"base": "square", "method": "exact", "level": level},
-                     "observables": {"mesh_h": 0.1 * 0.5**level, "linf_error": err}})
+                     "observables": {"mesh_h": 0.1 * 0.5**level, "linf": err}})
     recs.append({"id": "x", "kind": "continuum", "status": "failed", "params": {"base": "square", "method": "lp",
                  "level": 9}, "observables": {}})
     fits = convergence_orders(recs)
@@ -215,3 +215,13 @@ def test_screening_plot(tmp_path, rng):
     with pytest.raises(ValueError, match="active_perimeter_fraction"):
         plot_screening([r for r in recs if r["kind"] == "pile"], tmp_path / "none.png")
     assert not (tmp_path / "none.png").exists()
+
+
+@pytest.mark.parametrize("alias", ["zc", "z-c", "z"])
+def test_other_spellings_of_the_slope_are_read_as_z_c_with_a_note(alias, capsys):
+    plan = parse_plan({"pile": [{"base": "square", "size": 8, alias: [1, 2]}]}, KINDS)
+    ref = parse_plan({"pile": [{"base": "square", "size": 8, "z_c": [1, 2]}]}, KINDS)
+    assert [t.params for t in plan.tasks] == [t.params for t in ref.tasks]
+    assert f"'{alias}' read as 'z_c'" in capsys.readouterr().err
+    with pytest.raises(InputError, match="slope is given twice"):
+        parse_plan({"pile": [{"base": "square", "size": 8, alias: 1, "z_c": 1}]}, KINDS)

@@ -183,9 +183,11 @@ def test_continuum_tasks_match_a_direct_solve(clients, tmp_path):
         m = __import__("meshes").mesh(base, 0.2 * 0.5 ** row["level"])
         sol = continuum.solve(m, "l2", 1.0, "hopf-lax")
         err = np.abs(sol.h - continuum.exact_distance(base, m.p.T, "l2"))
-        assert row["linf_error"] == float(err.max()) and row["nodes"] == m.p.shape[1]
+        # linf_nodes is the nodal maximum; linf also samples edge midpoints and centroids, so it is larger
+        assert row["linf_nodes"] == float(err.max()) and row["nodes"] == m.p.shape[1]
+        assert row["linf"] >= row["linf_nodes"]
     (fit,) = read_table(res.out / "orders.csv")
-    logs = np.log([[r["mesh_h"], r["linf_error"]] for r in rows])
+    logs = np.log([[r["mesh_h"], r["linf"]] for r in rows])
     assert_allclose(fit["order"], np.polyfit(logs[:, 0], logs[:, 1], 1)[0], rtol=1e-12)
     assert fit["points"] == 3 and "level" not in fit
 

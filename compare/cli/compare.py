@@ -16,7 +16,7 @@ def register(subparsers) -> None:
                    help="the base: square, lshape, vicsek:2, minkowski:2, disk:64, ... ('sandpile bases list')")
     p.add_argument("--size", type=int, default=64, metavar="L",
                    help="lattice sites along the longer side, >= 4 (default 64)")
-    p.add_argument("--zc", type=int, default=2, metavar="Z",
+    p.add_argument("--zc", "--z-c", dest="zc", type=int, default=2, metavar="Z",
                    help="critical slope z_c in grains per site, a positive integer (default 2)")
     p.add_argument("--seed", type=nonneg_int, default=0, metavar="S", help="seed of the rain run (outflow) (default 0)")
     add_out_dir(p, "output folder (created; an earlier output of this command is replaced)", required=True)
@@ -41,5 +41,5 @@ def run(args) -> int:
         write_json(tmp / "metrics.json", jsonable(m))
     print(f"sandpile compare: {base.name} L={args.size} z_c={z}: height_linf_l1 {m['height_linf_l1']:.3g} grains, "
           f"ridge_hausdorff {m['ridge_hausdorff']:.3g} spacings, outflow_correlation "
-          f"{m['outflow_correlation']:.3f}; wrote {args.out}/metrics.json, report.md", file=sys.stderr)
+          f"{m['outflow_correlation']:.3f} (bins 1/{round(1 / m['bin_length'])} base units); wrote {args.out}/metrics.json, report.md", file=sys.stderr)
     return 0

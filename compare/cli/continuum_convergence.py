@@ -55,7 +55,8 @@ def register(subparsers) -> None:
                    help="gmsh: unstructured (default); gmsh-valleys: the same with the l1 valleys (axis lines "
                    "from the reflex corners) as mesh edges; gmsh-kinks: valleys and axis-parallel l1 crests; grid: the integer grid's cells cut by both diagonals "
                    "(integer, axis-parallel bases; h is rounded down to 1/n, n a multiple of the denominator)")
-    p.add_argument("--lp-max-dofs", type=positive_int, default=10_000, metavar="N",
+    p.add_argument("--lp-max-nodes", "--lp-max-dofs", dest="lp_max_nodes", type=positive_int, default=10_000,
+                   metavar="N",
                    help="no lp rows on meshes with more than N nodes (its cost is superlinear; default 10000)")
     p.set_defaults(func=run)
 
@@ -81,7 +82,7 @@ def run(args) -> int:
     print(f"continuum convergence: {base.name}, {args.norm}, {', '.join(args.method)}, {args.levels} levels",
           file=sys.stderr, flush=True)
     rows = convergence_study(base, args.norm, args.method, args.levels, args.h0, args.refine, args.k,
-                             args.angle, progress=True, max_dofs={"lp": args.lp_max_dofs}, mesh=args.mesh)
+                             args.angle, progress=True, max_nodes={"lp": args.lp_max_nodes}, mesh=args.mesh)
     title = f"{args.spec}, norm {args.norm}, k = {args.k:g}" + (", refined at reflex corners" if args.refine else "")
     title += {"grid": ", grid mesh (cells cut by both diagonals)",
               "gmsh-valleys": ", l1 valleys embedded as mesh edges",

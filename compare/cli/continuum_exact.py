@@ -75,6 +75,7 @@ def run(args) -> int:
     from continuum.geojson import network_nodes, write_geojson
     from continuum.valleys import valleys
 
+    t_start = time.perf_counter()
     base = meshes.parse_base(args.spec)
     n = args.grid
     c = (np.arange(n) + 0.5) / n
@@ -102,7 +103,7 @@ def run(args) -> int:
             "points_on_base": int(on.sum()), "max_distance": float(np.nanmax(d)) if on.any() else None,
             "ridges": len(ridges), "ridge_length": float(sum(r.length for r in ridges)),
             "junctions": len(junctions), "endpoints": len(endpoints), "valleys": len(vs),
-            "seconds_distance": t_dist, "seconds_ridges": t_ridges,
+            "distance_seconds": t_dist, "ridges_seconds": t_ridges, "seconds": time.perf_counter() - t_start,
         })
     print(f"continuum exact: {len(ridges)} ridges, {len(vs)} valleys -> {args.out}", file=sys.stderr)
     return 0

@@ -43,25 +43,28 @@ def run(args) -> int:
 
     import meshes
     from compare.outputs import atomic_dir, write_json
-    from continuum.fem_error import fem_errors, ridge_hausdorff
+    from continuum.fem_error import fem_errors, ridge_hausdorff, slope_summary
     from continuum.fem_ridges import fem_ridges
     from continuum.io import write_ridges_geojson, write_solution_vtu
     from continuum.solve import solve
+    from continuum.warmup import warm_up
 
     if args.method == "heat" and args.norm != "l2":  # refused before meshing, like every other bad option
         raise meshes.InputError("the heat method computes the Euclidean distance only: use norm l2")
+    t_command = time.perf_counter()
     base = meshes.parse_base(args.spec)
     check_mesh_options(base, args.h, args.refine)
     print(f"continuum solve: meshing {base.name} at h={args.h:g}", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     mesh = meshes.mesh(base, args.h, refine=args.refine)
     t_mesh = time.perf_counter() - t0
+    warm_up(args.method, args.norm)  # solve_seconds excludes numba compilation
     sol = solve(mesh, args.norm, args.k, args.method)
     if args.adapt:
         from continuum.adapt import adapt
 
         sol = adapt(sol, steps=args.adapt)[-1]
-    print(f"continuum solve: {sol.method} on {sol.dofs} nodes in {sol.seconds:.2f} s", file=sys.stderr, flush=True)
+    print(f"continuum solve: {sol.method} on {sol.nodes} nodes in {sol.seconds:.2f} s", file=sys.stderr, flush=True)
     err = fem_errors(sol, base)
     ridges = fem_ridges(sol, args.angle)
     rh = ridge_hausdorff(ridges, base, args.norm, args.angle, step=args.h / 4)
@@ -69,12 +72,12 @@ def run(args) -> int:
 
     nodal_error = sol.h - args.k * exact_distance(base, sol.mesh.p.T, args.norm)
     metrics = {"spec": args.spec, "base": base.name, "norm": args.norm, "k": args.k, "method": sol.method,
-               "h": args.h, "refine": bool(args.refine), "adapt_steps": int(args.adapt), "dofs": sol.dofs,
-               "elements": int(sol.mesh.t.shape[1]), "linf": err["linf"], "l2": err["l2"],
+               "h": args.h, "refine": bool(args.refine), "adapt_steps": int(args.adapt), "nodes": sol.nodes,
+               "elements": int(sol.mesh.t.shape[1]), "linf": err["linf"], "linf_nodes": err["linf_nodes"], "l2": err["l2"],
                "ridge_hausdorff": rh, "ridge_angle_deg": args.angle, "n_ridges": len(ridges.ridges),
                "n_junctions": len(ridges.junctions), "n_endpoints": len(ridges.endpoints),
-               "max_slope_over_k": float(sol.slope().max() / sol.k), "seconds_solve": sol.seconds,
-               "seconds_mesh": t_mesh, "solver": sol.info}
+               **slope_summary(sol), "solve_seconds": sol.seconds, "mesh_seconds": t_mesh, "solver": sol.info}
+    metrics["seconds"] = time.perf_counter() - t_command
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         write_solution_vtu(tmp / "solution.vtu", sol, error=nodal_error)
         write_ridges_geojson(tmp / "ridges.geojson", ridges, {"spec": args.spec, "norm": args.norm, "k": args.k})

@@ -28,7 +28,7 @@ def register(subparsers) -> None:
                        description="Drop grains and roll them. Progress on stderr. A run killed before it "
                        "finishes resumes from DIR.checkpoint.npz when started again with the same options.")
     _common(r)
-    r.add_argument("--zc", type=int, default=None, metavar="Z",
+    r.add_argument("--zc", "--z-c", dest="zc", type=int, default=None, metavar="Z",
                    help="critical slope z_c in grains per site, single species (default 2)")
     r.add_argument("--source", default="center", help="center | rain | point:X,Y (default center)")
     r.add_argument("--move", default="down-side", help="down-side (default) | down")
@@ -58,7 +58,7 @@ def register(subparsers) -> None:
                        "(8 neighbours: steps z_c and floor(z_c sqrt 2)), in O(sites); no randomness. "
                        "DIR/fields.npz holds height and mask.")
     _common(f)
-    f.add_argument("--zc", type=int, default=2, metavar="Z",
+    f.add_argument("--zc", "--z-c", dest="zc", type=int, default=2, metavar="Z",
                    help="critical slope z_c in grains per site (default 2)")
     f.set_defaults(func=run)
 
@@ -111,6 +111,7 @@ def run(args) -> int:
         args.zc = 2 if args.zc is None else args.zc
         args.z = "5,4,3,3" if args.z is None else args.z
         args.mix = 0.5 if args.mix is None else args.mix
+    t_command = time.perf_counter()
     base = parse_base(args.spec)
     mask = lattice.rasterise(base, args.size)
     if args.lattice_command == "full":
@@ -118,9 +119,10 @@ def run(args) -> int:
         metrics = {
             "volume": int(h.sum(dtype=np.int64)), "footprint": int(np.count_nonzero(h)), "base_sites": int(mask.sum()),
             "max_height": int(h.max(initial=0)),
-            "params": {"base": args.spec, "size": args.size, "z": args.zc, "neighbours": args.neighbours,
+            "params": {"base": args.spec, "size": args.size, "z_c": args.zc, "neighbours": args.neighbours,
                        "kind": "full_pile"},
             "version": project_version(),
+            "seconds": time.perf_counter() - t_command,
         }
         with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
             np.savez_compressed(tmp / "fields.npz", height=h, mask=mask)
@@ -160,6 +162,7 @@ def run(args) -> int:
     metrics["params"] = {**res.params, "base": args.spec, "size": args.size}
     metrics["seed"] = args.seed
     metrics["version"] = project_version()
+    metrics["seconds"] = time.perf_counter() - t_command  # the whole command; the kernel's is kernel_seconds
     with atomic_dir(out, args.command_name, args.overwrite) as tmp:
         fields = {"height": res.height, "mask": res.mask, "outflow": res.outflow}
         fields.update({f"series_{k}": v for k, v in res.series.items()})

@@ -24,7 +24,7 @@ __all__ = ["KINDS", "run_binary", "run_continuum", "run_lattice", "run_pile"]
 
 #: Observables of ``LatticeResult.metrics()`` that are wall-clock timings: kept out of the
 #: table, which must depend on the plan only (the record's ``elapsed_s`` has the time).
-TIMINGS = ("seconds", "moves_per_second")
+TIMINGS = ("kernel_seconds", "moves_per_second")
 #: Seconds between checkpoints of a lattice task (a killed sweep resumes a task from its last one).
 CHECKPOINT_EVERY = 20.0
 
@@ -144,8 +144,10 @@ def run_continuum(params: dict, seed, folder: Path, scratch: Path) -> dict:
     r"""One FEM solve of :math:`\|\nabla h\| = k` on a Gmsh mesh of size :math:`h_0 2^{-\text{level}}`.
 
     Writes ``h.npy`` (nodal heights) and ``nodes.npy``; observables: ``mesh_h``, ``nodes``,
-    ``elements``, ``linf_error`` and ``mean_abs_error`` of the nodal heights against the
-    exact :math:`k\,d(x)` (``continuum.exact_distance`` in the same norm).
+    ``elements``, and the errors against the exact :math:`k\,d(x)` of
+    :func:`continuum.fem_errors` (the one definition shared with ``continuum solve`` and
+    ``convergence``): ``linf`` (nodes, edge midpoints, centroids), ``linf_nodes`` (nodes
+    only), ``l2``.
     """
     import continuum
     import meshes
@@ -155,11 +157,11 @@ def run_continuum(params: dict, seed, folder: Path, scratch: Path) -> dict:
     m = meshes.mesh(base, h, refine=params["refine"])
     sol = continuum.solve(m, params["norm"], params["k"], params["method"])
     nodes = np.asarray(m.p.T)
-    err = np.abs(sol.h - params["k"] * continuum.exact_distance(base, nodes, params["norm"]))
+    err = continuum.fem_errors(sol, base)
     np.save(folder / "h.npy", sol.h)
     np.save(folder / "nodes.npy", nodes)
     return {"mesh_h": h, "nodes": int(nodes.shape[0]), "elements": int(m.t.shape[1]),
-            "linf_error": float(err.max()), "mean_abs_error": float(err.mean())}
+            "linf": err["linf"], "linf_nodes": err["linf_nodes"], "l2": err["l2"]}
 
 
 def _lattice_params(**extra) -> dict:

@@ -22,6 +22,7 @@ import json
 import numbers
 import os
 import re
+import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -136,7 +137,25 @@ def _replicates(value, where: str) -> list[int]:
     raise InputError(f"{where}: expected a replicate count or a list of labels, got {value!r}")
 
 
+#: Other spellings of the slope ``z_c`` read as ``z_c`` (with a note on stderr), where the kind has ``z_c``.
+SLOPE_ALIASES = ("zc", "z-c", "z")
+
+
+def _slope_alias(kind: Kind, group: dict, where: str) -> dict:
+    if "z_c" not in kind.params:
+        return group
+    found = [k for k in SLOPE_ALIASES if k in group and k not in kind.params]
+    if not found:
+        return group
+    if len(found) > 1 or "z_c" in group:
+        raise InputError(f"{where}: the slope is given twice ({', '.join(['z_c'] * ('z_c' in group) + found)}); "
+                         "write it once, as z_c")
+    print(f"sweep: {where}: {found[0]!r} read as 'z_c' (the one spelling of the slope)", file=sys.stderr)
+    return {("z_c" if k == found[0] else k): v for k, v in group.items()}
+
+
 def _expand_group(kind: Kind, group: dict, where: str, root: int) -> list[Task]:
+    group = _slope_alias(kind, group, where)
     allowed = set(kind.params) | ({"seeds"} if kind.random else set())
     for key in group:
         if key not in allowed:

@@ -89,7 +89,7 @@ def write_summary(records: list[dict], path: str | os.PathLike) -> list[dict]:
 ROUNDOFF_FLOOR = 1e-12
 
 
-def convergence_orders(records: list[dict], *, x: str = "mesh_h", y: str = "linf_error", over: str = "level",
+def convergence_orders(records: list[dict], *, x: str = "mesh_h", y: str = "linf", over: str = "level",
                        kind: str = "continuum", floor: float = ROUNDOFF_FLOOR) -> list[dict]:
     r"""Fitted convergence order of ``y`` in ``x`` for every group of tasks differing only in ``over``.
 
@@ -125,7 +125,7 @@ def convergence_orders(records: list[dict], *, x: str = "mesh_h", y: str = "linf
 
 
 def write_orders(records: list[dict], path: str | os.PathLike) -> list[dict]:
-    """Write :func:`convergence_orders` (defaults: ``linf_error`` against ``mesh_h`` over ``level``)
+    """Write :func:`convergence_orders` (defaults: ``linf`` against ``mesh_h`` over ``level``)
     as a CSV, when there is any fit to write; returns the fits."""
     fits = convergence_orders(records)
     if fits:
