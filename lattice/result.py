@@ -6,12 +6,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lattice.masks import as_mask
+
 __all__ = ["LatticeResult", "perimeter_sinks"]
 
 
 def perimeter_sinks(mask: np.ndarray, neighbours: int = 4) -> np.ndarray:
     """Padded (L+2, M+2) bool grid of the sinks a grain can step onto: neighbours of base sites."""
-    m = np.pad(np.asarray(mask, dtype=bool), 1)
+    m = np.pad(as_mask(mask), 1)
     near = np.zeros_like(m)
     steps = [(1, 0), (-1, 0), (0, 1), (0, -1)]
     if neighbours == 8:
@@ -41,7 +43,9 @@ class LatticeResult:
     stop_reason : str
         ``"first-contact"``, ``"steady"``, ``"grains"``, ``"moves"`` or ``"seconds"``.
     seconds : float
-        Wall time of the kernel (summed over resumed pieces).
+        Wall time inside the rolling kernel (summed over resumed pieces; ``kernel_seconds`` in
+        :meth:`metrics`). Numba caches the compiled kernel on disk, so compilation counts only
+        in the very first run on a machine.
     series : dict of ndarray
         Sampled every ``params["series_every"]`` grains: ``grains``, ``volume``, ``footprint``,
         ``lost``, ``moves``.
@@ -149,7 +153,7 @@ class LatticeResult:
             "first_contact": self.first_contact,
             "active_perimeter_fraction": self.active_perimeter_fraction,
             "stop_reason": self.stop_reason,
-            "seconds": float(self.seconds),
+            "kernel_seconds": float(self.seconds),
             "moves_per_second": float(self.moves / self.seconds) if self.seconds > 0 else None,
         }
         if self.top_species is not None:

@@ -22,14 +22,14 @@ def test_box_count_of_square_is_exact(n):
 @pytest.mark.parametrize("spec", ["vicsek:5", "minkowski:4", "koch:5"])
 def test_box_dimension_matches_similarity_dimension(spec):
     base = meshes.parse_base(spec)
-    fit = base.box_counting_dimension()
+    fit = meshes.box_counting_dimension(base)
     assert fit.eps.max() == 0.25 and fit.eps.min() < 0.01  # the stated range: 1/4 .. 2 shortest edges
     assert abs(fit.dimension - base.similarity_dimension) < BOX_DIM_TOL
 
 
 @pytest.mark.parametrize("spec", ["square", "disk", "convex:12:3"])
 def test_box_dimension_of_smooth_bases_is_one(spec):
-    fit = meshes.parse_base(spec).box_counting_dimension()
+    fit = meshes.box_counting_dimension(spec)
     assert abs(fit.dimension - 1.0) < BOX_DIM_TOL
 
 
@@ -48,4 +48,4 @@ def test_similarity_dimensions():
 
 def test_box_dimension_bad_range():
     with pytest.raises(meshes.InputError, match="need 0 < eps_min < eps_max"):
-        meshes.parse_base("square").box_counting_dimension(eps_max=0.1, eps_min=0.2)
+        meshes.box_counting_dimension("square", eps_max=0.1, eps_min=0.2)

@@ -30,7 +30,9 @@ def register(subparsers) -> None:
 
 
 def _describe(base) -> list[str]:
-    fit = base.box_counting_dimension()
+    from meshes import box_counting_dimension
+
+    fit = box_counting_dimension(base)
     straight = base.n_vertices - len(base.reflex_vertices) - len(base.convex_vertices)
     lines = [
         f"base            {base.name}",

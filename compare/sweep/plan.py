@@ -25,6 +25,7 @@ import json
 import numbers
 import os
 import re
+import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -171,6 +172,23 @@ def _replicates(value, where: str) -> list[int]:
     raise InputError(f"{where}: expected a replicate count or a list of labels, got {value!r}")
 
 
+#: Other spellings of the slope ``z_c`` read as ``z_c`` (with a note on stderr), where the kind has ``z_c``.
+SLOPE_ALIASES = ("zc", "z-c", "z")
+
+
+def _slope_alias(kind: Kind, group: dict, where: str) -> dict:
+    if "z_c" not in kind.params:
+        return group
+    found = [k for k in SLOPE_ALIASES if k in group and k not in kind.params]
+    if not found:
+        return group
+    if len(found) > 1 or "z_c" in group:
+        raise InputError(f"{where}: the slope is given twice ({', '.join(['z_c'] * ('z_c' in group) + found)}); "
+                         "write it once, as z_c")
+    print(f"sweep: {where}: {found[0]!r} read as 'z_c' (the one spelling of the slope)", file=sys.stderr)
+    return {("z_c" if k == found[0] else k): v for k, v in group.items()}
+
+
 def _n_replicates(value, where: str) -> int:
     """The number of replicates ``seeds`` asks for, without building them."""
     if isinstance(value, numbers.Integral) and not isinstance(value, bool) and value > 0:
@@ -181,9 +199,11 @@ def _n_replicates(value, where: str) -> int:
 def _group_size(kind: Kind, group: dict, where: str) -> int:
     """Tasks the group expands to: the product of its axis lengths and its replicates."""
     n = 1
+    alias = next((a for a in SLOPE_ALIASES if a in group and a not in kind.params), None)
     for name, p in kind.params.items():
-        if p.axis and name in group:
-            n *= len(_values(group[name], f"{where}.{name}"))
+        key = alias if name == "z_c" and name not in group and alias else name
+        if p.axis and key in group:
+            n *= len(_values(group[key], f"{where}.{name}"))
     if kind.random:
         n *= _n_replicates(group.get("seeds", 1), f"{where}.seeds")
     return n
@@ -220,6 +240,7 @@ def plan_size(data: dict, kinds: dict[str, Kind], source: str = "plan", root: in
 
 
 def _expand_group(kind: Kind, group: dict, where: str, root: int, digests: dict | None = None) -> list[Task]:
+    group = _slope_alias(kind, group, where)
     allowed = set(kind.params) | ({"seeds"} if kind.random else set())
     for key in group:
         if key not in allowed:
