@@ -151,11 +151,11 @@ def l1_valleys(base: Base) -> list[ValleyLine]:
     """
     if not isinstance(base, Base):
         raise InputError(f"expected a meshes.Base, got {type(base).__name__}")
-    ring_of = [(r, i) for r in base.rings for i in range(len(r))]
+    ring_of = [(r, p, i) for r, p in zip(base.rings, base.wedge_prev) for i in range(len(r))]
     rays = []
     for v in valleys(base, "l1"):
-        r, i = ring_of[v.vertex]
-        rays += [(v, e) for e in _valley_axes(r[i], r[i - 1], r[(i + 1) % len(r)])]
+        r, prev, i = ring_of[v.vertex]
+        rays += [(v, e) for e in _valley_axes(r[i], prev[i], r[(i + 1) % len(r)])]
     if not rays:
         return []
     corners = np.array([v.point for v, _ in rays])

@@ -17,6 +17,7 @@ import numpy as np
 
 from meshes.base import Base
 from meshes.errors import InputError
+from meshes.weakly_simple import wedge_predecessors
 
 __all__ = ["Valley", "valleys"]
 
@@ -48,10 +49,16 @@ class Valley:
 
 def _turns(base: Base) -> list[np.ndarray]:
     # Exact on the integer form where there is one (int64 cross products), else in floats.
-    rings = base.integer.rings if base.integer is not None else base.rings
+    # Each vertex's corner is that of its interior wedge: at a pinch the in-coming side may
+    # belong to another ring (meshes.weakly_simple.wedge_predecessors).
+    if base.integer is not None:
+        rings = base.integer.rings
+        prevs = wedge_predecessors(rings, base.integer.pinches)
+    else:
+        rings, prevs = base.rings, base.wedge_prev
     out = []
-    for r in rings:
-        a = r - np.roll(r, 1, axis=0)
+    for r, prev in zip(rings, prevs):
+        a = r - prev
         b = np.roll(r, -1, axis=0) - r
         out.append(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
     return out
@@ -68,7 +75,8 @@ def valleys(base: Base, norm: str = "l2") -> list[Valley]:
 
     A vertex is reflex when the boundary turns clockwise there (cross product of the
     incoming and outgoing side < 0, interior on the left), computed exactly on
-    ``base.integer`` when present.
+    ``base.integer`` when present. At a pinch the incoming side is that of the vertex's
+    interior wedge (:attr:`meshes.Base.wedge_prev`).
 
     Parameters
     ----------
@@ -86,10 +94,10 @@ def valleys(base: Base, norm: str = "l2") -> list[Valley]:
         raise InputError(f"valleys: norm must be 'l2' or 'l1', got {norm!r}")
     out = []
     offset = 0
-    for ring, turn in zip(base.rings, _turns(base)):
+    for ring, prev, turn in zip(base.rings, base.wedge_prev, _turns(base)):
         n = len(ring)
         for i in np.flatnonzero(turn < 0):
-            a = ring[i] - ring[i - 1]
+            a = ring[i] - prev[i]
             b = ring[(i + 1) % n] - ring[i]
             n_in = np.array([-a[1], a[0]]) / np.hypot(*a)
             n_out = np.array([-b[1], b[0]]) / np.hypot(*b)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -96,19 +97,30 @@ class Base:
         seg = self.segments
         return float(np.hypot(*(seg[:, 1] - seg[:, 0]).T).sum())
 
+    @cached_property
+    def wedge_prev(self) -> tuple[np.ndarray, ...]:
+        """Per ring, the previous vertex of each vertex's interior wedge: the ring's own
+        previous vertex, except at pinches (see :func:`meshes.weakly_simple.wedge_predecessors`)."""
+        from meshes.weakly_simple import wedge_predecessors
+
+        return tuple(wedge_predecessors(self.rings, self.pinches))
+
     def _turns(self) -> list[np.ndarray]:
-        # Cross product of incoming and outgoing edge at each vertex: > 0 is a left turn,
-        # i.e. convex for the interior-on-the-left orientation of every ring.
+        # Cross product of incoming and outgoing edge of each vertex's interior wedge: > 0 is
+        # a left turn, i.e. convex for the interior-on-the-left orientation of every ring.
         out = []
-        for r in self.rings:
-            a = r - np.roll(r, 1, axis=0)
+        for r, prev in zip(self.rings, self.wedge_prev):
+            a = r - prev
             b = np.roll(r, -1, axis=0) - r
             out.append(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
         return out
 
     @property
     def reflex_vertices(self) -> np.ndarray:
-        """Vertices with interior angle > pi (the valleys of the pile), shape (k, 2)."""
+        """Vertices with interior angle > pi (the valleys of the pile), shape (k, 2).
+
+        At a pinch each ring's vertex there stands for one interior wedge, classified by that
+        wedge's angle (so a pinch point can be listed once per wedge)."""
         pts = [r[t < 0] for r, t in zip(self.rings, self._turns())]
         return np.concatenate(pts) if pts else np.empty((0, 2))
 

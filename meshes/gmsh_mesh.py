@@ -111,18 +111,23 @@ def _gmsh_build(base: Base, opt: dict, path: Path) -> None:
         gmsh.model.add("base")
         geo = gmsh.model.geo
         h = opt["h"]
-        loops, ring_lines, ring_points = [], [], []
+        loops, ring_lines = [], []
+        # One geometry point per location: at a pinch the rings that touch share it, so the
+        # pinch is one mesh node on both sides. Embedded segments and refinement targets reuse
+        # these points too.
+        point_tag: dict[tuple[float, float], int] = {}
         for ring in base.rings:
-            pts = [geo.addPoint(float(x), float(y), 0.0, h) for x, y in ring]
+            pts = []
+            for x, y in ring:
+                key = (float(x), float(y))
+                if key not in point_tag:
+                    point_tag[key] = geo.addPoint(key[0], key[1], 0.0, h)
+                pts.append(point_tag[key])
             n = len(pts)
             lines = [geo.addLine(pts[i], pts[(i + 1) % n]) for i in range(n)]
             loops.append(geo.addCurveLoop(lines))
             ring_lines.append(lines)
-            ring_points.append(pts)
         surface = geo.addPlaneSurface(loops)
-        # Embedded segments share geometry points with the polygon and with one another.
-        point_tag = {(float(x), float(y)): tag for ring, pts in zip(base.rings, ring_points)
-                     for (x, y), tag in zip(ring, pts)}
         embedded = []
         for seg in opt.get("embed", ()):
             ends = []

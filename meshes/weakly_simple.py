@@ -27,7 +27,7 @@ import numpy as np
 
 from meshes.errors import GeometryError
 
-__all__ = ["normal_form"]
+__all__ = ["normal_form", "wedge_predecessors"]
 
 #: Shewchuk's ``ccwerrboundA`` = (3 + 16 eps) eps for float64: a float determinant larger than
 #: this times the sum of the magnitudes of its two products has the sign of the exact one.
@@ -268,3 +268,50 @@ def normal_form(rings: list[np.ndarray], labels: list[str], where) -> tuple[list
         raise GeometryError("the shell has no counter-clockwise loop")
     pinches = np.array(sorted(shared), dtype=dtype).reshape(-1, 2)
     return [shell, *holes], pinches
+
+
+def wedge_predecessors(rings, pinches) -> list[np.ndarray]:
+    """For every vertex, the previous vertex *of its interior wedge* (shape of each ring).
+
+    Away from pinches that is the ring's own previous vertex. At a pinch several rings pass
+    through one point and cut its neighbourhood into interior wedges: turning
+    counter-clockwise, each wedge starts at an out-going edge and ends at the next in-coming
+    edge, which may belong to another ring. So the wedge of vertex ``i`` runs from its
+    out-going edge to the in-coming edge from ``prev[i]``, and the corner is convex exactly
+    when :math:`(v_i - \\mathrm{prev}_i) \\times (v_{i+1} - v_i) > 0`. (At a bow's waist, the
+    two holes' corners, each reflex in its own ring, are two convex 90° wedges.)
+
+    Parameters
+    ----------
+    rings : sequence of ndarray, shape (n_i, 2)
+        The normal form's rings (int64 or float64).
+    pinches : ndarray, shape (k, 2)
+        Its pinch points, same dtype.
+
+    Returns
+    -------
+    list of ndarray, shape (n_i, 2)
+    """
+    prev = [np.roll(r, 1, axis=0).copy() for r in rings]
+    if len(pinches) == 0:
+        return prev
+    shared = {tuple(p) for p in np.asarray(pinches).tolist()}
+    at: dict[tuple, list] = {}
+    for ri, r in enumerate(rings):
+        for k, p in enumerate(r.tolist()):
+            if tuple(p) in shared:
+                at.setdefault(tuple(p), []).append((ri, k))
+    for key, occ in at.items():
+        P = tuple(_exact(c) for c in key)
+        dirs = []
+        for ri, k in occ:
+            r = rings[ri]
+            nxt, prv = r[(k + 1) % len(r)], r[k - 1]
+            dirs.append(((_exact(nxt[0]) - P[0], _exact(nxt[1]) - P[1]), +1, ri, k, None))
+            dirs.append(((_exact(prv[0]) - P[0], _exact(prv[1]) - P[1]), -1, ri, k, prv))
+        dirs.sort(key=cmp_to_key(lambda s, t: _angle_cmp(s[0], t[0])))
+        for x, (_, kind, ri, k, _p) in enumerate(dirs):
+            if kind == +1:
+                nxt_in = dirs[(x + 1) % len(dirs)]  # alternation (checked on input): an in-coming edge
+                prev[ri][k] = nxt_in[4]
+    return prev

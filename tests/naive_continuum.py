@@ -98,3 +98,21 @@ def minkowski(level):
     pts = np.array(pts[:-1], dtype=np.int64)
     pts -= pts.min(axis=0)
     return _from_int(f"minkowski:{level}", pts, int(pts.max()))
+
+
+def bow():
+    """[0, 4]^2 minus two unit squares touching at the corner (2, 2): a pinch where four edges
+    meet, with two convex 90-degree interior wedges (NW and SE), scaled by 1/4."""
+    import meshes
+
+    return meshes.make_base(np.array([[0, 0], [4, 0], [4, 4], [0, 4]]),
+                            [np.array([[1, 1], [2, 1], [2, 2], [1, 2]]), np.array([[2, 2], [3, 2], [3, 3], [2, 3]])],
+                            name="bow")
+
+
+def koch_quadratic(level):
+    """The paper's base family with its pinches (built by meshes; its area is checked there
+    against the raw self-touching ring)."""
+    import meshes
+
+    return meshes.parse_base(f"koch-quadratic:{level}")

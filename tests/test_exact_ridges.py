@@ -113,7 +113,8 @@ def test_lshape_l1_network():
 
 
 @pytest.mark.parametrize("norm", RIDGE_NORMS)
-@pytest.mark.parametrize("make", [nc.lshape, nc.square_with_hole, lambda: nc.minkowski(2), lambda: nc.regular_polygon(7)])
+@pytest.mark.parametrize("make", [nc.lshape, nc.square_with_hole, lambda: nc.minkowski(2), lambda: nc.regular_polygon(7),
+                                  nc.bow, lambda: nc.koch_quadratic(2)])
 def test_ridges_are_sound(norm, make):
     # Every ridge point is at the boundary distance from both of its features, and the
     # features' gradients differ there (a turning angle > 0).
@@ -132,7 +133,8 @@ def test_ridges_are_sound(norm, make):
 
 
 @pytest.mark.parametrize("norm", RIDGE_NORMS)
-@pytest.mark.parametrize("make", [nc.lshape, nc.square_with_hole, lambda: nc.minkowski(2), lambda: nc.regular_polygon(7)])
+@pytest.mark.parametrize("make", [nc.lshape, nc.square_with_hole, lambda: nc.minkowski(2), lambda: nc.regular_polygon(7),
+                                  nc.bow, lambda: nc.koch_quadratic(2)])
 def test_ridges_are_complete(norm, make):
     # Along a grid edge p-q, d is a minimum of convex pieces (affine, or cones at vertices),
     # so d(mid) > (d(p) + d(q)) / 2 only if a concave kink -- a ridge -- crosses p-q. Every
