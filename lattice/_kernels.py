@@ -66,6 +66,108 @@ def raster_rows_int(ax, ay, bx, by, L, D, out, edge):
             out[i, j] = acc
 
 
+# Exact products of integers below 2**47 in int64 pairs: a value is ``hi * 2**48 + lo`` with
+# ``0 <= lo < 2**48`` (limbs of 24 bits, so every partial product stays below 2**49).
+_M24 = (1 << 24) - 1
+_M48 = (1 << 48) - 1
+
+
+@njit
+def _mul_wide(a, b):
+    a1 = a >> 24
+    a0 = a & _M24
+    b1 = b >> 24
+    b0 = b & _M24
+    mid = a1 * b0 + a0 * b1
+    lo = a0 * b0 + ((mid & _M24) << 24)
+    hi = a1 * b1 + (mid >> 24) + (lo >> 48)
+    return hi, lo & _M48
+
+
+@njit
+def _add_wide(h1, l1, h2, l2):
+    lo = l1 + l2
+    return h1 + h2 + (lo >> 48), lo & _M48
+
+
+@njit
+def _cmp_wide(h1, l1, h2, l2):
+    """-1, 0 or 1 as ``(h1, l1)`` is below, equal to or above ``(h2, l2)``."""
+    if h1 != h2:
+        return -1 if h1 < h2 else 1
+    if l1 != l2:
+        return -1 if l1 < l2 else 1
+    return 0
+
+
+@njit
+def raster_rows_wide(ax, ay, bx, by, L, D, out, edge):
+    """:func:`raster_rows_int` for scaled coordinates up to 2**46: the crossing abscissa
+    ``num / (D den)`` needs products up to 2**93, so it is estimated in float64 (error far
+    below one column) and then fixed exactly with 96-bit products (:func:`_mul_wide`)."""
+    m = ax.shape[0]
+    par = np.zeros(L + 1, np.uint8)
+    for j in range(L):
+        Y = (2 * j + 1) * D
+        par[:] = 0
+        for s in range(m):
+            x0, y0, x1, y1 = ax[s], ay[s], bx[s], by[s]
+            lo = min(y0, y1)
+            hi = max(y0, y1)
+            if Y < lo or Y > hi:
+                continue
+            if y0 == y1:
+                a = min(x0, x1)
+                b = max(x0, x1)
+                for i in range(L):
+                    X = (2 * i + 1) * D
+                    if a <= X <= b:
+                        edge[i, j] = 1
+                continue
+            dy = y1 - y0
+            # num = x0 dy + (Y - y0)(x1 - x0), den = dy, both negated when dy < 0.
+            h1, l1 = _mul_wide(x0, dy)
+            h2, l2 = _mul_wide(Y - y0, x1 - x0)
+            nh, nl = _add_wide(h1, l1, h2, l2)
+            den = dy
+            if den < 0:
+                nh, nl = (-nh - 1, _M48 + 1 - nl) if nl != 0 else (-nh, 0)
+                den = -den
+            # q = ceil(num / (D den)): the float estimate is within 1e-6 of the truth (both
+            # terms of num / (D den) are below 2L in size), so a few exact steps settle it.
+            qf = (x0 + (Y - y0) * ((x1 - x0) / dy)) / D
+            if qf < -2.0:
+                q = -2
+            elif qf > 2.0 * L + 3.0:
+                q = 2 * L + 3
+            else:
+                q = int(np.ceil(qf))
+                while True:  # smallest q with q D den >= num
+                    th, tl = _mul_wide(q * D, den)
+                    if _cmp_wide(th, tl, nh, nl) < 0:
+                        q += 1
+                        continue
+                    ph, pl = _mul_wide((q - 1) * D, den)
+                    if _cmp_wide(ph, pl, nh, nl) >= 0:
+                        q -= 1
+                        continue
+                    break
+                th, tl = _mul_wide(q * D, den)
+                if _cmp_wide(th, tl, nh, nl) == 0 and q % 2 == 1 and 0 <= (q - 1) // 2 < L:
+                    edge[(q - 1) // 2, j] = 1
+            if (y0 > Y) != (y1 > Y):
+                k = q // 2
+                if k > L:
+                    k = L
+                if k > 0:
+                    par[0] ^= 1
+                    par[k] ^= 1
+        acc = 0
+        for i in range(L):
+            acc ^= par[i]
+            out[i, j] = acc
+
+
 @njit
 def raster_rows_float(ax, ay, bx, by, L, out, edge):
     """Float twin of :func:`raster_rows_int` for bases without an integer form (unit coordinates)."""

@@ -15,8 +15,10 @@ __all__ = ["rasterise"]
 #: try (and the kernel fail) to allocate, so it is refused up front.
 MAX_SIZE = 16384
 
-#: Scaled integer coordinates must stay below this so every product of the scanline is exact in int64.
+#: Scaled integer coordinates below this keep every product of the scanline exact in int64 ...
 _INT_LIMIT = 1 << 30
+#: ... and below this the wide kernel's 96-bit products are exact (operands below 2**47).
+_WIDE_LIMIT = 1 << 46
 
 
 def _segments(rings):
@@ -35,9 +37,14 @@ def rasterise(base, size: int, *, check: bool = True) -> np.ndarray:
     and is on the base when :math:`c_{ij}` is in the open polygon (holes excluded). A centre
     lying exactly on the boundary is **off** the base (a sink), like ``Base.contains``.
 
-    When ``base.integer`` is set the test is exact: with vertices :math:`V/D` every comparison
-    is made in int64 between :math:`(2i+1)D` and :math:`2LV` (scanline crossing parity, half-open
-    rule on rows). Otherwise the same scanline runs in float64 on ``base.shell``/``base.holes``.
+    When ``base.integer`` is set the test is exact at any coordinate size: with vertices
+    :math:`V/D` every comparison is made between the integers :math:`(2i+1)D` and :math:`2LV`
+    (scanline crossing parity, half-open rule on rows), in int64 while the scaled coordinates
+    stay below :math:`2^{30}` and with exact 96-bit products beyond (up to :math:`2^{46}`,
+    more than any base from :func:`meshes.make_base` reaches at ``size`` <= 16384). Otherwise
+    the same scanline runs in float64 on ``base.shell``/``base.holes``. Pinches are boundary
+    points, so a centre on one is off the base; for :math:`L` a multiple of the denominator no
+    centre is on one (and none is on the boundary at all when the denominator is odd).
 
     Parameters
     ----------
@@ -61,7 +68,6 @@ def rasterise(base, size: int, *, check: bool = True) -> np.ndarray:
     out = np.zeros((L, L), np.uint8)
     edge = np.zeros((L, L), np.uint8)
     ig = base.integer
-    exact = False
     if ig is not None:
         rings = [np.asarray(r, dtype=np.int64) for r in ig.rings]
         D = int(ig.denominator)
@@ -71,12 +77,13 @@ def rasterise(base, size: int, *, check: bool = True) -> np.ndarray:
         g = max(g, 1)
         rings = [r // g for r in rings]
         D //= g
-        peak = max(2 * L * int(np.abs(r).max()) for r in rings)
-        if max(peak, (2 * L + 1) * D) < _INT_LIMIT:
-            a, b = _segments([2 * L * r for r in rings])
-            _kernels.raster_rows_int(a[:, 0], a[:, 1], b[:, 0], b[:, 1], L, D, out, edge)
-            exact = True
-    if not exact:
+        peak = max(max(2 * L * int(np.abs(r).max()) for r in rings), (2 * L + 1) * D)
+        if peak >= _WIDE_LIMIT:  # unreachable from make_base (|coordinates| < 2**30, L <= 2**14)
+            raise InputError(f"base {base.name!r}: integer coordinates too large to rasterise exactly at size {L}")
+        a, b = _segments([2 * L * r for r in rings])
+        kernel = _kernels.raster_rows_int if peak < _INT_LIMIT else _kernels.raster_rows_wide
+        kernel(a[:, 0], a[:, 1], b[:, 0], b[:, 1], L, D, out, edge)
+    else:
         a, b = _segments([np.asarray(r, dtype=np.float64) for r in base.rings])
         _kernels.raster_rows_float(a[:, 0], a[:, 1], b[:, 0], b[:, 1], L, out, edge)
     mask = (out == 1) & (edge == 0)

@@ -82,3 +82,42 @@ def test_diagonal_threshold_is_floor_zc_sqrt2():
     for z in range(1, 200):
         d = lattice.diagonal_threshold(z)
         assert d * d <= 2 * z * z < (d + 1) * (d + 1)
+
+
+def test_large_integer_coordinates_stay_exact():
+    # The triangle (1,0), (1e6,0), (0,1e6), (0,1) at L = 1000: (2L+1) D is about 2**31, past
+    # int64-safe products; the 1000 centres on the hypotenuse x + y = 1 ((i + j + 1) = L) are
+    # boundary points and must be off. The sites strictly inside are those with i + j < 999.
+    import shapely
+
+    base = meshes.make_base(np.array([[1, 0], [10**6, 0], [0, 10**6], [0, 1]]))
+    L = 1000
+    mask = lattice.rasterise(base, L, check=False)
+    i = np.arange(L)
+    assert not mask[i, L - 1 - i].any()
+    I, J = np.meshgrid(i, i, indexing="ij")
+    np.testing.assert_array_equal(mask, I + J < L - 1)
+    # GEOS on the scaled integer polygon (integer doubles below 2**53: exact predicates) agrees.
+    ig = base.integer
+    poly = shapely.Polygon(2 * L * ig.shell)
+    c = ((2 * i + 1) * ig.denominator).astype(float)
+    X, Y = np.meshgrid(c, c, indexing="ij")
+    np.testing.assert_array_equal(mask, shapely.contains_xy(poly, X, Y))
+
+
+@pytest.mark.parametrize("L", [5, 9, 16])
+def test_wide_kernel_matches_exact_twin(L):
+    # Same rings as the int64 kernel's tests, scaled up so that only the wide kernel applies.
+    from lattice import _kernels
+
+    for make in BASES:
+        base = make()
+        ig = base.integer
+        big = 2**26 // ig.denominator
+        rings = [r * big for r in ig.rings]
+        a = np.concatenate(rings) * 2 * L
+        b = np.concatenate([np.roll(r, -1, axis=0) for r in rings]) * 2 * L
+        out = np.zeros((L, L), np.uint8)
+        edge = np.zeros((L, L), np.uint8)
+        _kernels.raster_rows_wide(a[:, 0], a[:, 1], b[:, 0], b[:, 1], L, ig.denominator * big, out, edge)
+        np.testing.assert_array_equal((out == 1) & (edge == 0), nl.naive_rasterise(base, L))
