@@ -27,6 +27,9 @@ and picks the ``((r * c) >> 32)``-th allowed direction (``c`` allowed, in the or
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import time
 from pathlib import Path
 
@@ -35,7 +38,7 @@ import numpy as np
 from lattice import _kernels as K
 from lattice.full import check_zc, diagonal_threshold, full_pile, pad
 from lattice.raster import rasterise
-from lattice.checkpoint import State, load, save
+from lattice.checkpoint import Interrupted, State, load, save
 from lattice.result import LatticeResult
 from lattice.sources import RAIN, parse_source
 from meshes.errors import InputError
@@ -48,6 +51,31 @@ PAPER_Z = (5, 4, 3, 3)
 _MOVES = ("down-side", "down")
 #: Moves per kernel call between progress, time and checkpoint checks (about 0.2 s).
 _CHUNK_MOVES = 1 << 24
+#: A kernel call ends only between batches: a batch whose surplus over the full pile's volume
+#: must roll off (each surplus grain moves at least once) may make at most this many moves,
+#: about 3 s at 85 M moves/s, or it could run for minutes with no progress and no interrupt.
+MAX_BATCH_MOVES = 1 << 28
+#: The time series keeps at most this many samples (40 bytes each as int64): beyond it every
+#: other sample is dropped and the period doubled, so memory stays bounded on any run.
+MAX_SERIES = 1 << 16
+
+
+@contextlib.contextmanager
+def _deferred_signals(enabled: bool):
+    """While active, SIGINT and SIGTERM are recorded (yielded list) instead of raising, so a run
+    can save its checkpoint between kernel calls, where its state is whole. Main thread only."""
+    got: list[int] = []
+    if not enabled or threading.current_thread() is not threading.main_thread():
+        yield got
+        return
+    old = {}
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            old[sig] = signal.signal(sig, lambda signum, frame: got.append(signum))
+        yield got
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
 
 
 def _tables(nnb: int):
@@ -158,12 +186,18 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     fmax = full_pile(mask, int(zo.max()), neighbours)
     if int(fmax.max()) + batch >= 2**31:
         raise InputError("heights would overflow int32: lower z_c, size or batch")
+    volume = int(fmax.sum(dtype=np.int64))
+    if batch - volume > MAX_BATCH_MOVES:
+        raise InputError(f"batch {batch:,}: one batch makes at least {batch - volume:,} moves in one uninterruptible "
+                         f"kernel call (every grain beyond the full pile's {volume:,} rolls off), more than the limit "
+                         f"{MAX_BATCH_MOVES:,} (about 3 s): use a batch of at most {volume + MAX_BATCH_MOVES:,}")
     params = {
         "base": name, "shape": [L, M], "z": zcode, "species": 2 if binary else 1, "mix": float(mix) if binary else None,
         "source": source, "move": move, "neighbours": neighbours, "batch": int(batch), "stop": stop,
         "window": win or None, "max_moves": max_moves, "seed": int(seed), "series_every": k_series,
     }
     st = State(mask, zmat, neighbours, batch, src, seed)
+    st.series_k = k_series
     sel_dir, cnt_tab = _tables(neighbours)
     # Unsigned offsets (two's complement) so that flat indices are uint64: numba then skips the
     # negative-index wraparound test on every array access of the hot loop.
@@ -176,10 +210,27 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     if ckpt is not None and ckpt.exists():
         # A finished run stored in its checkpoint resumes to the same result without rolling.
         seconds, reason = load(ckpt, st, params)
+        k_series = st.series_k or k_series  # the period of a series thinned before the interrupt
     series = [tuple(r) for r in st.series]
     final = series
     t_start = time.perf_counter()
     t_ckpt = t_start
+    with _deferred_signals(ckpt is not None) as signals:
+        reason, final, seconds = _loop(st, params, series, reason, seconds, k_series, max_grains, max_moves,
+                                       max_seconds, ckpt, checkpoint_every, progress, signals, t_start, t_ckpt,
+                                       (sink, zo, zd, dirs, offs, cnt_tab, neighbours, move == "down-side", binary,
+                                        sites, src_flat, int(batch), mix_thr, stop_first, win))
+    if st.series_k != params["series_every"]:
+        params = {**params, "series_every_used": st.series_k}  # thinned to stay within MAX_SERIES samples
+    return _finish(mask, st, params, final, reason, seconds, binary, zo, neighbours)
+
+
+def _loop(st, params, series, reason, seconds, k_series, max_grains, max_moves, max_seconds, ckpt, checkpoint_every,
+          progress, signals, t_start, t_ckpt, kargs):
+    """Kernel calls until a stop reason; returns ``(reason, final series, seconds)``."""
+    (sink, zo, zd, dirs, offs, cnt_tab, neighbours, downside, binary, sites, src_flat, batch, mix_thr, stop_first,
+     win) = kargs
+    final = series
     while reason is None:
         c = st.cnt
         target = (int(c[K.DROPPED]) // k_series + 1) * k_series
@@ -190,13 +241,16 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
             mm = min(mm, int(max_moves))
         t0 = time.perf_counter()
         code = K.roll(st.h, sink, st.top, st.stack, st.start, st.outflow, zo, zd, dirs, offs, cnt_tab, neighbours,
-                      move == "down-side", binary, sites, src_flat, int(batch), mix_thr, st.rng, st.cnt, target, mm,
-                      stop_first, win)
+                      downside, binary, sites, src_flat, batch, mix_thr, st.rng, st.cnt, target, mm, stop_first, win)
         seconds += time.perf_counter() - t0
         dropped = int(c[K.DROPPED])
         sample = (dropped, dropped - int(c[K.LOST]), int(c[K.FOOTPRINT]), int(c[K.LOST]), int(c[K.MOVES]))
         if dropped >= (series[-1][0] + k_series if series else k_series):
             series.append(sample)
+            if len(series) > MAX_SERIES:  # samples at k, 2k, ...: keep 2k, 4k, ... and sample every 2k
+                series = series[1::2]
+                k_series *= 2
+                st.series_k = k_series
         if code == K.DONE_FIRST:
             reason = "first-contact"
         elif code == K.DONE_STEADY:
@@ -218,9 +272,14 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
             st.series = np.array(final if end else series, np.int64).reshape(-1, 5)
             save(ckpt, st, params, seconds, end)
             t_ckpt = now
+        if signals and reason is None:
+            if ckpt is not None:
+                st.series = np.array(series, np.int64).reshape(-1, 5)
+                save(ckpt, st, params, seconds, None)
+            raise Interrupted(signals[0], ckpt, dropped)
         if progress is not None:
             progress(dropped, max_grains, reason)
-    return _finish(mask, st, params, final, reason, seconds, binary, zo, neighbours)
+    return reason, final, seconds
 
 
 def _finish(mask, st, params, series, reason, seconds, binary, zo, neighbours):
@@ -269,10 +328,14 @@ _DOC_PARAMS = """
     seed : int
         The SplitMix64 seed; same seed, same bits.
     series_every : int, optional
-        Time-series sampling period in grains (default: the number of base sites).
+        Time-series sampling period in grains (default: the number of base sites). At most
+        ``MAX_SERIES`` samples are kept: past that the period doubles (every other sample is
+        dropped) and ``params["series_every_used"]`` gives the period in the result.
     checkpoint : path, optional
         An ``.npz`` file: resumed from when it exists (same parameters required), rewritten
-        atomically every ``checkpoint_every`` seconds and at the end.
+        atomically every ``checkpoint_every`` seconds and at the end. With a checkpoint, SIGINT
+        and SIGTERM (main thread) are handled between kernel calls: the checkpoint is written,
+        then :class:`lattice.checkpoint.Interrupted` (a ``KeyboardInterrupt``) is raised.
     progress : callable, optional
         ``progress(grains_dropped, max_grains_or_None, stop_reason_or_None)`` after each kernel call.
 """

@@ -13,13 +13,39 @@ from lattice.full import full_pile
 from lattice.sources import RAIN
 from meshes.errors import InputError
 
-__all__ = ["State", "load", "save"]
+__all__ = ["Interrupted", "State", "load", "save"]
+
+#: The option of ``sandpile lattice run`` behind each parameter of a run (for mismatch messages).
+OPTIONS = {"base": "SPEC", "shape": "--size", "z": "--zc / --z", "species": "--species", "mix": "--mix",
+           "source": "--source", "move": "--move", "neighbours": "--neighbours", "batch": "--batch",
+           "stop": "--stop", "window": "--window", "max_moves": "--max-moves", "seed": "--seed",
+           "series_every": "--series-every"}
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by SIGINT or SIGTERM between kernel calls, after writing its checkpoint.
+
+    Attributes
+    ----------
+    signum : int
+        The signal received.
+    checkpoint : Path
+        The checkpoint written; the same call (same parameters) resumes from it.
+    grains : int
+        Grains dropped when it stopped.
+    """
+
+    def __init__(self, signum: int, checkpoint: Path, grains: int):
+        super().__init__(f"checkpoint {str(checkpoint)!r} saved at {grains:,} grains")
+        self.signum, self.checkpoint, self.grains = signum, checkpoint, grains
 
 
 class State:
     """Everything that evolves, in the kernel's padded flat layout (and checkpointable)."""
 
     ARRAYS = ("h", "top", "stack", "outflow", "cnt", "rng", "series")
+    #: The series' sampling period in grains, doubled each time the series is thinned.
+    series_k = 0
 
     def __init__(self, mask, zmat, nnb, batch, source, seed):
         L, M = mask.shape
@@ -52,6 +78,19 @@ def _fingerprint(params):
     return json.dumps(params, sort_keys=True)
 
 
+def _differences(stored: str, params: dict) -> str:
+    """``"--seed 1 there, 2 here; ..."``: the options whose values differ."""
+    try:
+        old = json.loads(stored)
+    except ValueError:
+        return "its parameters cannot be read"
+    new = json.loads(_fingerprint(params))
+    keys = sorted(set(old) | set(new), key=lambda k: (k not in OPTIONS, k))
+    diff = [f"{OPTIONS.get(k, k)} {json.dumps(old.get(k))} there, {json.dumps(new.get(k))} here"
+            for k in keys if old.get(k) != new.get(k)]
+    return "; ".join(diff) or "its parameters differ"
+
+
 def save(path: Path, st: State, params: dict, seconds: float, reason: str | None) -> None:
     """Write the state atomically: a temporary file, fsync, then ``os.replace`` onto ``path``.
 
@@ -61,7 +100,7 @@ def save(path: Path, st: State, params: dict, seconds: float, reason: str | None
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(tmp, "wb") as f:
         np.savez(f, **{k: getattr(st, k) for k in State.ARRAYS}, params=np.array(_fingerprint(params)),
-                 seconds=np.array(seconds), reason=np.array(reason or ""))
+                 seconds=np.array(seconds), reason=np.array(reason or ""), series_k=np.array(st.series_k))
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
@@ -71,7 +110,10 @@ def load(path: Path, st: State, params: dict) -> tuple[float, str | None]:
     """Fill ``st`` from ``path``; returns ``(seconds, reason)``. Refuses another run's checkpoint."""
     with np.load(path) as z:
         if str(z["params"]) != _fingerprint(params):
-            raise InputError(f"checkpoint {path.name!r} belongs to another run (parameters differ)")
+            raise InputError(f"checkpoint {str(path)!r} is another run's: {_differences(str(z['params']), params)}; "
+                             f"give the same options to resume it, or delete {str(path)!r} to start afresh")
+        if "series_k" in z.files:
+            st.series_k = int(z["series_k"])
         for k in State.ARRAYS:
             a = z[k]
             if a.shape != getattr(st, k).shape and k != "series":

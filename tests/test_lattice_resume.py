@@ -68,8 +68,76 @@ def test_sigkill_then_resume_is_bit_identical(tmp_path):
 def test_checkpoint_of_another_run_is_refused(tmp_path):
     ckpt = tmp_path / "c.npz"
     lattice.run(_mask(), 2, checkpoint=ckpt, **{**KW, "stop": "grains=100"})
-    with pytest.raises(meshes.InputError, match="another run"):
-        lattice.run(_mask(), 3, checkpoint=ckpt, **{**KW, "stop": "grains=100"})
+    with pytest.raises(meshes.InputError, match="another run") as err:
+        lattice.run(_mask(), 3, checkpoint=ckpt, **{**KW, "stop": "grains=100", "seed": 4})
+    # the message names each option that differs, with both values, and how to discard the old one
+    msg = str(err.value)
+    assert "--zc / --z 2 there, 3 here" in msg and "--seed 9 there, 4 here" in msg, msg
+    assert "stop" not in msg and f"delete {str(ckpt)!r}" in msg
+
+
+CLI = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main(sys.argv[1:]))"]
+
+
+@pytest.mark.parametrize("sig, rc", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_an_interrupt_saves_a_checkpoint_and_says_how_to_resume(tmp_path, sig, rc):
+    """SIGINT or SIGTERM: the checkpoint is written between kernel calls, the message (on a line of its
+    own after the \\r progress line) gives the command, and that command resumes to the uninterrupted result."""
+    args = ["lattice", "run", "square", "--size", "48", "--zc", "2", "--stop", f"grains={GRAINS}", "--seed", "9",
+            "--series-every", "50000", "--out", "o"]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    proc = subprocess.Popen(CLI + args, cwd=tmp_path, stderr=subprocess.PIPE, env=env)
+    try:
+        t0 = time.monotonic()
+        buf = b""
+        while b"grains" not in buf:  # the first progress line: rolling has started
+            buf += proc.stderr.read1(4096)
+            assert proc.poll() is None, buf.decode()
+            assert time.monotonic() - t0 < 60
+        proc.send_signal(sig)
+        buf += proc.stderr.read()
+    finally:
+        proc.wait(timeout=60)
+    err = buf.decode()
+    assert proc.returncode == rc, err
+    last = err.splitlines()[-1]
+    assert "\nsandpile lattice run: interrupted: checkpoint 'o.checkpoint.npz' saved at " in err, err
+    assert last.endswith("; resume with: sandpile " + " ".join(args)), last
+    assert "Traceback" not in err and not (tmp_path / "o").exists()
+    with np.load(tmp_path / "o.checkpoint.npz") as z:
+        assert str(z["reason"]) == "" and 0 < z["cnt"][0] < GRAINS
+    again = subprocess.run(CLI + args, cwd=tmp_path, capture_output=True, env=env)
+    assert again.returncode == 0, again.stderr.decode()
+    assert "lattice run: resumed from 'o.checkpoint.npz'" in again.stderr.decode()
+    with np.load(tmp_path / "o" / "fields.npz") as f:
+        ref = lattice.run(_mask(), 2, **KW)
+        np.testing.assert_array_equal(f["height"], ref.height)
+        np.testing.assert_array_equal(f["series_grains"], ref.series["grains"])
+    assert not (tmp_path / "o.checkpoint.npz").exists()
+
+
+def test_the_series_is_thinned_to_a_bounded_length(monkeypatch, tmp_path):
+    kw = {**KW, "stop": "grains=3000", "series_every": 10}
+    full = lattice.run(_mask(), 2, **kw)  # 300 samples
+    monkeypatch.setattr(automaton, "MAX_SERIES", 64)
+    thin = lattice.run(_mask(), 2, **kw)
+    g = thin.series["grains"]
+    assert len(g) <= 65 and thin.params["series_every_used"] == 80  # 10 doubled three times
+    assert (np.diff(g[:-1]) == 80).all() and g[-1] == 3000
+    keep = np.isin(full.series["grains"], g)
+    for k in full.series:  # the kept samples are exactly the unthinned run's at those grains
+        np.testing.assert_array_equal(thin.series[k], full.series[k][keep])
+    # thinned, interrupted by a budget, resumed: the same as in one go
+    monkeypatch.setattr(automaton, "_CHUNK_MOVES", 5000)
+    ckpt = tmp_path / "c.npz"
+    lattice.run(_mask(), 2, checkpoint=ckpt, max_seconds=1e-9, **kw)
+    _same(thin, lattice.run(_mask(), 2, checkpoint=ckpt, **kw))
+
+
+def test_a_batch_too_large_for_one_kernel_call_is_refused():
+    vol = int(lattice.full_pile(np.ones((16, 16), bool), 2).sum())
+    with pytest.raises(meshes.InputError, match=f"at least {10**9 - vol:,} moves.*limit {automaton.MAX_BATCH_MOVES:,}"):
+        lattice.run(np.ones((16, 16), bool), 2, batch=10**9)
 
 
 def test_seconds_budget_pieces_continue_to_the_same_end(tmp_path, monkeypatch):

@@ -50,7 +50,9 @@ def _sigterm_raises():
     """SIGTERM raises KeyboardInterrupt (as SIGINT does), so both end in the same clean-up."""
 
     def handler(signum, frame):
-        raise KeyboardInterrupt("terminated (SIGTERM)")
+        exc = KeyboardInterrupt("terminated (SIGTERM)")
+        exc.signum = signum
+        raise exc
 
     try:
         old = signal.signal(signal.SIGTERM, handler)
@@ -112,13 +114,14 @@ def main(argv: list[str] | None = None) -> int:
 
     0 success, 1 a failure that is not the input's fault (a task failed, the disk filled up,
     a bug: one line, ``SANDPILE_TRACEBACK=1`` shows the traceback), 2 bad input, 130 an
-    interrupt (SIGINT or SIGTERM), 141 a closed pipe on stdout (as a process killed by SIGPIPE).
+    interrupt (SIGINT; 143 SIGTERM), 141 a closed pipe on stdout (as a process killed by SIGPIPE).
     """
     parser = build_parser()
     args = parser.parse_args(argv)
     # the same prefix as argparse's own errors: "sandpile lattice run: error: ..."
     name = " ".join(filter(None, ("sandpile", args.command, getattr(args, f"{args.command}_command", None))))
     args.command_name = name.removeprefix("sandpile ")
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # to print the exact command that resumes a run
     try:
         with _sigterm_raises(), _one_line_warnings(name):
             _check_backend()
@@ -136,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt as exc:
         # a fresh line: a progress line ending in "\r" may be on the terminal
         print(f"\n{name}: interrupted{': ' + str(exc) if str(exc) else ''}", file=sys.stderr)
-        return 130
+        return 128 + getattr(exc, "signum", signal.SIGINT)
     except BrokenPipeError:
         _quiet_stdout()
         return 141

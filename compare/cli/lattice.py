@@ -90,6 +90,29 @@ def _plot(path, height, mask, top_species, title):
     plt.close(fig)
 
 
+def _steady_note(args, mask) -> str | None:
+    """Roughly how many grains a steady run needs, or None for the other stop rules.
+
+    It ends after ``window`` consecutive lost grains, which happens only once the pile has
+    (nearly) filled up, to at most the full pile: at least about volume + window grains. Measured
+    on the square (centre source and rain, L = 16, 32, 48): 2.0 to 5.7 times that, growing with L.
+    """
+    import numpy as np
+
+    import lattice
+
+    if args.stop != "steady":
+        return None
+    try:
+        z = args.zc if args.species == 1 else max(int(v) for v in args.z.split(","))
+    except ValueError:
+        return None  # the run refuses the thresholds with its own message
+    vol = int(lattice.full_pile(mask, z, args.neighbours).sum(dtype=np.int64))
+    win = args.window if args.window is not None else int(mask.sum())
+    return (f"steady state needs at least about {vol + win:,} grains (the full pile's {vol:,} + a window of "
+            f"{win:,} lost in a row), typically 2-6 times that")
+
+
 def run(args) -> int:
     import os
     from pathlib import Path
@@ -131,31 +154,56 @@ def run(args) -> int:
 
     out = Path(args.out)
     ckpt = out.with_name(out.name + ".checkpoint.npz")
+    resumed = ckpt.exists()
+    note = _steady_note(args, mask)
     t0 = time.perf_counter()
-    last = [0.0]
+    last = [0.0, resumed, note]
 
     def progress(dropped, max_grains, reason):
         now = time.perf_counter()
+        if last[1]:  # the checkpoint was accepted: say so once
+            last[1] = False
+            print(f"lattice run: resumed from {str(ckpt)!r}", file=sys.stderr, flush=True)
+        if last[2] and not args.quiet:  # the options were accepted: what a steady run needs, once
+            print(f"lattice run: {last[2]}", file=sys.stderr, flush=True)
+            last[2] = None
         if args.quiet or (reason is None and now - last[0] < 0.5):
             return
         last[0] = now
         of = f"/{max_grains:.3g}" if max_grains else ""
+        el = now - t0
+        eta = ""
+        if reason is None and args.max_seconds:
+            eta = f", budget {args.max_seconds - el:.0f} s left"
+        elif reason is None and max_grains and dropped and not resumed:
+            eta = f", ETA {el * (max_grains - dropped) / dropped:.0f} s"
         end = "\n" if reason else ""
-        print(f"\rlattice run: {dropped:.4g}{of} grains, {time.perf_counter() - t0:.1f} s"
+        print(f"\rlattice run: {dropped:.4g}{of} grains, {el:.1f} s{eta}"
               f"{' -> ' + reason if reason else ''}   ", end=end, file=sys.stderr, flush=True)
 
     kw = dict(size=args.size, source=args.source, move=args.move, neighbours=args.neighbours, batch=args.batch,
               stop=args.stop, window=args.window, max_moves=args.max_moves, max_seconds=args.max_seconds,
               seed=args.seed, series_every=args.series_every, checkpoint=ckpt,
               checkpoint_every=args.checkpoint_every, progress=progress)
-    if args.species == 2:
-        try:
-            z = [int(v) for v in args.z.split(",")]
-        except ValueError:
-            raise InputError(f"--z {args.z!r}: expected 4 integers z11,z12,z21,z22") from None
-        res = lattice.run_binary(base, z, args.mix, **kw)
-    else:
-        res = lattice.run(base, args.zc, **kw)
+    from lattice.checkpoint import Interrupted
+
+    try:
+        if args.species == 2:
+            try:
+                z = [int(v) for v in args.z.split(",")]
+            except ValueError:
+                raise InputError(f"--z {args.z!r}: expected 4 integers z11,z12,z21,z22") from None
+            res = lattice.run_binary(base, z, args.mix, **kw)
+        else:
+            res = lattice.run(base, args.zc, **kw)
+    except Interrupted as exc:
+        import shlex
+
+        cmd = shlex.join(["sandpile", *args.argv]) if getattr(args, "argv", None) else "the same command"
+        exc.args = (f"checkpoint {str(ckpt)!r} saved at {exc.grains:,} grains; resume with: {cmd}",)
+        raise
+    if last[1] and not args.quiet:  # a finished run's checkpoint: no kernel call, no progress call
+        print(f"lattice run: resumed from {str(ckpt)!r} (the run had finished)", file=sys.stderr, flush=True)
     metrics = res.metrics()
     metrics["params"] = {**res.params, "base": args.spec, "size": args.size}
     metrics["seed"] = args.seed
