@@ -42,6 +42,20 @@ MAX_ELEMENTS = 5_000_000
 # The Gmsh API is one global state per process.
 _LOCK = threading.Lock()
 
+#: Every polygon edge is a mesh edge and a Gmsh curve of its own, and meshing time grows with
+#: their number whatever h is: measured on disk:N at h = 0.05 (2 shared cores), 2.0, 3.2, 7.3
+#: and 17 s at N = 2,500 ... 20,000, about 7.3e-5 s * N^1.25. Refuse beyond about a minute.
+MAX_BOUNDARY_VERTICES = 50_000
+
+
+def _check_boundary(base: Base) -> None:
+    """Refuse a base with more boundary vertices than Gmsh meshes in about a minute."""
+    n = base.n_vertices
+    if n > MAX_BOUNDARY_VERTICES:
+        raise InputError(f"mesh: {base.name!r} has {n:,} boundary vertices (each a mesh edge): meshing would take "
+                         f"about {7.3e-5 * n ** 1.25:,.0f} s (measured growth n^1.25), more than the limit of "
+                         f"{MAX_BOUNDARY_VERTICES:,} vertices: use a lower level or fewer sides")
+
 
 def _check_h(h, what: str) -> float:
     try:
@@ -54,6 +68,7 @@ def _check_h(h, what: str) -> float:
 
 
 def _options(base: Base, h, refine, h_min, radius, points, curves, embed=None) -> dict:
+    _check_boundary(base)
     h = _check_h(h, "h")
     if h > 1:
         raise InputError(f"mesh: h = {h:g} exceeds the base's size 1 (bounding box longer side)")

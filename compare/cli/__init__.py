@@ -12,7 +12,7 @@ import signal
 import sys
 import warnings
 
-from compare.cli._args import check_writable
+from compare.cli._args import OutOfTime, check_writable, time_budget
 from compare.outputs import check_out_dir, check_out_file, project_version
 from meshes.errors import InputError
 
@@ -132,7 +132,12 @@ def main(argv: list[str] | None = None) -> int:
                 check_out_file(args.out, args.overwrite)
             if getattr(args, "out", None) is not None:
                 check_writable(args.out)
-            return int(args.func(args) or 0)
+            with time_budget(getattr(args, "budget", None)):
+                return int(args.func(args) or 0)
+    except OutOfTime as exc:
+        print(f"{name}: error: stopped by --max-seconds {exc.args[0]:g} before the end; nothing was written",
+              file=sys.stderr)
+        return 1
     except InputError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
         return 2

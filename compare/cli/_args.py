@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 from pathlib import Path
 
-__all__ = ["add_out_dir", "add_out_file", "angle_deg", "check_mesh_options", "check_writable", "fraction",
-           "nonneg_int", "output_dir", "output_file", "positive_float", "positive_int"]
+__all__ = ["OutOfTime", "add_budget", "add_out_dir", "add_out_file", "angle_deg", "check_mesh_options", "check_writable", "fraction",
+           "nonneg_int", "output_dir", "output_file", "positive_float", "positive_int", "time_budget"]
 
 #: Characters the atomic writers add to an output's name for their temporary sibling
 #: (``.NAME.xxxxxxxx.partial``, ``.NAME.<pid>.partial.msh``): a longer name fails only at the end.
@@ -171,3 +172,39 @@ def output_file(suffix: str):
 
     check.__name__ = f"{suffix[1:]}_file"
     return _no_os_error(check)
+
+
+class OutOfTime(BaseException):
+    """The command's ``--max-seconds`` ran out (a BaseException: no ``except Exception`` swallows it)."""
+
+
+def add_budget(p, what: str) -> None:
+    """``--max-seconds T``: the whole command's wall-clock budget (``args.budget``; see :func:`time_budget`)."""
+    p.add_argument("--max-seconds", dest="budget", type=positive_float, default=None, metavar="T",
+                   help=f"stop {what} after T seconds of wall-clock time, writing nothing (exit 1; default no limit)")
+
+
+@contextlib.contextmanager
+def time_budget(seconds: float | None):
+    """Raise :class:`OutOfTime` in the main thread once ``seconds`` have passed (SIGALRM timer).
+
+    Compiled kernels are not interrupted mid-call: the signal is handled when the current
+    call returns (the lattice kernel returns every 2**24 moves, about 0.2 s).
+    """
+    import signal
+    import threading
+
+    if seconds is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise OutOfTime(seconds)
+
+    old = signal.signal(signal.SIGALRM, handler)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)

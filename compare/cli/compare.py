@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from compare.cli._args import add_out_dir, nonneg_int
+from compare.cli._args import add_budget, add_out_dir, nonneg_int
 
 __all__ = ["register", "run"]
 
@@ -20,7 +20,28 @@ def register(subparsers) -> None:
                    help="critical slope z_c in grains per site, a positive integer (default 2)")
     p.add_argument("--seed", type=nonneg_int, default=0, metavar="S", help="seed of the rain run (outflow) (default 0)")
     add_out_dir(p, "output folder (created; an earlier output of this command is replaced)", required=True)
+    add_budget(p, "the comparison")
     p.set_defaults(func=run)
+
+
+#: The most grains the outflow run may need (at least one move each: about 12 s at 85 M moves/s
+#: in the best case, realistically minutes); a larger z_c or size is refused before any work.
+MAX_OUTFLOW_GRAINS = 10**9
+
+
+def _check_outflow_grains(base, size: int, z: int) -> None:
+    """Refuse a comparison whose rain run cannot end: it fills the full pile, then loses a window."""
+    import numpy as np
+
+    import lattice
+    from meshes.errors import InputError
+
+    mask = lattice.rasterise(base, size)
+    vol = int(lattice.full_pile(mask, z).sum(dtype=np.int64))
+    need = vol + 21 * int(mask.sum())  # the window, then 20 grains per site of outflow (compare_base's default)
+    if need > MAX_OUTFLOW_GRAINS:
+        raise InputError(f"the outflow run needs at least {need:,} grains (the full pile at z_c = {z:,}, L = {size} "
+                         f"holds {vol:,}), more than the limit {MAX_OUTFLOW_GRAINS:,}: lower --zc or --size")
 
 
 def run(args) -> int:
@@ -36,6 +57,7 @@ def run(args) -> int:
     if args.size < 4:
         raise InputError(f"--size must be an integer >= 4, got {args.size}")
     z = check_zc(args.zc, "--zc")
+    _check_outflow_grains(base, args.size, z)
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         m = compare_base(base, args.size, z, seed=args.seed, out_dir=tmp, progress=True)
         write_json(tmp / "metrics.json", jsonable(m))

@@ -44,6 +44,21 @@ def _min_angle(s: str) -> float:
     return v
 
 
+#: Exact ridges grow about as n^1.4 with the vertex count n (22 s at 50,000 vertices, issue 10's
+#: measurement): beyond this many vertices the ridges would take more than about a minute.
+MAX_RIDGE_VERTICES = 100_000
+
+
+def _check_ridge_vertices(base) -> None:
+    from meshes.errors import InputError
+
+    n = base.n_vertices
+    if n > MAX_RIDGE_VERTICES:
+        raise InputError(f"{base.name!r} has {n:,} vertices: its exact ridges would take about "
+                         f"{22 * (n / 50_000) ** 1.4:,.0f} s (growth n^1.4, 22 s at 50,000), more than the limit of "
+                         f"{MAX_RIDGE_VERTICES:,} vertices: simplify the polygon")
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "exact", help="exact distance on a grid and the exact ridge network; writes DIR/fields.npz, ridges.geojson",
@@ -76,6 +91,7 @@ def run(args) -> int:
     from continuum.valleys import valleys
 
     base = meshes.parse_base(args.spec)
+    _check_ridge_vertices(base)
     n = args.grid
     c = (np.arange(n) + 0.5) / n
     X, Y = np.meshgrid(c, c, indexing="ij")

@@ -36,6 +36,32 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+#: Element growth per adaptive step, bounds measured on lshape, square (h = 0.1) and vicsek:2
+#: (h = 0.05) over 7 steps: at most 3.9x on the first step, 3.0x on the next two, 2.4x after
+#: (the refined set is the ridge network, a curve: the count about doubles per step in the end).
+ADAPT_GROWTH = (4.0, 3.0, 3.0, 2.5)
+
+
+def _check_adapt(base, h: float, steps: int) -> None:
+    """Refuse ``--adapt`` steps whose estimated final mesh exceeds the adaptive limit, before meshing."""
+    import numpy as np
+
+    from continuum.adapt import adapt
+    from meshes.errors import InputError
+
+    import inspect
+
+    limit = inspect.signature(adapt).parameters["max_elements"].default
+    est = 2.0 * base.area / (np.sqrt(3) / 2 * h * h) + 2 * base.n_vertices  # the mesher's own estimate
+    n0 = est
+    for i in range(steps):
+        est *= ADAPT_GROWTH[min(i, len(ADAPT_GROWTH) - 1)]
+        if est > limit:
+            raise InputError(f"--adapt {steps}: about {est:,.0f} elements after step {i + 1} (from about {n0:,.0f}, "
+                             f"growth x{'/'.join(f'{g:g}' for g in ADAPT_GROWTH)} per step as measured), more than "
+                             f"the limit {limit:,}: use at most {i} steps or a larger --h")
+
+
 def run(args) -> int:
     import time
 
@@ -52,6 +78,7 @@ def run(args) -> int:
         raise meshes.InputError("the heat method computes the Euclidean distance only: use norm l2")
     base = meshes.parse_base(args.spec)
     check_mesh_options(base, args.h, args.refine)
+    _check_adapt(base, args.h, args.adapt)
     print(f"continuum solve: meshing {base.name} at h={args.h:g}", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     mesh = meshes.mesh(base, args.h, refine=args.refine)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from compare.cli._args import add_out_dir
+from compare.cli._args import add_budget, add_out_dir
 
 __all__ = ["register", "run"]
 
@@ -15,6 +15,7 @@ def register(subparsers) -> None:
     p.add_argument("--quick", action="store_true", help="small sizes and fewer seeds, under a minute")
     add_out_dir(p, "output folder, relative to the current folder (default out/reproduce; an earlier "
                 "reproduce output there is replaced)", default="out/reproduce")
+    add_budget(p, "the whole reproduction")
     p.set_defaults(func=run)
 
 
