@@ -14,12 +14,14 @@ import numpy as np
 
 from meshes.base import Base
 from meshes.errors import InputError
-from meshes.validate import make_base
+from meshes.validate import MAX_VERTICES, make_base
 
-__all__ = ["MAX_COORDINATE", "load_base", "read_rings"]
+__all__ = ["MAX_COORDINATE", "MAX_FILE_BYTES", "load_base", "read_rings"]
 
 #: Largest coordinate magnitude accepted: squares and products of coordinates stay finite.
 MAX_COORDINATE = 1e150
+#: The largest base file read: 32 MiB, over 100 bytes per vertex at MAX_VERTICES.
+MAX_FILE_BYTES = 32 * 2**20
 
 
 def _rings_of(geom, where: str):
@@ -93,7 +95,16 @@ def read_rings(path) -> tuple[np.ndarray, list[np.ndarray]]:
     p = Path(path)
     where = f"file {str(path)!r}"
     try:
-        text = p.read_text(encoding="utf-8-sig")  # a byte-order mark is not part of the first row
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:  # refused by its size before reading
+            raise InputError(f"{where}: {size:,} bytes, more than the limit {MAX_FILE_BYTES:,} "
+                             f"(a base of {MAX_VERTICES:,} vertices takes a few MB)")
+        with open(p, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)  # /dev/zero and pipes report size 0: bound the read itself
+        if len(raw) > MAX_FILE_BYTES:
+            raise InputError(f"{where}: more than the limit {MAX_FILE_BYTES:,} bytes (a base of {MAX_VERTICES:,} "
+                             "vertices takes a few MB)")
+        text = raw.decode("utf-8-sig")  # a byte-order mark is not part of the first row
     except OSError as exc:
         raise InputError(f"{where}: cannot be read ({exc.strerror or exc})") from None
     except UnicodeDecodeError:
@@ -135,6 +146,9 @@ def load_base(path, name: str | None = None) -> Base:
     """
     shell, holes = read_rings(path)
     rings = [shell, *holes]
+    n = sum(len(r) for r in rings)
+    if n > MAX_VERTICES:
+        raise InputError(f"file {str(path)!r}: {n:,} vertices, more than the limit of {MAX_VERTICES:,}: simplify it")
     _check_magnitude(rings, f"file {str(path)!r}")
     finite = all(np.isfinite(r).all() for r in rings)
     if finite and all(np.array_equal(r, np.rint(r)) for r in rings) and max(np.abs(r).max() for r in rings) < 2**30:
