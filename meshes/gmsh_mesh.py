@@ -23,6 +23,7 @@ import contextlib
 import dataclasses
 import io
 import os
+import shutil
 import tempfile
 import threading
 from pathlib import Path
@@ -34,7 +35,8 @@ from meshes.cache import cache_dir, cache_key
 from meshes.embed import embedded_segments, snap_to_segments
 from meshes.errors import GeometryError, InputError
 
-__all__ = ["MAX_ELEMENTS", "mesh", "mesh_file", "packaged_mesh", "read_msh"]
+__all__ = ["MAX_BOUNDARY_VERTICES", "MAX_ELEMENTS", "MIN_ANGLE_WARN", "DegenerateMeshWarning", "mesh", "mesh_file",
+           "packaged_mesh", "read_msh", "warn_degenerate"]
 
 #: Refuse requests whose estimated element count exceeds this (a typo in ``h`` must not hang).
 MAX_ELEMENTS = 5_000_000
@@ -188,8 +190,11 @@ def _gmsh_build(base: Base, opt: dict, path: Path) -> None:
         if errors:
             raise GeometryError(f"Gmsh failed to mesh {base.name!r}: {errors[-1]}")
         tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp.msh")
-        gmsh.write(str(tmp))
-        os.replace(tmp, path)  # atomic: concurrent requests for one key never see half a file
+        try:
+            gmsh.write(str(tmp))
+            os.replace(tmp, path)  # atomic: concurrent requests for one key never see half a file
+        finally:
+            tmp.unlink(missing_ok=True)  # after an error or an interrupt, no half file stays
     finally:
         gmsh.logger.stop()
         gmsh.finalize()
@@ -237,6 +242,30 @@ def read_msh(path):
                     groups.setdefault(names[int(tag)], []).append(f)
         bounds.update({k: np.array(sorted(v), dtype=np.int64) for k, v in sorted(groups.items())})
     return mt.with_boundaries(bounds)
+
+
+#: Below this smallest angle (degrees) a mesh is reported as degenerate: its stiffness matrix's
+#: condition grows like 1/angle and errors near the sliver are not to be trusted.
+MIN_ANGLE_WARN = 1.0
+
+
+class DegenerateMeshWarning(UserWarning):
+    """A mesh with a near-zero angle (a sliver polygon, a spike or a tiny edge)."""
+
+
+def warn_degenerate(base: Base, mt) -> float:
+    """Warn (:class:`DegenerateMeshWarning`) when the smallest angle of ``mt`` is below
+    :data:`MIN_ANGLE_WARN` degrees; returns that angle."""
+    import warnings
+
+    from meshes.quality import mesh_quality
+
+    a = float(mesh_quality(mt)["min_angle"])
+    if a < MIN_ANGLE_WARN:
+        warnings.warn(f"the mesh of {base.name!r} is degenerate: minimum angle {a:.2g} degrees (below "
+                      f"{MIN_ANGLE_WARN:g}; a sliver, spike or tiny edge of the base): results near it are "
+                      "unreliable", DegenerateMeshWarning, stacklevel=3)
+    return a
 
 
 def _check(base: Base, mt, path: Path) -> None:
@@ -291,10 +320,15 @@ def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool, emb
                 path.unlink(missing_ok=True)
     else:
         path = Path(tempfile.mkdtemp(prefix="sandpile-mesh-")) / "mesh.msh"
-    with _LOCK:
-        _gmsh_build(base, opt, path)
-    mt = read_msh(path)
-    _check(base, mt, path)
+    try:
+        with _LOCK:
+            _gmsh_build(base, opt, path)
+        mt = read_msh(path)
+        _check(base, mt, path)
+    except BaseException:
+        if not cache:  # errors and interrupts included: no temporary folder outlives a failed request
+            shutil.rmtree(path.parent, ignore_errors=True)
+        raise
     return path, snap_to_segments(_snap_vertices(base, mt), segs)
 
 
@@ -340,7 +374,8 @@ def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points
     Returns
     -------
     skfem.MeshTri
-        Boundaries ``"boundary"``, ``"shell"`` and ``"hole<k>"``.
+        Boundaries ``"boundary"``, ``"shell"`` and ``"hole<k>"``. A mesh whose smallest angle
+        is below :data:`MIN_ANGLE_WARN` degrees comes with a :class:`DegenerateMeshWarning`.
 
     Raises
     ------
@@ -349,7 +384,11 @@ def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points
     GeometryError
         Gmsh failed, its mesh does not tile the base, or an embedded line leaves the base.
     """
-    return _mesh(base, h, refine, h_min, radius, points, curves, cache, embed)[1]
+    path, mt = _mesh(base, h, refine, h_min, radius, points, curves, cache, embed)
+    if not cache:  # the mesh is in memory: its temporary folder goes now
+        shutil.rmtree(path.parent, ignore_errors=True)
+    warn_degenerate(base, mt)
+    return mt
 
 
 def packaged_mesh(name: str):

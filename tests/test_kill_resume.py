@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from compare.sweep import parse_plan, read_table
 from compare.sweep.table import write_table
@@ -157,3 +158,61 @@ def test_lattice_sweep_killed_mid_task_and_resumed_equals_uninterrupted(tmp_path
         for k in ("volume", "moves", "grains_dropped", "grains_lost", "active_perimeter_fraction", "first_contact"):
             assert row[k] == m[k], k
     assert not list((out / "tasks").glob(".*"))
+
+
+# -- temporary mesh folders: gone after success, errors and interrupts ---------------------------
+
+def _mesh_temps(tmp):
+    return sorted(p.name for p in Path(tmp).glob("sandpile-mesh-*"))
+
+
+def test_uncached_meshes_leave_no_temporary_folder(tmp_path, monkeypatch):
+    import tempfile
+
+    import meshes
+    from meshes import gmsh_mesh
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    m = meshes.mesh(meshes.parse_base("square"), 0.2, cache=False)
+    assert m.t.shape[1] > 0 and _mesh_temps(tmp_path) == []
+
+    def broken(base, opt, path):
+        path.write_text("half a mesh")
+        raise meshes.GeometryError("Gmsh failed (deliberately)")
+
+    monkeypatch.setattr(gmsh_mesh, "_gmsh_build", broken)
+    for call in (meshes.mesh, gmsh_mesh.mesh_file):
+        with pytest.raises(meshes.GeometryError):
+            call(meshes.parse_base("square"), 0.2, cache=False)
+        assert _mesh_temps(tmp_path) == []
+
+
+def test_sigint_while_meshing_leaves_no_temporary_folder(tmp_path):
+    # disk:6000 at h = 0.05 meshes for a few seconds: the interrupt lands inside _gmsh_build.
+    script = ("import meshes; meshes.mesh(meshes.parse_base('disk:6000'), 0.05, cache=False)")
+    env = dict(os.environ, TMPDIR=str(tmp_path), PYTHONPATH=os.pathsep.join(sys.path))
+    proc = subprocess.Popen([sys.executable, "-c", script], env=env, stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        t0 = time.monotonic()
+        while not _mesh_temps(tmp_path):
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() - t0 < 60
+            time.sleep(0.01)
+        time.sleep(0.3)
+        assert proc.poll() is None, "meshed before the interrupt"
+        os.kill(proc.pid, signal.SIGINT)
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode != 0 and b"KeyboardInterrupt" in proc.stderr.read()
+    assert _mesh_temps(tmp_path) == []
+
+
+def test_a_degenerate_mesh_is_reported_with_its_angle():
+    import meshes
+    from meshes.gmsh_mesh import DegenerateMeshWarning
+
+    sliver = meshes.make_base(np.array([[0, 0], [1, 0], [1, 1e-7], [0.5, 1], [0, 1]]))
+    with pytest.warns(DegenerateMeshWarning, match=r"minimum angle [0-9.e-]+ degrees"):
+        meshes.mesh(sliver, 0.1, cache=False)

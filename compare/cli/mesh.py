@@ -42,7 +42,11 @@ def run(args) -> int:
           + (" with corner refinement" if args.refine else "") + " ...", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     path = meshes.mesh_file(base, args.h, args.refine, h_min=args.h_min)
-    q = meshes.mesh_quality(meshes.read_msh(path))
+    from meshes.gmsh_mesh import warn_degenerate
+
+    mt = meshes.read_msh(path)
+    q = meshes.mesh_quality(mt)
+    warn_degenerate(base, mt)  # one line on stderr with the angle (the CLI prints warnings so)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.{os.getpid()}.partial")
     shutil.copyfile(path, tmp)
