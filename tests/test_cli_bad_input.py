@@ -31,6 +31,12 @@ FILES = {
     "h0.toml": '[[continuum]]\nbase = "square"\nh0 = 2\n',
     "notes/": None,
     "notes/mine.txt": "someone's notes\n",
+    # issue 10: unbounded work on accepted inputs, each now refused up front with its numbers
+    "seeds.toml": '[[lattice]]\nbase = "square"\nsize = 8\nz_c = 1\nseeds = 1000000\n',
+    "cross.toml": '[[lattice]]\nbase = "square"\nz_c = 1\nseeds = 20000\nsize = [' + ", ".join(
+        str(v) for v in range(8, 1008)) + "]\n",
+    "huge.csv": 40 * 2**20,  # a sparse file of 40 MiB: refused by its size, never read
+    "huge.toml": 2 * 2**20,
 }
 
 # (argv, words the message must contain). Grouped by the problem.
@@ -144,6 +150,31 @@ CASES = [
     ("bases show square --out afile/x.png", ["afile", "is a file, not a folder"]),
     # an output folder that is someone else's non-empty folder (sweeps only write into their own)
     ("sweep good.toml --out notes", ["notes", "not empty", "holds no sweep"]),
+    # issue 10, item 3: every resource bounded before work starts, the refusal giving estimate and limit
+    ("bases show file:/dev/zero", ["/dev/zero", "limit 33,554,432 bytes"]),
+    ("bases show file:huge.csv", ["huge.csv", "41,943,040 bytes", "limit"]),
+    ("lattice run file:huge.csv --size 8 --zc 2 --out o", ["huge.csv", "limit"]),
+    ("sweep seeds.toml --out o", ["1,000,000 tasks", "limit 50,000"]),
+    ("sweep seeds.toml --out o --dry-run", ["1,000,000 tasks", "limit 50,000"]),
+    ("sweep cross.toml --out o --dry-run", ["20,000,000 tasks", "limit 50,000"]),
+    ("sweep huge.toml --out o", ["huge.toml", "limit 1,048,576 bytes"]),
+    ("lattice run square --size 16 --batch 1000000000 --out o", ["batch 1,000,000,000", "moves", "limit"]),
+    ("mesh vicsek:7 --h 0.1 --out m.msh", ["125,004 boundary vertices", "about", "limit of 50,000"]),
+    ("mesh disk:100000 --h 0.05 --out m.msh", ["100,000 boundary vertices", "limit of 50,000"]),
+    ("continuum solve disk:100000 --h 0.05 --out o", ["100,000 boundary vertices", "limit"]),
+    ("continuum exact disk:120000 --grid 16 --out o", ["120,000 vertices", "ridges", "about", "limit of 100,000"]),
+    ("compare square --zc 1000000 --out o", ["outflow run", "45,760,086,016 grains", "limit 1,000,000,000"]),
+    ("continuum solve lshape --h 0.1 --adapt 30 --out o", ["--adapt 30", "elements after step", "limit 2,000,000"]),
+    ("compare square --size 8 --zc 2 --max-seconds 0 --out o", ["--max-seconds", "'0'"]),
+    ("reproduce --quick --max-seconds -1 --out o", ["--max-seconds", "'-1'"]),
+    # issue 10, item 5: write errors are one line before any work
+    ("lattice full square --size 8 --zc 2 --out /proc/x", ["/proc/x", "cannot be written"]),
+    ("lattice full square --size 8 --zc 2 --out /sys/x", ["/sys/x", "cannot be written"]),
+    ("lattice full square --size 8 --zc 2 --out " + "n" * 300, ["--out", "File name too long"]),
+    ("lattice run square --size 8 --zc 2 --out " + "n" * 240, ["240 bytes long", "limit here"]),
+    ("mesh square --h 0.1 --out /proc/x.msh", ["/proc/x.msh", "cannot be written"]),
+    ("sweep good.toml --out /proc/x", ["/proc/x", "cannot be written"]),
+    ("continuum exact square --grid 8 --out /sys/x", ["/sys/x", "cannot be written"]),
 ]
 
 
@@ -156,6 +187,9 @@ def workdir(tmp_path, monkeypatch):
     for name, text in FILES.items():
         if text is None:
             (tmp_path / name).mkdir()
+        elif isinstance(text, int):  # a sparse file of that many bytes (zeros)
+            with open(tmp_path / name, "wb") as f:
+                f.truncate(text)
         elif isinstance(text, bytes):
             (tmp_path / name).write_bytes(text)
         else:
@@ -191,3 +225,64 @@ def test_bad_input(workdir, capsys, argv, words):
 def test_the_catalogue_covers_every_subcommand():
     covered = {_argv(c).split()[0] for c in CASES}
     assert set(COMMANDS) <= covered, f"no bad-input case for {sorted(set(COMMANDS) - covered)}"
+
+
+def _one_line(capsys, rc, want_rc, words):
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert rc == want_rc, err
+    assert len(lines) == 1 and lines[0].startswith("sandpile"), err
+    for w in words:
+        assert w.lower() in lines[0].lower(), f"{w!r} not in {lines[0]!r}"
+    return out
+
+
+def test_a_bad_matplotlib_backend_is_one_line_before_any_work(workdir, capsys, monkeypatch):
+    monkeypatch.setenv("MPLBACKEND", "nonsense")
+    before = _snapshot(workdir)
+    _one_line(capsys, main("lattice full square --size 8 --zc 2 --out o".split()), 2, ["MPLBACKEND", "'nonsense'"])
+    assert _snapshot(workdir) == before
+
+
+def test_a_file_with_too_many_vertices_is_refused(workdir, capsys):
+    import meshes
+
+    n = meshes.MAX_VERTICES + 1
+    (workdir / "many.csv").write_text("".join(f"{i} {i * i % 7}\n" for i in range(n)))
+    _one_line(capsys, main(["bases", "show", "file:many.csv"]), 2, [f"{n:,} vertices", "limit"])
+
+
+def test_a_closed_pipe_is_a_quiet_exit(tmp_path):
+    import subprocess
+    import sys
+
+    cli = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main(sys.argv[1:]))"]
+    # 'bases list' prints many lines: with stdout closed at once every print hits a broken pipe
+    proc = subprocess.Popen(cli + ["bases", "show", "vicsek:3"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            cwd=tmp_path)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) in (0, 141) and err == "", err
+
+
+def test_an_unexpected_exception_is_one_line_exit_1(workdir, capsys, monkeypatch):
+    from compare.cli import bases
+
+    def boom(args):
+        raise ZeroDivisionError("deliberate")
+
+    monkeypatch.setattr(bases, "run", boom)
+    _one_line(capsys, main(["bases", "list"]), 1, ["ZeroDivisionError", "deliberate", "SANDPILE_TRACEBACK"])
+
+
+def test_a_disk_error_at_the_end_is_one_line_exit_1(workdir, capsys, monkeypatch):
+    import errno
+
+    from compare import outputs
+
+    def full(*a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device", "o/fields.npz")
+
+    monkeypatch.setattr(outputs, "write_json", full)
+    _one_line(capsys, main("lattice full square --size 8 --zc 2 --out o".split()), 1, ["No space left", "fields.npz"])
+    assert not (workdir / "o").exists()

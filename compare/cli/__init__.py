@@ -86,7 +86,9 @@ def _check_backend() -> None:
     if not name:
         return
     try:
-        import matplotlib  # noqa: F401 - importing validates the backend named in the environment
+        from matplotlib import rcsetup  # a first import validates it too, and raises the same way
+
+        rcsetup.validate_backend(name)
     except ValueError:
         raise InputError(f"MPLBACKEND={name!r} is not a matplotlib backend: unset it (the CLI writes "
                          "files with Agg)") from None
