@@ -12,7 +12,7 @@ import signal
 import sys
 import warnings
 
-from compare.cli._args import check_writable
+from compare.cli._args import OutOfTime, check_writable, time_budget
 from compare.outputs import check_out_dir, check_out_file, project_version
 from meshes.errors import InputError
 
@@ -50,7 +50,9 @@ def _sigterm_raises():
     """SIGTERM raises KeyboardInterrupt (as SIGINT does), so both end in the same clean-up."""
 
     def handler(signum, frame):
-        raise KeyboardInterrupt("terminated (SIGTERM)")
+        exc = KeyboardInterrupt("terminated (SIGTERM)")
+        exc.signum = signum
+        raise exc
 
     try:
         old = signal.signal(signal.SIGTERM, handler)
@@ -84,7 +86,9 @@ def _check_backend() -> None:
     if not name:
         return
     try:
-        import matplotlib  # noqa: F401 - importing validates the backend named in the environment
+        from matplotlib import rcsetup  # a first import validates it too, and raises the same way
+
+        rcsetup.validate_backend(name)
     except ValueError:
         raise InputError(f"MPLBACKEND={name!r} is not a matplotlib backend: unset it (the CLI writes "
                          "files with Agg)") from None
@@ -112,13 +116,14 @@ def main(argv: list[str] | None = None) -> int:
 
     0 success, 1 a failure that is not the input's fault (a task failed, the disk filled up,
     a bug: one line, ``SANDPILE_TRACEBACK=1`` shows the traceback), 2 bad input, 130 an
-    interrupt (SIGINT or SIGTERM), 141 a closed pipe on stdout (as a process killed by SIGPIPE).
+    interrupt (SIGINT; 143 SIGTERM), 141 a closed pipe on stdout (as a process killed by SIGPIPE).
     """
     parser = build_parser()
     args = parser.parse_args(argv)
     # the same prefix as argparse's own errors: "sandpile lattice run: error: ..."
     name = " ".join(filter(None, ("sandpile", args.command, getattr(args, f"{args.command}_command", None))))
     args.command_name = name.removeprefix("sandpile ")
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # to print the exact command that resumes a run
     try:
         with _sigterm_raises(), _one_line_warnings(name):
             _check_backend()
@@ -129,14 +134,19 @@ def main(argv: list[str] | None = None) -> int:
                 check_out_file(args.out, args.overwrite)
             if getattr(args, "out", None) is not None:
                 check_writable(args.out)
-            return int(args.func(args) or 0)
+            with time_budget(getattr(args, "budget", None)):
+                return int(args.func(args) or 0)
+    except OutOfTime as exc:
+        print(f"{name}: error: stopped by --max-seconds {exc.args[0]:g} before the end; nothing was written",
+              file=sys.stderr)
+        return 1
     except InputError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
         # a fresh line: a progress line ending in "\r" may be on the terminal
         print(f"\n{name}: interrupted{': ' + str(exc) if str(exc) else ''}", file=sys.stderr)
-        return 130
+        return 128 + getattr(exc, "signum", signal.SIGINT)
     except BrokenPipeError:
         _quiet_stdout()
         return 141
