@@ -1,7 +1,8 @@
 """Figures of the comparisons, drawn like the paper's: black perimeter, grey ridges, top views.
 
-Every function draws into a new figure and saves it to ``path`` (PNG); arrays indexed
-``[i, j]`` with ``i`` along x are shown with x to the right and y up.
+Every function draws into a new figure and saves it to ``path`` (PNG, or SVG / PDF by the
+suffix); arrays indexed ``[i, j]`` with ``i`` along x are shown with x to the right and y up.
+Every height map has the perimeter on it, every categorical image a legend.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ def _finish(plt, fig, path, title=""):
     """Title (if any), tight layout, save at 150 dpi, close: every figure ends the same way."""
     if title:
         fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.07 if fig.legends else 0, 1, 1))  # room for a figure legend below
     fig.savefig(path, dpi=150)
     plt.close(fig)
 
@@ -95,11 +96,29 @@ def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None, r
     ax.set_title(title, fontsize=8)
 
 
+def _ridge_legend(fig, plt, panels):
+    """One legend below the figure for the ridge panels' categories (only those drawn)."""
+    from matplotlib.patches import Patch
+
+    h = []
+    if any(p.get("height") is not None for p in panels):
+        h.append(Patch(facecolor="#fdae6b", label="lattice pile (height)"))
+    greys = list(dict.fromkeys(p.get("site_color", _LATTICE_GREY) for p in panels if p.get("ridge_mask") is not None))
+    if greys:
+        h.append(Patch(facecolor=greys[0], label="lattice ridge sites" + (" (a grey per panel)" if len(greys) > 1 else "")))
+    h.append(plt.Line2D([], [], color=_CONTINUUM, lw=0.8, label="exact l1 ridges"))
+    if any(p.get("ridges_l2") for p in panels):
+        h.append(plt.Line2D([], [], color=_L2, lw=0.9, ls=":", label="exact l2 medial axis"))
+    h.append(plt.Line2D([], [], color="k", lw=1.2, label="perimeter"))
+    fig.legend(handles=h, loc="lower center", ncol=len(h), fontsize=7, frameon=False)
+
+
 def plot_ridge_overlay(path, base, ridge_mask, size, ridges, title="", metrics=None, ridges_l2=None):
     """One base: lattice ridge sites (grey squares), exact l1 ridges (red), l2 (blue dotted), perimeter black."""
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(5, 5))
+    fig, ax = plt.subplots(figsize=(5.6, 5.6))
     _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics, ridges_l2)
+    _ridge_legend(fig, plt, [{"ridge_mask": ridge_mask, "ridges_l2": ridges_l2}])
     _finish(plt, fig, path)
 
 
@@ -107,11 +126,12 @@ def plot_ridge_panels(path, panels, suptitle=""):
     """Several bases side by side; ``panels`` is a list of dicts with the arguments of one panel."""
     plt = _plt()
     n = len(panels)
-    fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.6))
+    fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.9))
     for ax, p, letter in zip(np.atleast_1d(axes), panels, "abcdefgh"):
         _draw_ridge_panel(ax, p["base"], p["ridge_mask"], p["size"], p["ridges"], f"({letter}) {p['title']}",
                           p.get("metrics"), p.get("ridges_l2"), p.get("height"), p.get("zoom"),
                           p.get("site_color", _LATTICE_GREY))
+    _ridge_legend(fig, plt, panels)
     _finish(plt, fig, path, suptitle)
 
 
@@ -122,11 +142,18 @@ def plot_height_difference(path, base, comparison, size, title=""):
     ext = (0, comparison["mask"].shape[0] / size, 0, comparison["mask"].shape[1] / size)
     for ax, key, label in zip(axes, ("delta_l1", "delta_l2"), ("h - z_c L d_1", "h - z_c L d_2")):
         d = comparison[key]
-        im = ax.imshow(np.ma.masked_invalid(d.T), origin="lower", extent=ext, cmap="magma", interpolation="nearest")
+        # A light colour map (low values pale) so the black perimeter shows on every site.
+        im = ax.imshow(np.ma.masked_invalid(d.T), origin="lower", extent=ext, cmap="YlOrBr", interpolation="nearest")
         _perimeter(ax, base, lw=0.8)
         _square_axes(ax)
+        ax.set_facecolor("0.8")
         ax.set_title(f"{label} (grains), max {np.nanmax(np.abs(d)):.2f}", fontsize=9)
         fig.colorbar(im, ax=ax, shrink=0.8)
+    from matplotlib.patches import Patch
+
+    fig.legend(handles=[Patch(facecolor="0.8", label="off the base"), plt.Line2D([], [], color="k", lw=0.8,
+                                                                                 label="perimeter")],
+               loc="lower center", ncol=2, fontsize=7, frameon=False)
     _finish(plt, fig, path, title)
 
 
@@ -209,6 +236,15 @@ def plot_binary(path, base, example, size, title=""):
     y = (example["section_row"] + 0.5) / size
     axes[0].axhline(y, color="tab:blue", lw=0.6)
     axes[0].set_title("top view: species 1 brown (z11=5, z12=4), species 2 white (z21=z22=3)", fontsize=7)
+    from matplotlib.patches import Patch
+
+    fig.legend(handles=[Patch(facecolor="saddlebrown", label="species 1 (top view: on top)"),
+                        Patch(facecolor="white", edgecolor="0.5", lw=0.5, label="species 2"),
+                        Patch(facecolor="0.85", label="bare base (no grain)"),
+                        Patch(facecolor="0.3", label="off the base / empty"),
+                        plt.Line2D([], [], color="k", lw=0.8, label="perimeter"),
+                        plt.Line2D([], [], color="tab:blue", lw=0.6, label="row of the section")],
+               loc="lower center", ncol=6, fontsize=7, frameon=False)
     sec = example["section"].astype(float)
     simg = np.where(sec == 0, np.nan, np.where(sec == 1, 2, 0))
     axes[1].imshow(np.ma.masked_invalid(simg.T), origin="lower", aspect="auto", cmap=cmap, vmin=0, vmax=2,
@@ -224,18 +260,39 @@ def plot_binary(path, base, example, size, title=""):
 
 
 def plot_convergence(path, rows, title=""):
-    """Error against wall time of the continuum methods (log-log), one line per method."""
+    """L-infinity error against solve time, one panel per study, one line per method (log-log).
+
+    ``rows`` are :func:`continuum.convergence.convergence_study` rows of every study, each with
+    ``base`` and ``mesh`` added (a study is one ``(base, norm, mesh)``; missing keys count as one
+    study). Times exclude compilation (the study warms every method up first). Each point is
+    labelled with its mesh size h at the first and last level.
+    """
     plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    studies = list(dict.fromkeys((r.get("base", ""), r["norm"], r.get("mesh", "gmsh")) for r in rows))
     methods = sorted({r["method"] for r in rows})
-    for m in methods:
-        rr = [r for r in rows if r["method"] == m]
-        axes[0].loglog([r["seconds"] for r in rr], [r["linf"] for r in rr], "o-", ms=3, label=m)
-        axes[1].loglog([r["h"] for r in rr], [r["linf"] for r in rr], "o-", ms=3, label=m)
-    axes[0].set_xlabel("solve time (s)", fontsize=8)
-    axes[1].set_xlabel("mesh size h", fontsize=8)
-    for ax in axes:
-        ax.set_ylabel("L-infinity error of h", fontsize=8)
-        ax.tick_params(labelsize=7)
-    axes[0].legend(fontsize=7)
+    colours = {m: f"C{i}" for i, m in enumerate(methods)}
+    ncol = min(4, len(studies))
+    nrow = -(-len(studies) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.3 * ncol, 2.9 * nrow), squeeze=False)
+    for ax, (base, norm, mesh) in zip(axes.ravel(), studies):
+        sel = [r for r in rows if (r.get("base", ""), r["norm"], r.get("mesh", "gmsh")) == (base, norm, mesh)]
+        for m in methods:
+            rr = sorted((r for r in sel if r["method"] == m), key=lambda r: -r["h"])
+            if not rr:
+                continue
+            t = [max(r.get("solve_seconds", r.get("seconds")), 1e-6) for r in rr]
+            ax.loglog(t, [r["linf"] for r in rr], "o-", ms=3, color=colours[m], label=m)
+            for r, x in ((rr[0], t[0]), (rr[-1], t[-1])):
+                ax.annotate(f"h={r['h']:.3g}", (x, r["linf"]), fontsize=5, xytext=(2, 2), textcoords="offset points")
+        ax.set_title(f"{base} {norm}, {mesh} mesh".strip(), fontsize=8)
+        ax.tick_params(which="both", labelsize=6)
+        ax.grid(True, which="both", alpha=0.3)
+    for ax in axes.ravel()[len(studies):]:
+        ax.set_visible(False)
+    for ax in axes[-1, :]:
+        ax.set_xlabel("solve time (s), compilation excluded", fontsize=7)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("linf error of h", fontsize=7)
+    fig.legend(handles=[plt.Line2D([], [], color=colours[m], marker="o", ms=3, label=m) for m in methods],
+               loc="lower center", ncol=len(methods), fontsize=7, frameon=False)
     _finish(plt, fig, path, title)

@@ -64,7 +64,8 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
     -------
     list of dict
         ``solve_seconds`` is the solve time (meshing, error measurement and compilation excluded:
-        :func:`continuum.warmup.warm_up` runs each method once, untimed, on a tiny mesh first). ``linf`` and
+        :func:`continuum.warmup.warm_up` runs each method once, untimed, on a tiny mesh first;
+        a solve under :data:`FAST_SOLVE` seconds is repeated and the fastest of :data:`REPEATS` counts). ``linf`` and
         ``linf_nodes`` are defined in :mod:`continuum.fem_error`.
     """
     base = as_base(base)
@@ -120,9 +121,7 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
                           f"> {max_nodes[method]})", file=sys.stderr, flush=True)
                 continue
             warm_up(method, norm)  # compilation is not part of the timing
-            t0 = time.perf_counter()
-            sol = solve(msh, norm, k, method)
-            seconds = time.perf_counter() - t0
+            sol, seconds = _timed_solve(solve, msh, norm, k, method)
             err = fem_errors(sol, base)
             rh = float("nan")
             if ridges:
@@ -134,6 +133,23 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
                 print(f"  level {level + 1}/{levels} h={h:.4g} {method}: {sol.nodes} nodes, "
                       f"linf {err['linf']:.3g}, {seconds:.2f} s", file=sys.stderr, flush=True)
     return rows
+
+
+#: Solves faster than this are repeated (up to :data:`REPEATS` times in all) and the fastest
+#: counts: on a shared machine a 1 ms solve was measured anywhere between 1.2 and 13.6 ms.
+FAST_SOLVE = 0.05
+REPEATS = 5
+
+
+def _timed_solve(solve, msh, norm, k, method):
+    best, sol = float("inf"), None
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        sol = solve(msh, norm, k, method)
+        best = min(best, time.perf_counter() - t0)
+        if best >= FAST_SOLVE:
+            break
+    return sol, best
 
 
 def fitted_orders(rows, x: str = "h") -> dict:

@@ -4,6 +4,7 @@ from meshes.base import Base, IntegerForm
 from meshes.coerce import as_base, as_trimesh
 from meshes.dimension import box_count, box_counting_dimension
 from meshes.errors import GeometryError, InputError
+from meshes.export import base_to_geojson, write_base
 from meshes.families import convex, disk, koch, koch_quadratic, lshape, minkowski, rect, square, vicsek
 from meshes.fileio import load_base
 from meshes.generator import generator_similarity_dimension, iterate_generator, koch_base
@@ -22,6 +23,7 @@ __all__ = [
     "MAX_VERTICES",
     "as_base",
     "as_trimesh",
+    "base_to_geojson",
     "box_count",
     "box_counting_dimension",
     "convex",
@@ -45,4 +47,5 @@ __all__ = [
     "rect",
     "square",
     "vicsek",
+    "write_base",
 ]

@@ -31,7 +31,7 @@ def test_bases_show_prints_and_draws(tmp_path, capsys):
     [
         (["bases", "show", "koch-quadratic:2"], "sandpile bases show: error: koch-quadratic:2 is not a simple polygon"),
         (["bases", "show", "nope"], "unknown family 'nope'"),
-        (["bases", "show", "square", "--out", "x.jpg"], "expected a .png file name"),
+        (["bases", "show", "square", "--out", "x.jpg"], "expected a file name ending in .png, .svg, .pdf"),
     ],
 )
 def test_bases_show_bad_input(argv, message, capsys):

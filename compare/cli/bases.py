@@ -8,6 +8,11 @@ from pathlib import Path
 
 from compare.cli._args import output_file
 from compare.outputs import check_out_file
+from compare.views import FORMATS
+from meshes.export import BASE_FORMATS
+
+#: What ``bases show --out`` writes: a picture, or the polygon itself.
+_SUFFIXES = FORMATS + BASE_FORMATS
 
 __all__ = ["register", "run"]
 
@@ -20,11 +25,13 @@ def register(subparsers) -> None:
                         description="Every base family with its spec syntax (SPEC of every other command) "
                         "and an example.")
     ls.set_defaults(func=run)
-    sh = sub.add_parser("show", help="print a base's numbers; draw it with --out",
+    sh = sub.add_parser("show", help="print a base's numbers; draw or export it with --out",
                         description="Print vertex counts, area, perimeter, reflex corners and dimensions; with "
-                        "--out draw the polygon with its reflex corners marked.")
+                        "--out X.png|.svg|.pdf draw the polygon with its reflex corners marked, with "
+                        "--out X.geojson|.wkt export the polygon (base units; 'file:X' reads it back).")
     sh.add_argument("spec", metavar="SPEC", help="the base, e.g. vicsek:3, minkowski:2, koch-quadratic:3:1/4, file:PATH")
-    sh.add_argument("--out", metavar="PNG", help="write a picture of the base here")
+    sh.add_argument("--out", metavar="FILE",
+                    help="a picture (.png, .svg, .pdf) or the polygon (.geojson, .wkt) of the base")
     sh.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     sh.set_defaults(func=run)
 
@@ -75,9 +82,9 @@ def _draw(base, out: Path) -> None:
     ax.set_title(f"{base.name}: {base.n_vertices} vertices, area {base.area:.4g}{dim}", fontsize=10)
     ax.tick_params(labelsize=8)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.{os.getpid()}.partial.png")
+    tmp = out.with_name(f".{out.name}.{os.getpid()}.partial")
     try:
-        fig.savefig(tmp)
+        fig.savefig(tmp, format=out.suffix.lower()[1:])
         os.replace(tmp, out)
     finally:
         tmp.unlink(missing_ok=True)
@@ -93,18 +100,22 @@ def run(args) -> int:
         return 0
     out = Path(args.out) if args.out else None
     if out is not None:  # checked before anything is printed
-        if out.suffix.lower() != ".png":
-            raise meshes.InputError(f"--out {args.out!r}: expected a .png file name")
+        if out.suffix.lower() not in _SUFFIXES:
+            raise meshes.InputError(f"--out {args.out!r}: expected a file name ending in {', '.join(_SUFFIXES)}")
         if out.is_dir():
             raise meshes.InputError(f"--out {args.out!r} is a folder")
         try:
-            output_file(".png")(args.out)  # not below an existing file
+            output_file(out.suffix.lower())(args.out)  # not below an existing file
         except argparse.ArgumentTypeError as exc:
             raise meshes.InputError(f"--out: {exc}") from None
         check_out_file(out, args.overwrite)  # someone's file of that name is never replaced silently
     base = meshes.parse_base(args.spec)
     print("\n".join(_describe(base)))
-    if out is not None:
+    if out is not None and out.suffix.lower() in BASE_FORMATS:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        meshes.write_base(base, out)
+        print(f"polygon         {out} (base units, not WGS84)")
+    elif out is not None:
         _draw(base, out)
         print(f"picture         {out}")
     return 0

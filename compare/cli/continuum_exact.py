@@ -2,7 +2,8 @@
 
 Writes DIR/fields.npz (``x``, ``y`` and ``distance[i, j]`` at ``(x[i], y[j])``, the centres
 of an N x N grid over the unit square, NaN off the base), DIR/ridges.geojson (the exact ridge
-network with its junctions, end points and the valleys) and DIR/summary.json.
+network with its junctions, end points and the valleys), DIR/distance.png (the distance, the ridges, the perimeter) and
+DIR/summary.json.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ def _min_angle(s: str) -> float:
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "exact", help="exact distance on a grid and the exact ridge network; writes DIR/fields.npz, ridges.geojson",
+        "exact", help="exact distance on a grid and the exact ridge network; writes DIR/fields.npz, ridges.geojson, distance.png",
         description="Sample the exact boundary distance (closed form per segment) at the centres of an N x N grid "
         "over the unit square and write the exact ridge network (l2: segment Voronoi diagram; l1: concave kinks).")
     p.add_argument("spec", metavar="SPEC",
@@ -70,6 +71,7 @@ def run(args) -> int:
 
     import meshes
     from compare.outputs import atomic_dir, write_json
+    from compare.views import plot_distance
     from continuum.exact_distance import exact_distance
     from continuum.exact_ridges import exact_ridges
     from continuum.geojson import network_nodes, write_geojson
@@ -96,6 +98,8 @@ def run(args) -> int:
     junctions, endpoints = network_nodes(ridges)
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         np.savez_compressed(tmp / "fields.npz", x=c, y=c, distance=d)
+        plot_distance(tmp / "distance.png", base, c, c, d, ridges,
+                      f"{base.name}: exact {args.norm} distance on a {n}x{n} grid, exact ridges")
         write_geojson(tmp / "ridges.geojson", ridges, k=args.k, valleys=vs,
                       properties={"base": base.name, "norm": args.norm, "k": args.k})
         write_json(tmp / "summary.json", {

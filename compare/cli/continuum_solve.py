@@ -22,7 +22,7 @@ def add_fem_options(p) -> None:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("solve", help="solve on a Gmsh mesh; writes DIR/solution.vtu, ridges.geojson, metrics.json",
+    p = subparsers.add_parser("solve", help="solve on a Gmsh mesh; writes DIR/solution.vtu, ridges.geojson, metrics.json, pile.png",
                               description="Mesh the base, solve the critical-slope pile, extract ridges, and "
                               "measure errors against the exact distance.")
     add_fem_options(p)
@@ -43,6 +43,7 @@ def run(args) -> int:
 
     import meshes
     from compare.outputs import atomic_dir, write_json
+    from compare.views import plot_pile
     from continuum.fem_error import fem_errors, ridge_hausdorff, slope_summary
     from continuum.fem_ridges import fem_ridges
     from continuum.io import write_ridges_geojson, write_solution_vtu
@@ -82,6 +83,8 @@ def run(args) -> int:
         write_solution_vtu(tmp / "solution.vtu", sol, error=nodal_error)
         write_ridges_geojson(tmp / "ridges.geojson", ridges, {"spec": args.spec, "norm": args.norm, "k": args.k})
         write_json(tmp / "metrics.json", metrics)
+        plot_pile(tmp / "pile.png", sol, base, ridges, f"{args.spec}: {sol.method}, {args.norm}, h = {args.h:g}: heights, "
+                  f"FEM ridges (> {args.angle:g} deg), mesh; linf {err['linf']:.2e}")
     print(f"continuum solve: linf {err['linf']:.3e}, l2 {err['l2']:.3e}, ridge Hausdorff {rh:.3e} -> {args.out}",
           file=sys.stderr)
     return 0 if np.isfinite(err["linf"]) else 1

@@ -63,33 +63,6 @@ def register(subparsers) -> None:
     f.set_defaults(func=run)
 
 
-def _plot(path, height, mask, top_species, title):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-    from matplotlib.colors import ListedColormap
-
-    fig, ax = plt.subplots(figsize=(6, 6), dpi=120)
-    ext = (0, mask.shape[0] / max(mask.shape), 0, mask.shape[1] / max(mask.shape))
-    if top_species is None:
-        im = ax.imshow(np.ma.masked_where(~mask, height).T, origin="lower", extent=ext, cmap="viridis",
-                       interpolation="nearest")
-        fig.colorbar(im, ax=ax, shrink=0.8, label="height (grains)")
-    else:
-        # Off base grey, bare base white, species 1 dark, species 2 light (as in the paper's Fig. 6).
-        code = np.where(mask, top_species.astype(int) + 1, 0)
-        ax.imshow(code.T, origin="lower", extent=ext, interpolation="nearest", vmin=0, vmax=3,
-                  cmap=ListedColormap(["0.75", "white", "#5b3a1a", "#f0e0b0"]))
-    ax.set_title(title, fontsize=9)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-
-
 def run(args) -> int:
     import os
     from pathlib import Path
@@ -98,6 +71,7 @@ def run(args) -> int:
 
     import lattice
     from compare.outputs import atomic_dir, project_version, write_json
+    from compare.views import plot_top
     from meshes import parse_base
     from meshes.errors import InputError
 
@@ -127,7 +101,7 @@ def run(args) -> int:
         with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
             np.savez_compressed(tmp / "fields.npz", height=h, mask=mask)
             write_json(tmp / "metrics.json", metrics)
-            _plot(tmp / "top.png", h, mask, None, f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
+            plot_top(tmp / "top.png", base, h, mask, None, f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
         print(f"lattice full {args.spec}: volume {metrics['volume']}, max height {metrics['max_height']} -> {args.out}")
         return 0
 
@@ -175,7 +149,7 @@ def run(args) -> int:
         np.savez_compressed(tmp / "fields.npz", **fields)
         write_json(tmp / "metrics.json", metrics)
         zdesc = f"z={args.z}, mix={args.mix}" if args.species == 2 else f"z_c={args.zc}"
-        _plot(tmp / "top.png", res.height, res.mask, res.top_species,
+        plot_top(tmp / "top.png", base, res.height, res.mask, res.top_species,
               f"{args.spec}, L={args.size}, {zdesc}, {args.source}, {args.move}, {res.grains_dropped} grains")
     if ckpt.exists():
         os.remove(ckpt)
