@@ -5,7 +5,8 @@ from continuum.exact_distance import NORMS, SegmentIndex, exact_distance, neares
 from continuum.exact_ridges import Feature, Ridge, exact_ridges
 from continuum.fem_error import fem_errors
 from continuum.fem_ridges import FemRidges, fem_ridges
-from continuum.geojson import ridges_to_geojson
+from continuum.geojson import ridges_to_geojson, write_geojson
+from continuum.io import read_solution_vtu, write_pvd, write_ridges_geojson, write_solution_vtu
 from continuum.p1 import P1Mesh
 from continuum.solve import FemSolution, solve
 from continuum.valley_lines import ValleyLine, axis_crests, l1_valleys
@@ -29,7 +30,12 @@ __all__ = [
     "fem_ridges",
     "l1_valleys",
     "nearest_segment",
+    "read_solution_vtu",
     "ridges_to_geojson",
     "solve",
     "valleys",
+    "write_geojson",
+    "write_pvd",
+    "write_ridges_geojson",
+    "write_solution_vtu",
 ]

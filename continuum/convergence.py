@@ -21,7 +21,7 @@ MESHES = ("gmsh", "gmsh-valleys", "gmsh-kinks", "grid")
 def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscosity"), levels: int = 5,
                       h0: float = 0.1, refine: bool = False, k: float = 1.0, angle: float = 30.0,
                       ridges: bool = True, progress: bool = False, mesher=None,
-                      max_nodes: dict | None = None, mesh: str = "gmsh") -> list[dict]:
+                      max_nodes: dict | None = None, mesh: str = "gmsh", on_solve=None) -> list[dict]:
     """Rows of :data:`COLUMNS` for every method on meshes of size ``h0 / 2**level``.
 
     Parameters
@@ -59,6 +59,9 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
         with ``n0`` the smallest multiple of the base's denominator for which ``1/n0 <= h0``;
         the rows' ``h`` is then the cell side ``1/n``. Needs an integer, axis-parallel base
         and ``refine=False``.
+    on_solve : callable, optional
+        ``on_solve(level, method, sol)`` after each solve (e.g. to write the level's VTU), so the
+        solutions need not be kept in memory.
 
     Returns
     -------
@@ -122,6 +125,8 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
                 continue
             warm_up(method, norm)  # compilation is not part of the timing
             sol, seconds = _timed_solve(solve, msh, norm, k, method)
+            if on_solve is not None:
+                on_solve(level, method, sol)
             err = fem_errors(sol, base)
             rh = float("nan")
             if ridges:

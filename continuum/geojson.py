@@ -7,6 +7,8 @@ import os
 
 import numpy as np
 
+from meshes.export import UNITS_NOTE
+
 __all__ = ["NODE_TOL", "network_nodes", "ridges_to_geojson", "write_geojson"]
 
 # Ridge ends closer than this are one node of the network: Boost's vertices are exact to
@@ -44,7 +46,8 @@ def ridges_to_geojson(ridges, k: float = 1.0, valleys=(), properties: dict | Non
     features as ``[kind, index]``), ``heights`` (:math:`k\\,d` at its vertices), ``length``
     and ``max_angle`` (largest turning angle of :math:`\\nabla d`, radians). Junctions and end
     points are ``Point`` features of kind ``"junction"`` / ``"endpoint"``; each valley is a
-    ``Point`` of kind ``"valley"`` with its ``vertex``, ``opening`` and ``bisector``.
+    ``Point`` of kind ``"valley"`` with its ``vertex``, ``opening`` and ``bisector``. The
+    collection's properties carry ``units`` (base units, not WGS84) and ``crs`` (None).
     """
     feats = []
     for i, r in enumerate(ridges):
@@ -66,7 +69,8 @@ def ridges_to_geojson(ridges, k: float = 1.0, valleys=(), properties: dict | Non
         feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": v.point.tolist()},
                       "properties": {"kind": "valley", "vertex": v.vertex, "opening": v.opening,
                                      "bisector": v.bisector.tolist()}})
-    return {"type": "FeatureCollection", "features": feats, "properties": dict(properties or {})}
+    return {"type": "FeatureCollection", "features": feats,
+            "properties": {"units": UNITS_NOTE, "crs": None, **dict(properties or {})}}
 
 
 def write_geojson(path: str | os.PathLike, ridges, k: float = 1.0, valleys=(), properties: dict | None = None) -> None:

@@ -1,4 +1,5 @@
-"""Files of a FEM pile: nodal h and element gradients as VTU (meshio, opens in ParaView), ridges as GeoJSON."""
+"""Files of a FEM pile: nodal h and element gradients as VTU (meshio, opens in ParaView), series of them
+as a PVD collection, ridges as GeoJSON (base units, not WGS84)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,9 @@ import os
 
 import numpy as np
 
-__all__ = ["read_solution_vtu", "write_ridges_geojson", "write_solution_vtu"]
+from meshes.export import UNITS_NOTE
+
+__all__ = ["read_solution_vtu", "write_pvd", "write_ridges_geojson", "write_solution_vtu"]
 
 
 def write_solution_vtu(path: str | os.PathLike, sol, error: np.ndarray | None = None) -> None:
@@ -38,7 +41,7 @@ def write_ridges_geojson(path: str | os.PathLike, ridges, properties: dict | Non
 
     Each polyline is a ``LineString`` with property ``heights``; junctions and end points are
     ``Point`` features with ``kind`` ``"junction"`` / ``"endpoint"``. Coordinates are the base's
-    normalised ones (no CRS).
+    normalised ones; the collection's properties say so (``units``, ``crs`` None).
     """
     feats = []
     for i, r in enumerate(ridges.ridges):
@@ -49,7 +52,26 @@ def write_ridges_geojson(path: str | os.PathLike, ridges, properties: dict | Non
         for q in pts:
             feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": q.tolist()},
                           "properties": {"kind": kind}})
-    doc = {"type": "FeatureCollection", "features": feats, "properties": dict(properties or {})}
+    doc = {"type": "FeatureCollection", "features": feats,
+           "properties": {"units": UNITS_NOTE, "crs": None, **dict(properties or {})}}
     with open(path, "w") as fh:
         json.dump(doc, fh)
         fh.write("\n")
+
+
+def write_pvd(path: str | os.PathLike, datasets) -> None:
+    """Write a ParaView collection (``.pvd``) of VTK files, e.g. the levels of a convergence study.
+
+    ``datasets``: ``(timestep, part, file)`` triples, ``file`` relative to the ``.pvd``'s folder;
+    ParaView shows one timestep at a time (the level, the refinement step) and the parts of a
+    timestep together (one per method).
+    """
+    from xml.sax.saxutils import quoteattr
+
+    lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
+             "  <Collection>"]
+    for step, part, file in datasets:
+        lines.append(f'    <DataSet timestep="{step}" group="" part="{int(part)}" file={quoteattr(str(file))}/>')
+    lines += ["  </Collection>", "</VTKFile>", ""]
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines))

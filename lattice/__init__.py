@@ -6,6 +6,7 @@ from lattice.masks import as_mask
 from lattice.raster import rasterise
 from lattice.result import LatticeResult, perimeter_sinks
 from lattice.sources import center_site, parse_source
+from lattice.vtk import write_vti
 
 __all__ = [
     "LatticeResult",
@@ -19,4 +20,5 @@ __all__ = [
     "rasterise",
     "run",
     "run_binary",
+    "write_vti",
 ]

@@ -40,7 +40,7 @@ def _h0(s: str) -> float:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("convergence", help="halve h level by level; writes DIR/convergence.csv, .md, .png",
+    p = subparsers.add_parser("convergence", help="halve h level by level; writes DIR/convergence.csv, .md, .png, levels.pvd",
                               description="Halve h level by level and measure L-infinity, L2 and ridge errors "
                               "against the exact references, and wall time, for every method.")
     add_fem_options(p)
@@ -67,6 +67,7 @@ def run(args) -> int:
     import meshes
     from compare.outputs import atomic_dir, write_json
     from continuum.convergence import COLUMNS, convergence_study, fitted_orders, markdown_table, plot_error_vs_time
+    from continuum.io import write_pvd, write_solution_vtu
     from meshes.errors import InputError
 
     from continuum.solve import METHODS
@@ -81,13 +82,23 @@ def run(args) -> int:
         raise InputError(f"--mesh grid needs a base with an integer form and axis-parallel edges; {base.name} is not one")
     print(f"continuum convergence: {base.name}, {args.norm}, {', '.join(args.method)}, {args.levels} levels",
           file=sys.stderr, flush=True)
-    rows = convergence_study(base, args.norm, args.method, args.levels, args.h0, args.refine, args.k,
-                             args.angle, progress=True, max_nodes={"lp": args.lp_max_nodes}, mesh=args.mesh)
     title = f"{args.spec}, norm {args.norm}, k = {args.k:g}" + (", refined at reflex corners" if args.refine else "")
     title += {"grid": ", grid mesh (cells cut by both diagonals)",
               "gmsh-valleys": ", l1 valleys embedded as mesh edges",
               "gmsh-kinks": ", l1 valleys and axis-parallel crests embedded as mesh edges"}.get(args.mesh, "")
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
+        (tmp / "levels").mkdir()
+        series = []
+
+        def keep(level, method, sol):  # each level's pile as VTU, collected in levels.pvd
+            name = f"levels/{method}_{level}.vtu"
+            write_solution_vtu(tmp / name, sol)
+            series.append((level, args.method.index(method), name))
+
+        rows = convergence_study(base, args.norm, args.method, args.levels, args.h0, args.refine, args.k,
+                                 args.angle, progress=True, max_nodes={"lp": args.lp_max_nodes}, mesh=args.mesh,
+                                 on_solve=keep)
+        write_pvd(tmp / "levels.pvd", series)
         with open(tmp / "convergence.csv", "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=COLUMNS)
             w.writeheader()

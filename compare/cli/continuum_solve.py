@@ -46,7 +46,7 @@ def run(args) -> int:
     from compare.views import plot_pile
     from continuum.fem_error import fem_errors, ridge_hausdorff, slope_summary
     from continuum.fem_ridges import fem_ridges
-    from continuum.io import write_ridges_geojson, write_solution_vtu
+    from continuum.io import write_pvd, write_ridges_geojson, write_solution_vtu
     from continuum.solve import solve
     from continuum.warmup import warm_up
 
@@ -61,10 +61,12 @@ def run(args) -> int:
     t_mesh = time.perf_counter() - t0
     warm_up(args.method, args.norm)  # solve_seconds excludes numba compilation
     sol = solve(mesh, args.norm, args.k, args.method)
+    steps = [sol]
     if args.adapt:
         from continuum.adapt import adapt
 
-        sol = adapt(sol, steps=args.adapt)[-1]
+        steps = adapt(sol, steps=args.adapt)
+        sol = steps[-1]
     print(f"continuum solve: {sol.method} on {sol.nodes} nodes in {sol.seconds:.2f} s", file=sys.stderr, flush=True)
     err = fem_errors(sol, base)
     ridges = fem_ridges(sol, args.angle)
@@ -81,6 +83,11 @@ def run(args) -> int:
     metrics["seconds"] = time.perf_counter() - t_command
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         write_solution_vtu(tmp / "solution.vtu", sol, error=nodal_error)
+        if args.adapt:  # every refinement step, as a series ParaView steps through
+            (tmp / "adapt").mkdir()
+            for n, s in enumerate(steps):
+                write_solution_vtu(tmp / f"adapt/step_{n}.vtu", s)
+            write_pvd(tmp / "adapt.pvd", [(n, 0, f"adapt/step_{n}.vtu") for n in range(len(steps))])
         write_ridges_geojson(tmp / "ridges.geojson", ridges, {"spec": args.spec, "norm": args.norm, "k": args.k})
         write_json(tmp / "metrics.json", metrics)
         plot_pile(tmp / "pile.png", sol, base, ridges, f"{args.spec}: {sol.method}, {args.norm}, h = {args.h:g}: heights, "

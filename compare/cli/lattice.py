@@ -24,7 +24,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("lattice", help="the rolling-grain lattice automaton",
                               description="The rolling-grain automaton (run) and its exact largest pile (full).")
     sub = p.add_subparsers(dest="lattice_command", required=True, parser_class=type(p), metavar="{run,full}")
-    r = sub.add_parser("run", help="run the automaton; writes DIR/fields.npz, DIR/metrics.json, DIR/top.png",
+    r = sub.add_parser("run", help="run the automaton; writes DIR/fields.npz, fields.vti, metrics.json, top.png",
                        description="Drop grains and roll them. Progress on stderr. A run killed before it "
                        "finishes resumes from DIR.checkpoint.npz when started again with the same options.")
     _common(r)
@@ -53,7 +53,7 @@ def register(subparsers) -> None:
                    help="save DIR.checkpoint.npz every T seconds (default 60)")
     r.add_argument("--quiet", action="store_true", help="no progress line")
     r.set_defaults(func=run)
-    f = sub.add_parser("full", help="the exact largest stable pile; writes DIR/fields.npz, metrics.json, top.png",
+    f = sub.add_parser("full", help="the exact largest stable pile; writes DIR/fields.npz, fields.vti, metrics.json, top.png",
                        description="The largest stable pile, z_c x the taxicab distance to the nearest sink "
                        "(8 neighbours: steps z_c and floor(z_c sqrt 2)), in O(sites); no randomness. "
                        "DIR/fields.npz holds height and mask.")
@@ -72,6 +72,7 @@ def run(args) -> int:
     import lattice
     from compare.outputs import atomic_dir, project_version, write_json
     from compare.views import plot_top
+    from lattice.vtk import fields_of, write_vti
     from meshes import parse_base
     from meshes.errors import InputError
 
@@ -100,6 +101,7 @@ def run(args) -> int:
         }
         with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
             np.savez_compressed(tmp / "fields.npz", height=h, mask=mask)
+            write_vti(tmp / "fields.vti", fields_of(h, mask), 1.0 / args.size, (-1.0 / args.size,) * 2)
             write_json(tmp / "metrics.json", metrics)
             plot_top(tmp / "top.png", base, h, mask, None, f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
         print(f"lattice full {args.spec}: volume {metrics['volume']}, max height {metrics['max_height']} -> {args.out}")
@@ -147,6 +149,8 @@ def run(args) -> int:
             # The stratification across the middle row of the lattice (0 = empty, else species).
             fields["section_middle_row"] = res.section(res.height.shape[1] // 2)
         np.savez_compressed(tmp / "fields.npz", **fields)
+        write_vti(tmp / "fields.vti", fields_of(res.height, res.mask, res.outflow, res.top_species), 1.0 / args.size,
+                  (-1.0 / args.size,) * 2)
         write_json(tmp / "metrics.json", metrics)
         zdesc = f"z={args.z}, mix={args.mix}" if args.species == 2 else f"z_c={args.zc}"
         plot_top(tmp / "top.png", base, res.height, res.mask, res.top_species,
