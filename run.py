@@ -3,10 +3,11 @@
     python3 run.py reproduce [--quick] [--out DIR]   # the main job (sandpile reproduce)
     python3 run.py test [PYTEST ARGS]                 # the whole test suite
     python3 run.py sandpile ARGS...                   # any CLI command
+    python3 run.py bench NAME [ARGS]                  # benchmarks/bench_NAME.py with the project's Python
 
 The first call creates ``.venv`` beside this file and installs the project with its
 test extra into it; later calls reinstall only when ``pyproject.toml`` changed.
-``reproduce`` and ``sandpile`` work in the current folder (``out/reproduce`` lands there).
+``reproduce``, ``sandpile`` and ``bench`` work in the current folder (``out/reproduce`` lands there).
 """
 
 import hashlib
@@ -43,13 +44,20 @@ def ensure_env() -> None:
 
 
 def main(argv: list[str]) -> int:
-    if not argv or argv[0] not in {"reproduce", "test", "sandpile"}:
+    if not argv or argv[0] not in {"reproduce", "test", "sandpile", "bench"}:
         print(__doc__, file=sys.stderr if argv else sys.stdout)  # an unknown command is an error
         return 2
+    if argv[0] == "bench":  # checked before any set-up: a typo costs nothing
+        names = sorted(p.stem[len("bench_"):] for p in (ROOT / "benchmarks").glob("bench_*.py"))
+        if len(argv) < 2 or argv[1] not in names:
+            print(f"run.py bench: expected one of {', '.join(names)}", file=sys.stderr)
+            return 2
     ensure_env()
     cmd, rest = argv[0], argv[1:]
     if cmd == "test":
         args = [str(PYTHON), "-m", "pytest", *rest]
+    elif cmd == "bench":
+        args = [str(PYTHON), str(ROOT / "benchmarks" / f"bench_{rest[0]}.py"), *rest[1:]]
     elif cmd == "reproduce":
         args = [str(BIN / "sandpile"), "reproduce", *rest]
     else:

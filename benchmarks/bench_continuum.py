@@ -1,6 +1,6 @@
 """Speed against error: the FEM routes beside scikit-fmm (fast marching, orders 1 and 2) on one base.
 
-    python benchmarks/bench_continuum.py [SPEC] [--norm l2] [--levels 5] [--h0 0.05] [--out DIR]
+    python3 run.py bench continuum [SPEC] [--norm l2] [--levels 5] [--h0 0.05] [--out DIR]
 
 Every error is the L-infinity error of the distance against ``continuum.exact_distance``,
 measured at the method's own sample points inside the base: nodes, edge midpoints and

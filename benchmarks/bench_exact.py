@@ -1,4 +1,4 @@
-"""Speed and accuracy of the exact references (run by hand: ``python benchmarks/bench_exact.py``).
+"""Speed and accuracy of the exact references (run by hand: ``python3 run.py bench exact``).
 
 * ``exact_distance``: 1e6 uniform points in the unit square against minkowski:3, in each norm,
   on one thread and on all threads, beside brute force (every point against every segment)

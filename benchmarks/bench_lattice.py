@@ -1,7 +1,7 @@
 """Grain moves per second of the rolling-grain kernel (one core).
 
 The reference case of issue 3: minkowski:2 at L = 160, z_c = 2, down-side, centre source,
-4e6 grains. Run: ``python benchmarks/bench_lattice.py [--grains G] [--binary] [--neighbours 8]``.
+4e6 grains. Run: ``python3 run.py bench lattice [--grains G] [--binary] [--neighbours 8]``.
 The first (compiling) call is excluded: a 1000-grain warm-up runs first.
 """
 

@@ -1,6 +1,6 @@
 """Time Gmsh meshing of minkowski:3 (1756 boundary vertices) at h = 0.005, uniform and corner-refined.
 
-Run: ``.venv/bin/python benchmarks/bench_mesh.py`` (bypasses the cache; one run each, the
+Run: ``python3 run.py bench mesh`` (bypasses the cache; one run each, the
 machine is shared, so read the times as +-20 %).
 """
 

@@ -1,6 +1,6 @@
 """Load check of the sweep runner: >= 200 small lattice tasks on a local cluster, worker memory.
 
-    python benchmarks/bench_sweep_load.py [--tasks 240] [--workers 2] [--rounds 4] [--size 27]
+    python3 run.py bench sweep_load [--tasks 240] [--workers 2] [--rounds 4] [--size 27]
 
 The tasks (vicsek:2 at L = 27, z_c = 1..3, many seeds) run in ``--rounds`` successive sweeps
 on one cluster; after each round the script prints every worker's resident set size (RSS,

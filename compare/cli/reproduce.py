@@ -10,8 +10,8 @@ __all__ = ["register", "run"]
 def register(subparsers) -> None:
     p = subparsers.add_parser("reproduce", help="reproduce and extend the paper: figures and report.md",
                               description="The paper's figures and every agreement number with its tolerance "
-                              "in one folder: DIR/report.md (open it first), figures, summary.json. About two "
-                              "minutes on 2 cores; --quick under a minute. Progress on stderr.")
+                              "in one folder: DIR/report.md (open it first), figures, summary.json. Measured on 2 "
+                              "cores: 2.3 min alone, 4.6 min shared; --quick 53 s shared. Progress on stderr.")
     p.add_argument("--quick", action="store_true", help="small sizes and fewer seeds, under a minute")
     add_out_dir(p, "output folder, relative to the current folder (default out/reproduce; an earlier "
                 "reproduce output there is replaced)", default="out/reproduce")
