@@ -166,7 +166,8 @@ def plot_outflow(path, comparisons, title=""):
         x = o["edges"][:-1]  # bin b is centred at edges[b] (compare.outflow.bin_centres)
         ax.step(x, o["lattice"], where="mid", color="k", lw=0.8, label="lattice (steady rain)")
         ax.step(x, o["continuum"], where="mid", color=_CONTINUUM, lw=0.8, label="continuum (normal rays, corner atoms)")
-        ax.set_title(f"{name}: correlation {o['outflow_correlation']:.3f}, L1 {o['outflow_l1']:.3f}, "
+        bins = f" (bins 1/{round(1 / o['bin_length'])} base units)" if o.get("bin_length") else ""
+        ax.set_title(f"{name}: correlation {o['outflow_correlation']:.3f}{bins}, L1 {o['outflow_l1']:.3f}, "
                      f"KS {o['outflow_ks']:.3f}", fontsize=8)
         ax.set_ylabel("fraction per bin", fontsize=8)
         ax.tick_params(labelsize=7)

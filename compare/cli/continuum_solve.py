@@ -92,6 +92,7 @@ def run(args) -> int:
         write_json(tmp / "metrics.json", metrics)
         plot_pile(tmp / "pile.png", sol, base, ridges, f"{args.spec}: {sol.method}, {args.norm}, h = {args.h:g}: heights, "
                   f"FEM ridges (> {args.angle:g} deg), mesh; linf {err['linf']:.2e}")
-    print(f"continuum solve: linf {err['linf']:.3e}, l2 {err['l2']:.3e}, ridge Hausdorff {rh:.3e} -> {args.out}",
-          file=sys.stderr)
+    print(f"continuum solve: linf {err['linf']:.3e} (nodes only: linf_nodes {err['linf_nodes']:.3e}), l2 {err['l2']:.3e}, "
+          f"ridge Hausdorff {rh:.3e}; element slope / k: max {metrics['max_slope_over_k']:.3g}, 99th percentile "
+          f"{metrics['p99_slope_over_k']:.3g} (P1 elements cut by a ridge exceed k) -> {args.out}", file=sys.stderr)
     return 0 if np.isfinite(err["linf"]) else 1
