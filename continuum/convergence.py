@@ -21,7 +21,7 @@ MESHES = ("gmsh", "gmsh-valleys", "gmsh-kinks", "grid")
 def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscosity"), levels: int = 5,
                       h0: float = 0.1, refine: bool = False, k: float = 1.0, angle: float = 30.0,
                       ridges: bool = True, progress: bool = False, mesher=None,
-                      max_nodes: dict | None = None, mesh: str = "gmsh") -> list[dict]:
+                      max_nodes: dict | None = None, mesh: str = "gmsh", on_solve=None) -> list[dict]:
     """Rows of :data:`COLUMNS` for every method on meshes of size ``h0 / 2**level``.
 
     Parameters
@@ -59,12 +59,16 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
         with ``n0`` the smallest multiple of the base's denominator for which ``1/n0 <= h0``;
         the rows' ``h`` is then the cell side ``1/n``. Needs an integer, axis-parallel base
         and ``refine=False``.
+    on_solve : callable, optional
+        ``on_solve(level, method, sol)`` after each solve (e.g. to write the level's VTU), so the
+        solutions need not be kept in memory.
 
     Returns
     -------
     list of dict
         ``solve_seconds`` is the solve time (meshing, error measurement and compilation excluded:
-        :func:`continuum.warmup.warm_up` runs each method once, untimed, on a tiny mesh first). ``linf`` and
+        :func:`continuum.warmup.warm_up` runs each method once, untimed, on a tiny mesh first;
+        a solve under :data:`FAST_SOLVE` seconds is repeated and the fastest of :data:`REPEATS` counts). ``linf`` and
         ``linf_nodes`` are defined in :mod:`continuum.fem_error`.
     """
     base = as_base(base)
@@ -120,9 +124,9 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
                           f"> {max_nodes[method]})", file=sys.stderr, flush=True)
                 continue
             warm_up(method, norm)  # compilation is not part of the timing
-            t0 = time.perf_counter()
-            sol = solve(msh, norm, k, method)
-            seconds = time.perf_counter() - t0
+            sol, seconds = _timed_solve(solve, msh, norm, k, method)
+            if on_solve is not None:
+                on_solve(level, method, sol)
             err = fem_errors(sol, base)
             rh = float("nan")
             if ridges:
@@ -134,6 +138,23 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
                 print(f"  level {level + 1}/{levels} h={h:.4g} {method}: {sol.nodes} nodes, "
                       f"linf {err['linf']:.3g}, {seconds:.2f} s", file=sys.stderr, flush=True)
     return rows
+
+
+#: Solves faster than this are repeated (up to :data:`REPEATS` times in all) and the fastest
+#: counts: on a shared machine a 1 ms solve was measured anywhere between 1.2 and 13.6 ms.
+FAST_SOLVE = 0.05
+REPEATS = 5
+
+
+def _timed_solve(solve, msh, norm, k, method):
+    best, sol = float("inf"), None
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        sol = solve(msh, norm, k, method)
+        best = min(best, time.perf_counter() - t0)
+        if best >= FAST_SOLVE:
+            break
+    return sol, best
 
 
 def fitted_orders(rows, x: str = "h") -> dict:

@@ -22,7 +22,7 @@ def add_fem_options(p) -> None:
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("solve", help="solve on a Gmsh mesh; writes DIR/solution.vtu, ridges.geojson, metrics.json",
+    p = subparsers.add_parser("solve", help="solve on a Gmsh mesh; writes DIR/solution.vtu, ridges.geojson, metrics.json, pile.png",
                               description="Mesh the base, solve the critical-slope pile, extract ridges, and "
                               "measure errors against the exact distance.")
     add_fem_options(p)
@@ -69,9 +69,10 @@ def run(args) -> int:
 
     import meshes
     from compare.outputs import atomic_dir, write_json
+    from compare.views import plot_pile
     from continuum.fem_error import fem_errors, ridge_hausdorff, slope_summary
     from continuum.fem_ridges import fem_ridges
-    from continuum.io import write_ridges_geojson, write_solution_vtu
+    from continuum.io import write_pvd, write_ridges_geojson, write_solution_vtu
     from continuum.solve import solve
     from continuum.warmup import warm_up
 
@@ -87,10 +88,12 @@ def run(args) -> int:
     t_mesh = time.perf_counter() - t0
     warm_up(args.method, args.norm)  # solve_seconds excludes numba compilation
     sol = solve(mesh, args.norm, args.k, args.method)
+    steps = [sol]
     if args.adapt:
         from continuum.adapt import adapt
 
-        sol = adapt(sol, steps=args.adapt)[-1]
+        steps = adapt(sol, steps=args.adapt)
+        sol = steps[-1]
     print(f"continuum solve: {sol.method} on {sol.nodes} nodes in {sol.seconds:.2f} s", file=sys.stderr, flush=True)
     err = fem_errors(sol, base)
     ridges = fem_ridges(sol, args.angle)
@@ -107,8 +110,16 @@ def run(args) -> int:
     metrics["seconds"] = time.perf_counter() - t_command
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         write_solution_vtu(tmp / "solution.vtu", sol, error=nodal_error)
+        if args.adapt:  # every refinement step, as a series ParaView steps through
+            (tmp / "adapt").mkdir()
+            for n, s in enumerate(steps):
+                write_solution_vtu(tmp / f"adapt/step_{n}.vtu", s)
+            write_pvd(tmp / "adapt.pvd", [(n, 0, f"adapt/step_{n}.vtu") for n in range(len(steps))])
         write_ridges_geojson(tmp / "ridges.geojson", ridges, {"spec": args.spec, "norm": args.norm, "k": args.k})
         write_json(tmp / "metrics.json", metrics)
-    print(f"continuum solve: linf {err['linf']:.3e}, l2 {err['l2']:.3e}, ridge Hausdorff {rh:.3e} -> {args.out}",
-          file=sys.stderr)
+        plot_pile(tmp / "pile.png", sol, base, ridges, f"{args.spec}: {sol.method}, {args.norm}, h = {args.h:g}: heights, "
+                  f"FEM ridges (> {args.angle:g} deg), mesh; linf {err['linf']:.2e}")
+    print(f"continuum solve: linf {err['linf']:.3e} (nodes only: linf_nodes {err['linf_nodes']:.3e}), l2 {err['l2']:.3e}, "
+          f"ridge Hausdorff {rh:.3e}; element slope / k: max {metrics['max_slope_over_k']:.3g}, 99th percentile "
+          f"{metrics['p99_slope_over_k']:.3g} (P1 elements cut by a ridge exceed k) -> {args.out}", file=sys.stderr)
     return 0 if np.isfinite(err["linf"]) else 1
