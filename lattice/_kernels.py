@@ -5,6 +5,7 @@ pad, allocate and call these. Grids are padded by one sink ring and addressed by
 ``k = (i + 1) * W + (j + 1)`` with ``W = L + 2`` (``i`` the x index, ``j`` the y index).
 """
 
+import numba
 import numpy as np
 
 from meshes._jit import njit
@@ -168,6 +169,60 @@ DONE_CHUNK, DONE_FIRST, DONE_STEADY, DONE_MOVES = 0, 1, 2, 3
 
 
 @njit
+def _walk(h, sink, top, p, dirs, offs, cnt_tab, unnb, downside, binary, eight, zo0, zo1, zo2, zd0, zd1, zd2,
+          s, buf, have):
+    """Roll one grain from ``p`` until it rests or falls into a sink (see :func:`roll`).
+
+    Bit ``d`` of ``down`` is set when neighbour ``d`` is low enough for the grain to roll there
+    (orthogonal threshold on bits 0-3, diagonal on 4-7 when ``eight``); with ``downside`` the
+    grain picks uniformly among the neighbours not higher than its column, else among ``down``.
+    Returns ``(p, hp, s, buf, have, moves)``: the final site, the height of the column it stood
+    on last, the random stream's state and the number of moves.
+    """
+    numba.literally(eight)
+    moves = 0
+    d0, d1, d2, d3 = dirs[0], dirs[1], dirs[2], dirs[3]
+    d4, d5, d6, d7 = (dirs[4], dirs[5], dirs[6], dirs[7]) if eight else (d0, d0, d0, d0)
+    while True:
+        hp = h[p]
+        b = top[p] if binary else 0
+        t = hp + 1 - (zo1 if b == 1 else (zo2 if b == 2 else zo0))
+        h0 = h[p + d0]
+        h1 = h[p + d1]
+        h2 = h[p + d2]
+        h3 = h[p + d3]
+        down = int(h0 < t) | (int(h1 < t) << 1) | (int(h2 < t) << 2) | (int(h3 < t) << 3)
+        if eight:
+            td = hp + 1 - (zd1 if b == 1 else (zd2 if b == 2 else zd0))
+            h4 = h[p + d4]
+            h5 = h[p + d5]
+            h6 = h[p + d6]
+            h7 = h[p + d7]
+            down |= (int(h4 < td) << 4) | (int(h5 < td) << 5) | (int(h6 < td) << 6) | (int(h7 < td) << 7)
+        if down == 0:
+            break
+        if downside:
+            sel = int(h0 <= hp) | (int(h1 <= hp) << 1) | (int(h2 <= hp) << 2) | (int(h3 <= hp) << 3)
+            if eight:
+                sel |= (int(h4 <= hp) << 4) | (int(h5 <= hp) << 5) | (int(h6 <= hp) << 6) | (int(h7 <= hp) << 7)
+        else:
+            sel = down
+        if have:
+            r = buf & _LO32
+            have = np.uint64(0)
+        else:
+            s, buf = splitmix64(s)
+            r = buf >> _S32
+            have = np.uint64(1)
+        c = np.uint64(cnt_tab[sel])
+        p += offs[np.uint64(sel) * unnb + ((r * c) >> _S32)]
+        moves += 1
+        if sink[p]:
+            break
+    return p, hp, s, buf, have, moves
+
+
+@njit
 def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, downside, binary,
          sites, source, batch, mix_thr, rng, cnt, max_dropped, max_moves, stop_first, window):
     """Drop batches and roll grains until a stop condition; returns a ``DONE_*`` code.
@@ -231,80 +286,14 @@ def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, 
             # Thresholds of this grain on a bare column / on species 1 / on species 2.
             zo0, zo1, zo2 = zo[a, 0], zo[a, 1], zo[a, 2]
             zd0, zd1, zd2 = zd[a, 0], zd[a, 1], zd[a, 2]
+            # Two call sites with a literal ``eight`` so each compiles without the other's branch.
             if nnb == 4:
-                d0, d1, d2, d3 = dirs[0], dirs[1], dirs[2], dirs[3]
-                while True:
-                    hp = h[p]
-                    if binary:
-                        b = top[p]
-                        t = hp + 1 - (zo1 if b == 1 else (zo2 if b == 2 else zo0))
-                    else:
-                        t = hp + 1 - zo0
-                    h0 = h[p + d0]
-                    h1 = h[p + d1]
-                    h2 = h[p + d2]
-                    h3 = h[p + d3]
-                    down = int(h0 < t) | (int(h1 < t) << 1) | (int(h2 < t) << 2) | (int(h3 < t) << 3)
-                    if down == 0:
-                        break
-                    if downside:
-                        sel = int(h0 <= hp) | (int(h1 <= hp) << 1) | (int(h2 <= hp) << 2) | (int(h3 <= hp) << 3)
-                    else:
-                        sel = down
-                    if have:
-                        r = buf & _LO32
-                        have = np.uint64(0)
-                    else:
-                        s, buf = splitmix64(s)
-                        r = buf >> _S32
-                        have = np.uint64(1)
-                    c = np.uint64(cnt_tab[sel])
-                    p += offs[np.uint64(sel) * unnb + ((r * c) >> _S32)]
-                    moves += 1
-                    if sink[p]:
-                        break
+                p, hp, s, buf, have, n = _walk(h, sink, top, p, dirs, offs, cnt_tab, unnb, downside, binary, False,
+                                               zo0, zo1, zo2, zd0, zd1, zd2, s, buf, have)
             else:
-                d0, d1, d2, d3 = dirs[0], dirs[1], dirs[2], dirs[3]
-                d4, d5, d6, d7 = dirs[4], dirs[5], dirs[6], dirs[7]
-                while True:
-                    hp = h[p]
-                    if binary:
-                        b = top[p]
-                        t = hp + 1 - (zo1 if b == 1 else (zo2 if b == 2 else zo0))
-                        td = hp + 1 - (zd1 if b == 1 else (zd2 if b == 2 else zd0))
-                    else:
-                        t = hp + 1 - zo0
-                        td = hp + 1 - zd0
-                    h0 = h[p + d0]
-                    h1 = h[p + d1]
-                    h2 = h[p + d2]
-                    h3 = h[p + d3]
-                    h4 = h[p + d4]
-                    h5 = h[p + d5]
-                    h6 = h[p + d6]
-                    h7 = h[p + d7]
-                    down = (int(h0 < t) | (int(h1 < t) << 1) | (int(h2 < t) << 2) | (int(h3 < t) << 3)
-                            | (int(h4 < td) << 4) | (int(h5 < td) << 5) | (int(h6 < td) << 6) | (int(h7 < td) << 7))
-                    if down == 0:
-                        break
-                    if downside:
-                        sel = (int(h0 <= hp) | (int(h1 <= hp) << 1) | (int(h2 <= hp) << 2) | (int(h3 <= hp) << 3)
-                               | (int(h4 <= hp) << 4) | (int(h5 <= hp) << 5) | (int(h6 <= hp) << 6)
-                               | (int(h7 <= hp) << 7))
-                    else:
-                        sel = down
-                    if have:
-                        r = buf & _LO32
-                        have = np.uint64(0)
-                    else:
-                        s, buf = splitmix64(s)
-                        r = buf >> _S32
-                        have = np.uint64(1)
-                    c = np.uint64(cnt_tab[sel])
-                    p += offs[np.uint64(sel) * unnb + ((r * c) >> _S32)]
-                    moves += 1
-                    if sink[p]:
-                        break
+                p, hp, s, buf, have, n = _walk(h, sink, top, p, dirs, offs, cnt_tab, unnb, downside, binary, True,
+                                               zo0, zo1, zo2, zd0, zd1, zd2, s, buf, have)
+            moves += n
             if sink[p]:
                 outflow[p] += 1
                 lost_here += 1
