@@ -3,9 +3,16 @@
 * ``exact_distance``: 1e6 uniform points in the unit square against minkowski:3, in each norm,
   on one thread and on all threads, beside brute force (every point against every segment)
   and shapely; the l2 values are compared with shapely's on all points.
+* ``exact_distance`` against scipy's ``distance_transform_edt`` on vicsek:3 and minkowski:3:
+  the cell centres of a 1024² grid over the unit square padded by 8 cells a side (1040², so
+  the grid extends past the base) and 1e6 scattered points over the same square, timed beside
+  the EDT of that raster, with the ring search of the bucket grid alone (the method before the
+  candidate lists) and the one-off build of the lists (cached per base and norm).
 * ``exact_ridges``: wall time and size of the l2 and l1 networks of a few bases.
 
-Timings are medians of ``--repeat`` runs after one warm-up (compilation excluded).
+Timings are medians of ``--repeat`` runs after one warm-up (compilation excluded); the exact
+distance runs on all numba threads, the EDT on one (scipy's is serial). CPU seconds (all
+threads) are printed beside the wall time: on a shared machine they are the load-robust figure.
 """
 
 from __future__ import annotations
@@ -16,6 +23,7 @@ import time
 import numba
 import numpy as np
 import shapely
+from scipy import ndimage
 
 import meshes
 from continuum import _kernels
@@ -31,6 +39,48 @@ def _median_time(fn, repeat):
         fn()
         ts.append(time.perf_counter() - t)
     return float(np.median(ts))
+
+
+def _median_wall_cpu(fn, repeat):
+    fn()
+    wall, cpu = [], []
+    for _ in range(repeat):
+        t, c = time.perf_counter(), time.process_time()
+        fn()
+        wall.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
+    return float(np.median(wall)), float(np.median(cpu))
+
+
+def _vs_edt(repeat, specs=("vicsek:3", "minkowski:3"), n=1024, pad=8):
+    print(f"# exact_distance against scipy's EDT: {n + 2 * pad}² cell centres and 1e6 scattered points\n")
+    print("| base | norm | points | lists s (cpu s) | ring search s (cpu s) | EDT s (cpu s) | lists / EDT | "
+          "ring / EDT | list build s | candidates per cell |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    c = (np.arange(-pad, n + pad) + 0.5) / n
+    grid = np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1).reshape(-1, 2)
+    scattered = np.random.default_rng(1).uniform(c[0], c[-1], size=(1_000_000, 2))
+    for spec in specs:
+        base = meshes.parse_base(spec)
+        inside = base.contains(grid).reshape(len(c), len(c))
+        te = _median_wall_cpu(lambda: ndimage.distance_transform_edt(inside), repeat)
+        for norm in ("l2", "l1", "linf"):
+            code = _kernels.NORM_CODES[norm]
+            SegmentIndex(base.segments).candidates(code)  # compile
+            idx = SegmentIndex(base.segments)
+            t0 = time.perf_counter()
+            lists = idx.candidates(code)
+            tb = time.perf_counter() - t0
+            per_cell = len(lists[-1]) / lists[3] ** 2
+            for name, pts in (("grid", grid), ("scattered", scattered)):
+                out, arg = np.empty(len(pts)), np.empty(len(pts), dtype=np.int64)
+                tl = _median_wall_cpu(lambda: idx.query(pts, norm), repeat)
+                tr = _median_wall_cpu(lambda: _kernels.query(code, pts, *idx._bucket(), out, arg), repeat)
+                assert np.array_equal(out, idx.query(pts, norm)[0]), "lists and ring search differ"
+                print(f"| {spec} | {norm} | {name} | {tl[0]:.3f} ({tl[1]:.3f}) | {tr[0]:.3f} ({tr[1]:.3f}) | "
+                      f"{te[0]:.3f} ({te[1]:.3f}) | {tl[0] / te[0]:.2f} | {tr[0] / te[0]:.2f} | {tb:.3f} | "
+                      f"{per_cell:.2f} |")
+    print()
 
 
 def _minkowski_unmerged(level: int) -> meshes.Base:
@@ -55,7 +105,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--only-edt", action="store_true", help="only the comparison with scipy's EDT")
     args = ap.parse_args(argv)
+    _vs_edt(max(args.repeat, 5))
+    if args.only_edt:
+        return 0
 
     rng = np.random.default_rng(2026)
     pts = rng.random((args.points, 2))

@@ -14,24 +14,19 @@ NORM_CODES = {"l2": 0, "l1": 1, "linf": 2}
 
 @njit
 def seg_dist2_l2(px, py, ax, ay, bx, by):
-    # Squared l2 distance, same branches as seg_dist_l2 (the search compares squares and
-    # takes one square root at the end; sqrt(x*x + y*y) is GEOS's point distance too).
+    # Squared l2 distance to the projection clamped to the segment (the search compares
+    # squares and takes one square root at the end). min/max instead of branches on the
+    # three cases: scattered points then cost no mispredicted branches.
     ux = bx - ax
     uy = by - ay
     len2 = ux * ux + uy * uy
     wx = px - ax
     wy = py - ay
-    if len2 == 0.0:
-        return wx * wx + wy * wy
-    r = (wx * ux + wy * uy) / len2
-    if r <= 0.0:
-        return wx * wx + wy * wy
-    if r >= 1.0:
-        vx = px - bx
-        vy = py - by
-        return vx * vx + vy * vy
-    s = ((ay - py) * ux - (ax - px) * uy) / len2
-    return s * s * len2
+    t = (wx * ux + wy * uy) / len2 if len2 > 0.0 else 0.0
+    t = min(max(t, 0.0), 1.0)
+    dx = wx - t * ux
+    dy = wy - t * uy
+    return dx * dx + dy * dy
 
 
 @njit
@@ -160,50 +155,212 @@ def _scan_cell(norm, px, py, segs, start, items, k, best, arg):
     return best, arg
 
 
-@njit(parallel=True)
-def query(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, out, arg):
-    """Distance from each point to the nearest segment, searching rings of cells outward.
+@njit
+def _ring_search(norm, px, py, segs, x0, y0, cell, nx, ny, start, items, skip):
+    """Key and index of the segment nearest to (px, py), searching rings of cells outward.
 
     After the rings ``0..r`` around the point's cell, every segment not yet seen lies outside
     that block of cells, hence at l-infinity distance (a lower bound of all three norms) at
     least the point's distance to the block's border; the search stops once the best
-    distance found is within that bound. For l2 squared distances are compared. ``skip[cell]`` is the chessboard distance to the
-    nearest non-empty cell, so the empty rings in between are not visited.
+    distance found is within that bound. For l2 squared distances are compared. ``skip[cell]``
+    is the chessboard distance to the nearest non-empty cell, so the empty rings in between
+    are not visited.
     """
-    npts = pts.shape[0]
-    for p in numba.prange(npts):
-        px = pts[p, 0]
-        py = pts[p, 1]
-        ci = int(np.floor((px - x0) / cell))
-        cj = int(np.floor((py - y0) / cell))
-        inside = 0 <= ci < nx and 0 <= cj < ny
-        if inside:
-            r = skip[ci * ny + cj]
+    ci = int(np.floor((px - x0) / cell))
+    cj = int(np.floor((py - y0) / cell))
+    inside = 0 <= ci < nx and 0 <= cj < ny
+    if inside:
+        r = skip[ci * ny + cj]
+    else:
+        r = max(max(-ci, ci - (nx - 1)), max(-cj, cj - (ny - 1)))
+    best = np.inf
+    a = -1
+    while True:
+        if r == 0:
+            best, a = _scan_cell(norm, px, py, segs, start, items, ci * ny + cj, best, a)
         else:
-            r = max(max(-ci, ci - (nx - 1)), max(-cj, cj - (ny - 1)))
+            for jj in (cj - r, cj + r):
+                if 0 <= jj < ny:
+                    for ii in range(max(ci - r, 0), min(ci + r, nx - 1) + 1):
+                        best, a = _scan_cell(norm, px, py, segs, start, items, ii * ny + jj, best, a)
+            for ii in (ci - r, ci + r):
+                if 0 <= ii < nx:
+                    for jj in range(max(cj - r + 1, 0), min(cj + r - 1, ny - 1) + 1):
+                        best, a = _scan_cell(norm, px, py, segs, start, items, ii * ny + jj, best, a)
+        lb = min(
+            min(px - (x0 + (ci - r) * cell), x0 + (ci + r + 1) * cell - px),
+            min(py - (y0 + (cj - r) * cell), y0 + (cj + r + 1) * cell - py),
+        )
+        if best <= (lb * lb if norm == 0 else lb):
+            break
+        if ci - r <= 0 and ci + r >= nx - 1 and cj - r <= 0 and cj + r >= ny - 1:
+            break
+        r += 1
+    return best, a
+
+
+@njit
+def _nearest(norm, px, py, segs, x0, y0, cell, nx, ny, start, items, skip, far):
+    # Points farther than ``far`` from the bucket grid's origin would overflow its integer
+    # cell index and gain nothing from it: brute force for those.
+    if abs(px - x0) > far or abs(py - y0) > far:
         best = np.inf
         a = -1
-        while True:
-            if r == 0:
-                best, a = _scan_cell(norm, px, py, segs, start, items, ci * ny + cj, best, a)
-            else:
-                for jj in (cj - r, cj + r):
-                    if 0 <= jj < ny:
-                        for ii in range(max(ci - r, 0), min(ci + r, nx - 1) + 1):
-                            best, a = _scan_cell(norm, px, py, segs, start, items, ii * ny + jj, best, a)
-                for ii in (ci - r, ci + r):
-                    if 0 <= ii < nx:
-                        for jj in range(max(cj - r + 1, 0), min(cj + r - 1, ny - 1) + 1):
-                            best, a = _scan_cell(norm, px, py, segs, start, items, ii * ny + jj, best, a)
-            lb = min(
-                min(px - (x0 + (ci - r) * cell), x0 + (ci + r + 1) * cell - px),
-                min(py - (y0 + (cj - r) * cell), y0 + (cj + r + 1) * cell - py),
-            )
-            if best <= (lb * lb if norm == 0 else lb):
-                break
-            if ci - r <= 0 and ci + r >= nx - 1 and cj - r <= 0 and cj + r >= ny - 1:
-                break
-            r += 1
+        for s in range(segs.shape[0]):
+            d = seg_key(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+            if d < best:
+                best = d
+                a = s
+        return best, a
+    return _ring_search(norm, px, py, segs, x0, y0, cell, nx, ny, start, items, skip)
+
+
+@njit(parallel=True)
+def query(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, far, out, arg):
+    """Distance from each point to the nearest segment by the ring search of ``_ring_search``."""
+    for p in numba.prange(pts.shape[0]):
+        best, a = _nearest(norm, pts[p, 0], pts[p, 1], segs, x0, y0, cell, nx, ny, start, items, skip, far)
+        out[p] = np.sqrt(best) if norm == 0 else best
+        arg[p] = a
+
+
+@njit
+def _point_box(norm, px, py, x0, y0, x1, y1):
+    # Distance from a point to a box: each component clamped separately, which is the
+    # nearest box point in all three norms (each is monotone in |dx| and |dy|).
+    dx = max(x0 - px, 0.0, px - x1)
+    dy = max(y0 - py, 0.0, py - y1)
+    if norm == 0:
+        return np.sqrt(dx * dx + dy * dy)
+    if norm == 1:
+        return dx + dy
+    return max(dx, dy)
+
+
+@njit
+def _box_seg_min(norm, ax, ay, bx, by, x0, y0, x1, y1):
+    # Distance between a segment and a box: 0 if they meet; otherwise the minimum over
+    # (segment, box edge) pairs of a convex function that is smooth (l2) or piecewise linear
+    # (l1, linf) in the two parameters, attained where one parameter sits at an end: an
+    # endpoint of the segment against the box, or a box corner against the segment.
+    if max(ax, bx) >= x0 and min(ax, bx) <= x1 and max(ay, by) >= y0 and min(ay, by) <= y1:
+        if _seg_hits_box(ax, ay, bx, by, x0, y0, x1, y1):
+            return 0.0
+    d = min(_point_box(norm, ax, ay, x0, y0, x1, y1), _point_box(norm, bx, by, x0, y0, x1, y1))
+    d = min(d, seg_dist(norm, x0, y0, ax, ay, bx, by), seg_dist(norm, x1, y0, ax, ay, bx, by))
+    return min(d, seg_dist(norm, x0, y1, ax, ay, bx, by), seg_dist(norm, x1, y1, ax, ay, bx, by))
+
+
+@njit
+def _box_seg_max(norm, ax, ay, bx, by, x0, y0, x1, y1):
+    # The distance to a segment is convex in the point, so over a box it peaks at a corner.
+    d = max(seg_dist(norm, x0, y0, ax, ay, bx, by), seg_dist(norm, x1, y0, ax, ay, bx, by))
+    return max(d, seg_dist(norm, x0, y1, ax, ay, bx, by), seg_dist(norm, x1, y1, ax, ay, bx, by))
+
+
+@njit(parallel=True)
+def refine_lists(norm, segs, gx0, gy0, h, n, start, items, pad):
+    r"""Candidate lists of the 2n x 2n grid of cells of side h / 2 from those of the n x n grid.
+
+    A cell's list holds every segment that can be the nearest one somewhere in the cell: with
+    :math:`U = \max_{x \in C} d(x, s^*)` for the listed segment :math:`s^*` nearest to the
+    cell centre (a distance to one segment is convex in the point, so it peaks at a corner),
+    every segment whose distance to the cell exceeds :math:`U` is beaten everywhere in it.
+    A child cell's candidates are among its parent's (its :math:`U` is no larger, its
+    distances no smaller), so each level filters the last; lists stay sorted by index (the
+    lowest index wins ties). ``pad`` widens :math:`U` against rounding.
+    Cells are numbered ``i * n + j``; cell g lists ``items[start[g]:start[g + 1]]`` (int32, so
+    the grid of a million points' worth of cells stays in cache).
+    """
+    c = 0.5 * h
+    if norm == 0:
+        r = c * np.sqrt(0.5)  # centre to corner of the child cell
+    elif norm == 1:
+        r = c
+    else:
+        r = 0.5 * c
+    m = 2 * n
+    ccount = np.zeros(m * m, dtype=np.int64)
+    buf = np.empty(4 * items.shape[0], dtype=np.int64)  # child k of parent P at 4 start[P] + k count[P]
+    for pp in numba.prange(n * n):
+        pi = pp // n
+        pj = pp % n
+        p0 = start[pp]
+        pc = start[pp + 1] - p0
+        key = np.empty(pc)
+        for k in range(4):
+            ci = 2 * pi + k // 2
+            cj = 2 * pj + k % 2
+            bx0 = gx0 + ci * c
+            by0 = gy0 + cj * c
+            bx1 = bx0 + c
+            by1 = by0 + c
+            mx = bx0 + 0.5 * c
+            my = by0 + 0.5 * c
+            best = np.inf
+            sb = -1
+            for q in range(pc):
+                s = items[p0 + q]
+                key[q] = seg_dist(norm, mx, my, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+                if key[q] < best:
+                    best = key[q]
+                    sb = s
+            u = _box_seg_max(norm, segs[sb, 0], segs[sb, 1], segs[sb, 2], segs[sb, 3], bx0, by0, bx1, by1)
+            u += pad
+            o = 4 * p0 + k * pc
+            nk = 0
+            for q in range(pc):
+                # The distance is 1-Lipschitz: key - r bounds it below over the cell, and the
+                # exact box distance is only needed where that bound does not decide.
+                if key[q] - r > u:
+                    continue
+                s = items[p0 + q]
+                if key[q] > u and _box_seg_min(norm, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3],
+                                                bx0, by0, bx1, by1) > u:
+                    continue
+                buf[o + nk] = s
+                nk += 1
+            ccount[ci * m + cj] = nk
+    cstart = np.zeros(m * m + 1, dtype=np.int32)
+    total = 0
+    for g in range(m * m):
+        cstart[g] = total
+        total += ccount[g]
+    cstart[m * m] = total
+    citems = np.empty(total, dtype=np.int32)
+    for pp in numba.prange(n * n):
+        pi = pp // n
+        pj = pp % n
+        for k in range(4):
+            g = (2 * pi + k // 2) * m + 2 * pj + k % 2
+            o = 4 * start[pp] + k * (start[pp + 1] - start[pp])
+            for q in range(ccount[g]):
+                citems[cstart[g] + q] = buf[o + q]
+    return cstart, citems
+
+
+@njit(parallel=True)
+def query_lists(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, far, gx0, gy0, h, n, lstart, litems,
+                out, arg):
+    """Like ``query``, but a point in a cell of the n x n grid of candidate lists (cells of
+    side h from (gx0, gy0), see ``refine_lists``) only tests that cell's list."""
+    for p in numba.prange(pts.shape[0]):
+        px = pts[p, 0]
+        py = pts[p, 1]
+        gi = int(np.floor((px - gx0) / h))
+        gj = int(np.floor((py - gy0) / h))
+        if 0 <= gi < n and 0 <= gj < n:
+            g = gi * n + gj
+            best = np.inf
+            a = -1
+            for q in range(lstart[g], lstart[g + 1]):
+                s = litems[q]
+                d = seg_key(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+                if d < best:
+                    best = d
+                    a = s
+        else:
+            best, a = _nearest(norm, px, py, segs, x0, y0, cell, nx, ny, start, items, skip, far)
         out[p] = np.sqrt(best) if norm == 0 else best
         arg[p] = a
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import weakref
 
+import numba
 import numpy as np
 from scipy import ndimage
 
@@ -26,7 +27,18 @@ NORMS = ("l1", "l2", "linf")
 # points), the query time is flat between 0.5 and 4 cells per segment and grows beyond.
 _CELLS_PER_SEGMENT = 1.0
 _MAX_CELLS_PER_SIDE = 4096
-# Points farther than this many grid extents from the grid are searched by brute force.
+# Candidate lists (a finer grid whose cells list every segment that can be nearest in them):
+# at most 2**levels cells a side; a budget of list entries, exceeded while the mean list is
+# longer than _LIST_LONG (l1 lists hold ties over whole regions); a margin around the
+# segments' extent (fraction of it); the fewest points worth a build (about its cost).
+_LIST_MAX_LEVELS = 10
+_LIST_ITEMS = 2**19
+_LIST_LONG = 6
+_LIST_HARD = 2**23  # entries, whatever the lists' length (the build's buffer is 8 bytes each)
+_LIST_MARGIN = 1 / 16
+_LIST_MIN_POINTS = 20_000
+_LIST_PARALLEL_FROM = 64
+# Points farther than this many bucket-grid extents from it are searched by brute force.
 _FAR = 1e6
 
 _INDEX_CACHE: "weakref.WeakKeyDictionary[Base, SegmentIndex]" = weakref.WeakKeyDictionary()
@@ -69,6 +81,47 @@ class SegmentIndex:
             raise AssertionError("bucket grid lost every segment")
         skip = ndimage.distance_transform_cdt(empty, metric="chessboard") if empty.any() else np.zeros_like(empty, int)
         self.skip = np.ascontiguousarray(skip.ravel(), dtype=np.int64)
+        self._pad = pad
+        self._lists: dict[int, tuple] = {}
+
+    def _bucket(self):
+        far = _FAR * self.cell * max(self.nx, self.ny)
+        return self.segs, self.x0, self.y0, self.cell, self.nx, self.ny, self.start, self.items, self.skip, far
+
+    def candidates(self, code: int) -> tuple:
+        """The grid of candidate lists for one norm (built on first use, then kept).
+
+        A square over the segments' extent and a margin, halved level by level as a quadtree
+        whose every level filters the lists of the one above (``_kernels.refine_lists``),
+        until the next level would hold more than ``_LIST_ITEMS`` entries (the table then
+        stays in a core's cache: scattered points look it up at random) and the lists are
+        no longer than ``_LIST_LONG`` on average, or ``_LIST_MAX_LEVELS`` is reached.
+        """
+        if code not in self._lists:
+            span = max(self.nx, self.ny) * self.cell
+            side = span * (1 + 2 * _LIST_MARGIN)
+            gx0 = self.x0 + 0.5 * (self.nx * self.cell - side)
+            gy0 = self.y0 + 0.5 * (self.ny * self.cell - side)
+            m = len(self.segs)
+            budget = max(_LIST_ITEMS, 16 * m)
+            # Rounding: a point may sit a few ulps outside the cell it is filed in, and the
+            # bounds are computed in floating point; 4 bucket pads cover both.
+            pad = 4 * self._pad
+            start, items = np.array([0, m], dtype=np.int32), np.arange(m, dtype=np.int32)
+            h, n = side, 1
+            threads = numba.get_num_threads()
+            try:
+                while (n < 2**_LIST_MAX_LEVELS and 4 * len(items) <= _LIST_HARD
+                       and (4 * len(items) <= budget or len(items) > _LIST_LONG * n * n)):
+                    # The small top levels run on one thread: their work is a few microseconds,
+                    # less than the cost of waking the others (much less on a loaded machine).
+                    numba.set_num_threads(threads if n >= _LIST_PARALLEL_FROM else 1)
+                    start, items = _kernels.refine_lists(code, self.segs, gx0, gy0, h, n, start, items, pad)
+                    h, n = h / 2, 2 * n
+            finally:
+                numba.set_num_threads(threads)
+            self._lists[code] = (gx0, gy0, h, n, start, items)
+        return self._lists[code]
 
     def query(self, points, norm: str = "l2") -> tuple[np.ndarray, np.ndarray]:
         """Distances and nearest-segment indices (lowest index on ties) for points (..., 2)."""
@@ -76,20 +129,10 @@ class SegmentIndex:
         code = _norm_code(norm)
         out = np.empty(len(pts))
         arg = np.empty(len(pts), dtype=np.int64)
-        if len(pts):
-            # Points very far from the grid would overflow its integer cell index and gain
-            # nothing from it: brute force for those.
-            lim = _FAR * self.cell * max(self.nx, self.ny)
-            far = (np.abs(pts[:, 0] - self.x0) > lim) | (np.abs(pts[:, 1] - self.y0) > lim)
-            near = np.ascontiguousarray(pts[~far]) if far.any() else pts
-            o, a = (np.empty(len(near)), np.empty(len(near), dtype=np.int64)) if far.any() else (out, arg)
-            _kernels.query(code, near, self.segs, self.x0, self.y0, self.cell, self.nx, self.ny,
-                           self.start, self.items, self.skip, o, a)
-            if far.any():
-                out[~far], arg[~far] = o, a
-                fo, fa = np.empty(int(far.sum())), np.empty(int(far.sum()), dtype=np.int64)
-                _kernels.brute_force(code, np.ascontiguousarray(pts[far]), self.segs, fo, fa)
-                out[far], arg[far] = fo, fa
+        if code in self._lists or len(pts) >= _LIST_MIN_POINTS:
+            _kernels.query_lists(code, pts, *self._bucket(), *self.candidates(code), out, arg)
+        elif len(pts):
+            _kernels.query(code, pts, *self._bucket(), out, arg)
         return out.reshape(shape), arg.reshape(shape)
 
 

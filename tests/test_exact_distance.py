@@ -61,6 +61,32 @@ def test_bucket_search_equals_brute_force(rng, norm, make):
     assert_allclose(d[:200], nc.distance(base, pts[:200], norm), rtol=0, atol=ROUNDOFF)
 
 
+@pytest.mark.parametrize("norm", NORMS)
+@pytest.mark.parametrize("make", [lambda: nc.minkowski(2), nc.lshape, nc.square_with_hole, lambda: nc.regular_polygon(7)])
+def test_candidate_lists_equal_brute_force(rng, norm, make):
+    # The candidate-list path (taken for large point sets): a padded grid of cell centres,
+    # scattered points, points on the list grid's own cell borders and corners (filed in one
+    # cell, a rounding step from the next), ties on symmetry lines, and points off the grid.
+    base = make()
+    idx = SegmentIndex(base.segments)
+    gx0, gy0, h, n, start, items = idx.candidates(_kernels.NORM_CODES[norm])
+    assert n >= 64 and len(items) / n**2 < 8  # the lists are short, or this tests nothing
+    c = (np.arange(-8, 264) + 0.5) / 256
+    grid = np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1).reshape(-1, 2)
+    k = rng.integers(0, n + 1, size=(3000, 2))
+    border = np.column_stack([gx0 + k[:, 0] * h, gy0 + k[:, 1] * h])
+    border[1000:2000, 1] = rng.uniform(gy0, gy0 + n * h, 1000)
+    pts = np.concatenate([
+        grid, rng.uniform(-0.1, 1.1, size=(20000, 2)), border, np.nextafter(border, np.inf),
+        np.column_stack([np.full(200, 0.5), rng.random(200)]), np.repeat(rng.random((200, 1)), 2, axis=1),
+        rng.uniform(-3, 4, size=(500, 2)), rng.uniform(-1e15, 1e15, size=(5, 2)),
+    ])
+    d, arg = idx.query(pts, norm)
+    d0, arg0 = _brute(base, pts, norm)
+    assert_array_equal(d, d0)
+    assert_array_equal(arg, arg0)
+
+
 @pytest.mark.parametrize("make", [lambda: nc.minkowski(2), nc.lshape, nc.square_with_hole, lambda: nc.regular_polygon(11)])
 def test_l2_agrees_with_shapely(rng, make):
     base = make()
