@@ -148,31 +148,37 @@ def plot_outflow(path, comparisons, title=""):
     _finish(plt, fig, path, title)
 
 
-def plot_screening(path, study, cone=None, title=""):
-    """Active perimeter fraction and footprint against grains per site, one line per z_c.
+def plot_screening(path, studies, cone=None, title=""):
+    """Active perimeter fraction and footprint against z_c at fixed sand per site, one line per base.
 
-    ``cone``: a :func:`compare.screening.cone_comparison` result, or a list of ``(label, result)``
-    sharing one cone, drawn as sections through the source.
+    ``studies``: :func:`compare.screening.screening_study` results (mean and ``*_std`` over seeds),
+    read at their last grains per site, drawn with error bars of one standard deviation.
+    ``cone``: a list of ``(label, cone_comparison result)`` sharing one cone, drawn as sections
+    through the source.
     """
     plt = _plt()
-    fig, axes = plt.subplots(1, 3 if cone is not None else 2, figsize=(12 if cone is not None else 8.5, 3.6))
-    g = np.array(study["grains_per_site"])
-    for a, z in enumerate(study["zcs"]):
-        axes[0].plot(g, study["active_fraction"][a], "o-", ms=3, label=f"z_c = {z}")
-        axes[1].plot(g, study["footprint_fraction"][a], "o-", ms=3, label=f"z_c = {z}")
+    fig, axes = plt.subplots(1, 3 if cone else 2, figsize=(12.5 if cone else 8.5, 3.8))
+    for st, marker in zip(studies, "osd^v<>"):
+        z = np.array(st["zcs"])
+        label = f"{st['base']} (L={st['size']})"
+        for ax, key in zip(axes[:2], ("active_fraction", "footprint_fraction")):
+            m = np.array(st[key])[:, -1]
+            e = np.nan_to_num(np.array(st[f"{key}_std"])[:, -1])
+            ax.errorbar(z, m, yerr=e, marker=marker, ms=4, capsize=3, lw=1, label=label)
+    g = studies[0]["grains_per_site"][-1] if studies else 0
     for ax, lab in zip(axes[:2], ("active perimeter fraction", "footprint / base sites")):
-        ax.set_xscale("log")
-        ax.set_xlabel("grains dropped per base site", fontsize=8)
+        ax.set_xlabel(f"z_c (centre source, {g:g} grains per base site)", fontsize=8)
         ax.set_ylabel(lab, fontsize=8)
+        ax.set_ylim(0, 1.02)
         ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
-    if cone is not None:
-        cones = cone if isinstance(cone, list) else [("lattice, first contact", cone)]
-        c = cones[0][1]["cone"]
+    if cone:
+        c = cone[0][1]["cone"]
         i0, j0 = np.unravel_index(int(np.argmax(c)), c.shape)
         # The diagonal through the apex: where the l1 cone (a diamond) and a rounder pile differ most.
         k = np.arange(-min(i0, j0), min(c.shape[0] - i0, c.shape[1] - j0))
-        for (label, cc), color in zip(cones, ("k", "tab:green", "tab:purple")):
+        for (label, cc), color in zip(cone, ("k", "tab:green", "tab:purple")):
             axes[2].plot(k, cc["height"][i0 + k, j0 + k], "-", color=color, lw=1, label=label)
         axes[2].plot(k, c[i0 + k, j0 + k], "--", color=_CONTINUUM, lw=1, label="inscribed l1 cone")
         axes[2].set_xlabel("sites along the diagonal through the source", fontsize=8)
@@ -208,7 +214,13 @@ def plot_binary(path, base, example, size, title=""):
         axes[0].set_ylim(max(-0.02, mid[1] - half.max()), min(1.02, mid[1] + half.max()))
     y = (example["section_row"] + 0.5) / size
     axes[0].axhline(y, color="tab:blue", lw=0.6)
-    axes[0].set_title("top view: species 1 brown (z11=5, z12=4), species 2 white (z21=z22=3)", fontsize=7)
+    axes[0].set_title("top view of the top species", fontsize=8)
+    from matplotlib.patches import Patch
+
+    axes[0].legend(handles=[Patch(color="saddlebrown", label="species 1 (steeper, z11, z12)"),
+                            Patch(facecolor="white", edgecolor="k", lw=0.5, label="species 2"),
+                            Patch(color="0.85", label="bare base"), Patch(color="0.3", label="off the base")],
+                   fontsize=6, loc="lower left", framealpha=0.9)
     sec = example["section"].astype(float)
     simg = np.where(sec == 0, np.nan, np.where(sec == 1, 2, 0))
     axes[1].imshow(np.ma.masked_invalid(simg.T), origin="lower", aspect="auto", cmap=cmap, vmin=0, vmax=2,
@@ -224,18 +236,25 @@ def plot_binary(path, base, example, size, title=""):
 
 
 def plot_convergence(path, rows, title=""):
-    """Error against wall time of the continuum methods (log-log), one line per method."""
+    """L-infinity error of the continuum pile against h and against solve time, one line per study and method.
+
+    ``rows``: ``continuum.convergence_study`` rows carrying ``base`` and ``mesh``. Solve times
+    exclude meshing and error measurement; the first level of a method may include numba's
+    compilation when it is not cached yet.
+    """
     plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
-    methods = sorted({r["method"] for r in rows})
-    for m in methods:
-        rr = [r for r in rows if r["method"] == m]
-        axes[0].loglog([r["seconds"] for r in rr], [r["linf"] for r in rr], "o-", ms=3, label=m)
-        axes[1].loglog([r["h"] for r in rr], [r["linf"] for r in rr], "o-", ms=3, label=m)
-    axes[0].set_xlabel("solve time (s)", fontsize=8)
-    axes[1].set_xlabel("mesh size h", fontsize=8)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    keys = list(dict.fromkeys((r["base"], r["norm"], r["mesh"], r["method"]) for r in rows))
+    for key in keys:
+        rr = [r for r in rows if (r["base"], r["norm"], r["mesh"], r["method"]) == key]
+        label = "{} {} {} {}".format(*key)
+        axes[0].loglog([r["h"] for r in rr], [r["linf"] for r in rr], "o-", ms=3, lw=1, label=label)
+        axes[1].loglog([max(r["seconds"], 1e-5) for r in rr], [r["linf"] for r in rr], "o-", ms=3, lw=1, label=label)
+    axes[0].set_xlabel("mesh size h", fontsize=8)
+    axes[1].set_xlabel("solve time (s, meshing and error measurement excluded)", fontsize=8)
     for ax in axes:
         ax.set_ylabel("L-infinity error of h", fontsize=8)
         ax.tick_params(labelsize=7)
-    axes[0].legend(fontsize=7)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[1].legend(fontsize=6, loc="best")
     _finish(plt, fig, path, title)

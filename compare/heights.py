@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from compare.conventions import site_centres
 from meshes.errors import InputError
 
 __all__ = ["REGIONS", "classify_sites", "fit_order", "height_comparison", "height_convergence"]
@@ -53,17 +52,16 @@ def classify_sites(base, points) -> np.ndarray:
     return np.where(is_reflex, 1, code).astype(np.int8)
 
 
-def height_comparison(base, size: int, z_c: int, height=None, mask=None) -> dict:
-    """Compare a lattice pile (default: ``lattice.full_pile``) with :math:`z_c d_1` and :math:`z_c d_2`.
+def height_comparison(lat, z_c: int, height=None) -> dict:
+    """Compare a lattice pile (default: the exact maximal pile) with :math:`z_c d_1` and :math:`z_c d_2`.
 
     Parameters
     ----------
-    base : meshes.Base
-    size : int
-        Lattice size L.
+    lat : compare.Lattice
+        The base and its lattice (mask, centres, exact distances, built once).
     z_c : int
-    height, mask : ndarray, optional
-        A lattice pile (grains) and its mask; default the exact maximal pile on ``rasterise``.
+    height : ndarray, optional
+        A lattice pile (grains) on ``lat.mask``; default ``lat.full_pile(z_c)``.
 
     Returns
     -------
@@ -74,26 +72,18 @@ def height_comparison(base, size: int, z_c: int, height=None, mask=None) -> dict
         sites), per-region maxima ``l2_excess_max_<region>``; and maps ``delta_l1``,
         ``delta_l2``, ``region`` (NaN / -1 off the base), ``mask``, ``height``.
     """
-    import lattice
-    from continuum import exact_distance
-
-    if mask is None:
-        mask = lattice.rasterise(base, size)
+    mask = lat.mask
     if height is None:
-        height = lattice.full_pile(mask, z_c)
-    mask = np.asarray(mask, bool)
+        height = lat.full_pile(z_c)
     h = np.asarray(height, dtype=float)
     if h.shape != mask.shape:
         raise InputError(f"height {h.shape} and mask {mask.shape} differ in shape")
-    c = site_centres(size, mask.shape)[mask]
-    L = float(size)
-    d1 = exact_distance(base, c, "l1")
-    d2 = exact_distance(base, c, "l2")
+    L, size = float(lat.size), lat.size
     hv = h[mask]
-    e1 = hv - z_c * L * d1
-    e2 = hv - z_c * L * d2
+    e1 = hv - z_c * L * lat.distance_l1
+    e2 = hv - z_c * L * lat.distance_l2
     excess = e2 - e1
-    reg = classify_sites(base, c)
+    reg = lat.region
     out = {
         "size": int(size),
         "z_c": int(z_c),
@@ -113,14 +103,9 @@ def height_comparison(base, size: int, z_c: int, height=None, mask=None) -> dict
         out[f"sites_{name.replace(' ', '_')}"] = int(sel.sum())
     out["l2_excess_max_axis"] = out["l2_excess_max_axis_edge"]
 
-    def full(v, fill):
-        a = np.full(mask.shape, fill, dtype=np.asarray(v).dtype)
-        a[mask] = v
-        return a
-
-    out["delta_l1"] = full(e1, np.nan)
-    out["delta_l2"] = full(e2, np.nan)
-    out["region"] = full(reg, np.int8(-1))
+    out["delta_l1"] = lat.on_base(e1, np.nan)
+    out["delta_l2"] = lat.on_base(e2, np.nan)
+    out["region"] = lat.on_base(reg, np.int8(-1))
     out["mask"] = mask
     out["height"] = np.asarray(height)
     return out
@@ -134,8 +119,10 @@ def fit_order(h, err) -> float:
     return float(np.polyfit(np.log(h), np.log(err), 1)[0])
 
 
-def height_convergence(base, sizes, z_c: int) -> dict:
-    """Continuum-unit errors :math:`\\max|h a - z_c d_1|` of the full pile over ``sizes``, and the order.
+def height_convergence(lattices, z_c: int) -> dict:
+    """Continuum-unit errors :math:`\\max|h a - z_c d_1|` of the full pile over ``lattices``, and the order.
+
+    ``lattices``: :class:`compare.Lattice` values of one base at several sizes.
 
     Returns
     -------
@@ -143,8 +130,8 @@ def height_convergence(base, sizes, z_c: int) -> dict:
         ``sizes``, ``spacing``, ``linf_l1`` (continuum height units), ``linf_l1_grains``,
         ``order`` (fitted slope of log error against log spacing; 1 is :math:`O(1/L)`).
     """
-    sizes = [int(s) for s in sizes]
-    g = [height_comparison(base, s, z_c)["height_linf_l1"] for s in sizes]
+    sizes = [lat.size for lat in lattices]
+    g = [height_comparison(lat, z_c)["height_linf_l1"] for lat in lattices]
     a = [1.0 / s for s in sizes]
     err = [gi * ai for gi, ai in zip(g, a)]
     return {"sizes": sizes, "spacing": a, "linf_l1": err, "linf_l1_grains": g, "order": fit_order(a, err)}

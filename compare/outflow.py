@@ -168,8 +168,9 @@ def compare_profiles(p, q) -> dict:
     return {"outflow_correlation": corr, "outflow_l1": float(np.abs(p - q).sum()), "outflow_ks": ks}
 
 
-def outflow_comparison(base, outflow, size: int, bin_sites: float = 8.0, oversample: int = 4, norm: str = "l2") -> dict:
-    """Bin the lattice outflow and the continuum prediction along the perimeter and compare them.
+def outflow_comparison(lat, outflow, bin_sites: float = 8.0, oversample: int = 4, norm: str = "l2") -> dict:
+    """Bin the lattice outflow on ``lat`` (a :class:`compare.Lattice`) and the continuum prediction
+    along the perimeter and compare them.
 
     Returns
     -------
@@ -177,6 +178,7 @@ def outflow_comparison(base, outflow, size: int, bin_sites: float = 8.0, oversam
         ``outflow_correlation``, ``outflow_l1``, ``outflow_ks``, ``bin_sites``, ``norm``, and arrays ``edges``,
         ``lattice``, ``continuum`` (fractions per bin), ``active_sinks`` (sinks that lost a grain).
     """
+    base, size = lat.base, lat.size
     edges = perimeter_bins(base, size, bin_sites)
     p = lattice_outflow(base, outflow, size, edges)
     q = continuum_outflow(base, edges, oversample, size, norm)
@@ -186,26 +188,25 @@ def outflow_comparison(base, outflow, size: int, bin_sites: float = 8.0, oversam
     return out
 
 
-def steady_outflow(base, z_c: int, size: int, *, seed: int = 0, grains_per_site: float = 20.0, move="down-side"):
+def steady_outflow(lat, z_c: int, *, seed: int = 0, grains_per_site: float = 20.0, move="down-side"):
     """Rain to the steady state, then ``grains_per_site`` more grains per base site: their outflow.
 
-    The two runs share the seed, so the longer one passes through the shorter one's final state
-    and the difference of their outflows is the outflow of the extra grains alone.
+    One run in two pieces (:func:`compare.pieces.run_in_pieces`): the second piece goes on
+    from the first's state, so the difference of their outflows is the outflow of the extra
+    grains alone, and no grain is rolled twice.
 
     Returns
     -------
     outflow : ndarray of int64, shape (L+2, L+2)
         Padded, like ``lattice.LatticeResult.outflow``.
     result : lattice.LatticeResult
-        The longer run.
+        The state at the end (``grains_dropped`` counts both pieces).
+    steady : lattice.LatticeResult
+        The state when the steady state was reached (the first piece).
     """
-    import lattice
+    from compare.pieces import run_in_pieces
 
-    first = lattice.run(base, z_c, size=size, source="rain", stop="steady", seed=seed, move=move)
-    extra = int(np.ceil(grains_per_site * first.mask.sum()))
-    second = lattice.run(base, z_c, size=size, source="rain", stop=f"grains={first.grains_dropped + extra}",
-                         seed=seed, move=move)
-    d = second.outflow - first.outflow
-    if d.min() < 0:  # pragma: no cover - would mean the runs are not one random stream
-        raise AssertionError("the longer rain run did not pass through the shorter one's state")
-    return d, second
+    extra = int(np.ceil(grains_per_site * lat.n_sites))
+    first, second = run_in_pieces(lat.mask, ["steady", lambda r: f"grains={r.grains_dropped + extra}"], z=z_c,
+                                  source="rain", seed=seed, move=move)
+    return second.outflow - first.outflow, second, first

@@ -1,11 +1,11 @@
 """``sandpile reproduce``: the paper's figures and every agreement number, into one folder.
 
-Figure 1 (disk, square, an irregular convex polygon, the fractal base ``vicsek:3`` with its
-perimeter of dimension ln5/ln3, each with its ridge network, lattice and continuum overlaid),
-Figure 5 (the fractal base's ridge network at z_c = 2), Figure 6 (binary top view, z = 5,4,3,3,
-and a vertical section), the screening plot, the outflow comparison, the height difference
-maps and the convergence of heights and ridges with L, and a speed-against-error study of the
-continuum solvers, all summarised in ``report.md``.
+Declarative: :class:`Config` names every base and size (:data:`QUICK`, :data:`FULL`); each
+section is one function ``section(cfg, cat, out) -> (rows, figure names)`` run in order by
+:func:`reproduce`, and :mod:`compare.report_text` turns the rows into ``report.md``. The
+paper's base is ``cfg.paper_base`` (``koch-quadratic:3``, Figure 1d), with ``vicsek:3``, a
+second fractal of the same dimension, beside it. Bases, lattices and exact ridges are built once
+per run (:class:`compare.Catalogue`).
 """
 
 from __future__ import annotations
@@ -13,59 +13,384 @@ from __future__ import annotations
 import csv
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FULL", "QUICK", "Config", "reproduce"]
+__all__ = ["FULL", "QUICK", "SECTIONS", "Config", "Study", "reproduce"]
+
+
+@dataclass(frozen=True)
+class Study:
+    """One continuum convergence study (``continuum.convergence_study``)."""
+
+    base: str
+    norm: str
+    levels: int
+    mesh: str = "gmsh"
+    methods: tuple | None = None  # None: every method
+    h0: float = 0.1
 
 
 @dataclass(frozen=True)
 class Config:
-    """Sizes and budgets of one ``reproduce`` run."""
+    """Every base, size, seed and budget of one ``reproduce`` run."""
 
-    fig1_size: int
-    fractal_size: int
-    ridge_sizes: dict
-    height_sizes: tuple
-    outflow_sizes: dict
-    screening_size: int
-    screening_grains: tuple
-    binary_size: int
+    paper_base: str
+    fig1: tuple  # (spec, title, L)
+    ridge_sizes: dict  # spec -> sizes
+    fig5: tuple  # (spec, L): the paper's base first
+    height_sizes: dict  # spec -> sizes (order fits)
+    height_maps: tuple  # (spec, L): difference maps, heights_<family>.png
+    outflow_sizes: dict  # spec -> sizes
+    outflow_bins: dict  # spec -> bins per base unit (centred on the vertex grid)
+    cone: tuple  # (spec, L)
+    screening: tuple  # (spec, L)
+    screening_zcs: tuple
+    screening_grains: tuple  # grains per base site, increasing; the last one is the "fixed sand" of the plot
+    screening_seeds: tuple
+    segregation: tuple  # (spec, L, source)
     binary_seeds: tuple
     binary_grains_per_site: float
-    convergence: tuple  # (spec, norm, levels[, mesh "gmsh" | "grid"[, methods]])
+    growth: tuple  # (spec, L, grains per site, frames)
+    convergence: tuple  # Study records
     z_c: int = 2
+    binary_z: tuple = (5, 4, 3, 3)
+    outflow_grains_per_site: float = 20.0
+    centre_grains_per_site: float = 20.0
+    growth_zcs: tuple = (1, 4)
+    cone_moves: tuple = ("down", "down-side")
+    fig6_bases: tuple = field(default=())  # specs of the segregation list drawn as Figure 6 (centre source)
 
+
+PAPER = "koch-quadratic:3"
 
 QUICK = Config(
-    fig1_size=64, fractal_size=81,
+    paper_base=PAPER,
+    fig1=(("disk", "disk", 64), ("square", "square", 64), ("convex:7:3", "irregular convex polygon", 64),
+          (PAPER, "paper's base koch-quadratic:3", 106), ("vicsek:3", "vicsek:3, same D = ln5/ln3", 81)),
     ridge_sizes={"square": (32, 64), "lshape": (32, 64), "vicsek:2": (54, 108), "minkowski:2": (52, 104)},
-    height_sizes=(32, 64, 96, 128),
-    outflow_sizes={"square": (32, 64), "lshape": (32, 64), "vicsek:2": (54, 108), "disk": (64,)}, screening_size=81, screening_grains=(1, 4, 16),
-    binary_size=81, binary_seeds=(0, 1, 2), binary_grains_per_site=20.0,
-    convergence=(("square", "l2", 3), ("lshape", "l1", 3, "gmsh", ("hopf-lax",)),
-                 ("lshape", "l1", 3, "grid", ("hopf-lax",))),
+    fig5=((PAPER, 106), ("vicsek:3", 81)),
+    height_sizes={"disk": (32, 64, 96, 128), "convex:7:3": (32, 64, 96, 128), "lshape": (24, 48, 72, 96),
+                  "vicsek:2": (27, 54, 81, 108), "minkowski:2": (26, 52, 78, 104)},
+    height_maps=(("vicsek:3", 81), ("disk", 64), (PAPER, 106)),
+    outflow_sizes={"square": (32, 64), "lshape": (32, 64), "vicsek:2": (54, 108), "disk": (64,)},
+    outflow_bins={"square": 16, "lshape": 16, "vicsek:2": 18, "disk": 16},
+    cone=(("square", 41), ("disk", 64), ("vicsek:3", 81)),
+    screening=((PAPER, 106), ("vicsek:3", 81), ("minkowski:2", 81)),
+    screening_zcs=(1, 2, 3, 4, 5), screening_grains=(1, 4, 8), screening_seeds=(0, 1, 2),
+    segregation=((PAPER, 106, "center"), (PAPER, 106, "rain"), ("vicsek:3", 81, "center"), ("vicsek:3", 81, "rain"),
+                 ("minkowski:2", 104, "center"), ("minkowski:2", 104, "rain")),
+    binary_seeds=(0, 1, 2), binary_grains_per_site=20.0,
+    growth=(PAPER, 106, 8.0, 24),
+    convergence=(Study("square", "l2", 3), Study("lshape", "l1", 3, "gmsh", ("hopf-lax",)),
+                 Study("lshape", "l1", 3, "grid", ("hopf-lax",))),
+    fig6_bases=(PAPER, "vicsek:3", "minkowski:2"),
 )
 
 FULL = Config(
-    fig1_size=128, fractal_size=243,
+    paper_base=PAPER,
+    fig1=(("disk", "disk", 128), ("square", "square", 128), ("convex:7:3", "irregular convex polygon", 128),
+          (PAPER, "paper's base koch-quadratic:3", 212), ("vicsek:3", "vicsek:3, same D = ln5/ln3", 243)),
     ridge_sizes={"square": (32, 64, 128), "lshape": (32, 64, 128), "vicsek:2": (54, 108, 216),
                  "minkowski:2": (52, 104, 208), "vicsek:3": (81, 162, 243), "disk": (64, 128, 256),
-                 "convex:7:3": (64, 128, 256)},
-    height_sizes=(32, 64, 128, 256, 512),
+                 "convex:7:3": (64, 128, 256), PAPER: (106, 159, 212)},
+    fig5=((PAPER, 212), ("vicsek:3", 243)),
+    height_sizes={"disk": (32, 64, 128, 256, 512), "convex:7:3": (32, 64, 128, 256, 512),
+                  "lshape": (24, 48, 96, 192), "vicsek:2": (27, 54, 108, 216), "minkowski:2": (26, 52, 104, 208),
+                  PAPER: (53, 106, 212, 424)},
+    height_maps=(("vicsek:3", 243), ("disk", 128), (PAPER, 212)),
     outflow_sizes={"square": (32, 64, 128, 256), "lshape": (32, 64, 128, 256), "vicsek:2": (54, 108, 216),
-                   "disk": (64, 128, 256)}, screening_size=208,
-    screening_grains=(1, 2, 4, 8, 16, 32, 64), binary_size=162, binary_seeds=(0, 1, 2, 3, 4, 5),
-    binary_grains_per_site=40.0,
-    convergence=(("square", "l2", 4), ("square", "l1", 4), ("lshape", "l2", 4), ("vicsek:3", "l2", 4),
-                 ("lshape", "l1", 5, "gmsh", ("hopf-lax",)), ("lshape", "l1", 5, "grid", ("hopf-lax",)),
-                 ("vicsek:3", "l1", 4, "gmsh", ("hopf-lax",)), ("vicsek:3", "l1", 4, "grid", ("hopf-lax",))),
+                   "disk": (64, 128, 256)},
+    outflow_bins={"square": 16, "lshape": 16, "vicsek:2": 18, "disk": 16},
+    cone=(("square", 41), ("disk", 64), ("vicsek:3", 243)),
+    screening=((PAPER, 159), ("vicsek:3", 162), ("minkowski:2", 156)),
+    screening_zcs=(1, 2, 3, 4, 5), screening_grains=(1, 2, 4, 8, 16), screening_seeds=(0, 1, 2, 3),
+    segregation=((PAPER, 159, "center"), (PAPER, 159, "rain"), ("vicsek:3", 162, "center"),
+                 ("vicsek:3", 162, "rain"), ("minkowski:2", 104, "center"), ("minkowski:2", 104, "rain")),
+    binary_seeds=(0, 1, 2, 3, 4, 5), binary_grains_per_site=40.0,
+    growth=(PAPER, 159, 8.0, 40),
+    convergence=(Study("square", "l2", 4), Study("square", "l1", 4), Study("lshape", "l2", 4),
+                 Study("vicsek:3", "l2", 4), Study("lshape", "l1", 5, "gmsh", ("hopf-lax",)),
+                 Study("lshape", "l1", 5, "grid", ("hopf-lax",)), Study("vicsek:3", "l1", 4, "gmsh", ("hopf-lax",)),
+                 Study("vicsek:3", "l1", 4, "grid", ("hopf-lax",))),
+    fig6_bases=(PAPER, "vicsek:3", "minkowski:2"),
 )
 
-FIG1 = (("disk", "disk"), ("square", "square"), ("convex:7:3", "irregular convex polygon"),
-        ("vicsek:3", "fractal base vicsek:3, D = ln5/ln3"))
+
+def _scalars(d: dict) -> dict:
+    return {k: v for k, v in d.items() if isinstance(v, (bool, int, float, str, np.integer, np.floating, np.bool_))}
+
+
+def _family(spec: str) -> str:
+    return spec.split(":")[0]
+
+
+def _steady(cfg, cat, lat):
+    """Rain to the steady state and the extra grains (compare.outflow.steady_outflow), once per lattice."""
+    from compare.outflow import steady_outflow
+
+    return cat.once(("steady", id(lat), cfg.z_c), lambda: steady_outflow(
+        lat, cfg.z_c, seed=0, grains_per_site=cfg.outflow_grains_per_site))
+
+
+# -- sections: each returns (rows for summary.json, names of the figures it wrote) -------------------
+
+
+def section_fig1(cfg, cat, out):
+    """Figure 1: the bases, each with its lattice ridge sites and exact l1 / l2 ridges."""
+    from compare import figures
+    from compare.ridges import ridge_comparison
+
+    panels, rows = [], []
+    for spec, title, L in cfg.fig1:
+        lat = cat.lattice(spec, L)
+        rc = ridge_comparison(lat, cfg.z_c, continuum_ridges=cat.ridge_pair(spec))
+        panels.append({"base": lat.base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": rc["ridges_l1_all"],
+                       "ridges_l2": rc["ridges_l2_all"], "title": f"{title}, L={L}"})
+        rows.append({"base": spec, "L": L, **_scalars(rc)})
+    figures.plot_ridge_panels(out / "fig1_bases.png", panels,
+                              f"Figure 1: perimeter (black), lattice ridge sites of the maximal pile z_c={cfg.z_c} "
+                              "(grey), exact l1 ridges (red), exact l2 medial axis (blue dotted)")
+    return rows, ["fig1_bases.png"]
+
+
+def section_ridge_convergence(cfg, cat, out):
+    """Lattice ridges against the exact and the FEM ones as L grows."""
+    from compare.ridges import fem_ridge_comparison, ridge_comparison
+
+    rows = []
+    for spec, sizes in cfg.ridge_sizes.items():
+        for L in sizes:
+            lat = cat.lattice(spec, L)
+            rc = ridge_comparison(lat, cfg.z_c, continuum_ridges=cat.ridge_pair(spec))
+            fc = fem_ridge_comparison(lat, rc["ridge_mask"])
+            rows.append({"base": spec, "L": L, **_scalars(rc), **_scalars(fc),
+                         "hausdorff_base_units": rc["ridge_hausdorff"] / L})
+    return rows, []
+
+
+def section_fig5(cfg, cat, out):
+    """Figure 5: the ridge network at z_c = 2, rain to the steady state and a centre source."""
+    from compare import figures
+    from compare.lattice_ridges import ridge_sites
+    from compare.ridges import ridge_comparison
+
+    rows, panels, extra = [], [], {}
+    for k, (spec, L) in enumerate(cfg.fig5):
+        lat = cat.lattice(spec, L)
+        # The end of the rain (steady state, then the extra grains): the pile the old replay reached.
+        flow, rain, _ = _steady(cfg, cat, lat)
+        rc = ridge_comparison(lat, cfg.z_c, rain.height, continuum_ridges=cat.ridge_pair(spec))
+        G = int(round(cfg.centre_grains_per_site * lat.n_sites))
+        centre = lat.run(cfg.z_c, source="center", stop=f"grains={G}", seed=0)
+        r_centre = ridge_sites(centre.height, lat.mask)
+        rows.append({"base": spec, "L": L, "rain_grains": rain.grains_dropped,
+                     "rain_is_full_pile": bool(np.array_equal(rain.height, lat.full_pile(cfg.z_c))),
+                     **_scalars(rc), "centre_grains": G,
+                     "centre_active_perimeter_fraction": centre.active_perimeter_fraction,
+                     "centre_footprint_fraction": centre.footprint / lat.n_sites,
+                     "rain_active_perimeter_fraction": float(np.count_nonzero(flow[lat.perimeter_sinks]) /
+                                                             np.count_nonzero(lat.perimeter_sinks))})
+        # Kept for the 3-D view (section_pile3d): the centre-fed pile of the paper's base.
+        extra[spec] = {"centre": centre, "ridge_mask": r_centre, "rain_ridge_mask": rc["ridge_mask"]}
+        name = f"{spec}, L={L}"
+        if k == 0:
+            panels += [
+                {"base": lat.base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": None, "site_color": "0.35",
+                 "title": f"{name}: lattice ridges, rain to steady state"},
+                {"base": lat.base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": rc["ridges_l1_all"],
+                 "zoom": ((0.0, 0.5), (0.25, 0.75)), "title": "left half: lattice (grey), exact l1 (red)"},
+            ]
+        panels.append({"base": lat.base, "ridge_mask": r_centre, "size": L, "ridges": None, "height": centre.height,
+                       "site_color": "0.2", "title": f"{name}: centre source, {cfg.centre_grains_per_site:g} "
+                                                     f"grains/site: pile (orange), ridges"})
+    figures.plot_ridge_panels(out / "fig5_fractal_ridges.png", panels,
+                              f"Figure 5: ridge network at z_c = {cfg.z_c}; the centre-fed pile reaches "
+                              + ", ".join(f"{r['centre_active_perimeter_fraction']:.2f} ({r['base']})" for r in rows)
+                              + " of the perimeter sinks")
+    cat.keep("fig5", extra)
+    return rows, ["fig5_fractal_ridges.png"]
+
+
+def section_heights(cfg, cat, out):
+    """Lattice maximal pile against z_c d_1 and z_c d_2: orders over L, difference maps."""
+    from compare import figures
+    from compare.heights import height_comparison, height_convergence
+
+    rows, names = [], []
+    for spec, sizes in cfg.height_sizes.items():
+        lats = [cat.lattice(spec, L) for L in sizes]
+        hc = height_convergence(lats, cfg.z_c)
+        last = height_comparison(lats[-1], cfg.z_c)
+        rows.append({"base": spec, "sizes": " ".join(map(str, sizes)), "order": hc["order"],
+                     "grains_min": min(hc["linf_l1_grains"]), "grains_max": max(hc["linf_l1_grains"]),
+                     "linf_l2_grains": last["height_linf_l2"],
+                     "excess_located": last["l2_excess_in_wedges_and_oblique"],
+                     "excess_max_axis": last["l2_excess_max_axis_edge"]})
+    for spec, L in cfg.height_maps:
+        lat = cat.lattice(spec, L)
+        name = f"heights_{_family(spec)}.png"
+        figures.plot_height_difference(out / name, lat.base, height_comparison(lat, cfg.z_c), L,
+                                       title=f"{spec}, L={L}, z_c={cfg.z_c}: lattice maximal pile minus the "
+                                             "continuum surfaces (grains)")
+        names.append(name)
+    return rows, names
+
+
+def section_outflow(cfg, cat, out):
+    """Outflow under steady rain against the normal-ray prediction."""
+    from compare import figures
+    from compare.outflow import outflow_comparison
+
+    rows, plot = [], []
+    for spec, sizes in cfg.outflow_sizes.items():
+        per_unit = cfg.outflow_bins[spec]
+        for L in sizes:
+            lat = cat.lattice(spec, L)
+            flow, _, _ = _steady(cfg, cat, lat)
+            # Bins fixed in base units and centred on the vertex grid, so the comparison converges
+            # as L grows and no corner atom sits on a bin edge.
+            oc = outflow_comparison(lat, flow, bin_sites=L / per_unit)
+            rows.append({"base": spec, "L": L, "bin_length": 1 / per_unit, "bin_sites": oc["bin_sites"],
+                         "correlation": oc["outflow_correlation"], "l1": oc["outflow_l1"], "ks": oc["outflow_ks"],
+                         "active_sinks": oc["active_sinks"]})
+        plot.append((f"{spec}, L={L}, bins 1/{per_unit}", oc))
+    figures.plot_outflow(out / "outflow.png", plot, f"Outflow per perimeter bin under steady rain, z_c={cfg.z_c}")
+    return rows, ["outflow.png"]
+
+
+def section_screening(cfg, cat, out):
+    """Centre source: the pile at first contact against the inscribed cone; active perimeter against z_c."""
+    from compare import figures
+    from compare.screening import SCREENING_KEYS, cone_comparison, screening_study
+
+    cone_rows, cone_plot = [], []
+    for spec, L in cfg.cone:
+        for move in cfg.cone_moves:
+            c = cone_comparison(cat.lattice(spec, L), cfg.z_c, move=move)
+            cone_rows.append({"base": spec, "L": L, "move": move, **_scalars(c)})
+            if spec == cfg.cone[0][0]:
+                cone_plot.append((f"lattice at first contact, {move} moves", c))
+    studies = []
+    for spec, L in cfg.screening:
+        st = screening_study(cat.lattice(spec, L), zcs=cfg.screening_zcs, grains_per_site=cfg.screening_grains,
+                             seeds=cfg.screening_seeds)
+        studies.append({k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in st.items()
+                        if k != "per_seed"})
+    g = cfg.screening_grains[-1]
+    figures.plot_screening(out / "screening.png", studies, cone_plot,
+                           f"Screening: centre source, {g:g} grains per base site, down-side moves, mean +- s.d. over "
+                           f"{len(cfg.screening_seeds)} seeds; right: pile at first contact vs inscribed l1 cone "
+                           f"({cfg.cone[0][0]}, L={cfg.cone[0][1]})")
+    rows = []
+    for st in studies:
+        for a, z in enumerate(st["zcs"]):
+            rows.append({"base": st["base"], "L": st["size"], "z_c": z, "grains_per_site": g,
+                         **{k: st[k][a][-1] for k in SCREENING_KEYS},
+                         **{f"{k}_std": st[f"{k}_std"][a][-1] for k in SCREENING_KEYS},
+                         "seeds": len(st["seeds"])})
+    return {"cone": cone_rows, "studies": studies, "at_fixed_grains": rows}, ["screening.png"]
+
+
+def section_segregation(cfg, cat, out):
+    """Figure 6: binary piles z = 5,4,3,3; species-1 top fraction near valleys and near ridges."""
+    from compare import figures
+    from compare.segregation import segregation_study
+
+    rows, names, examples = [], [], {}
+    for spec, L, source in cfg.segregation:
+        lat = cat.lattice(spec, L)
+        s = segregation_study(lat, z=cfg.binary_z, seeds=cfg.binary_seeds, grains_per_site=cfg.binary_grains_per_site,
+                              source=source)
+        rows.append({"base": spec, "L": L, "source": source, "valley": s["valley_mean"], "valley_std": s["valley_std"],
+                     "ridge": s["ridge_mean"], "ridge_std": s["ridge_std"], "contrast": s["contrast_mean"],
+                     "contrast_std": s["contrast_std"], "t": s["contrast_t"], "p": s["contrast_p"],
+                     "seeds": s["contrast_n"], "seeds_run": len(cfg.binary_seeds),
+                     "valley_sites": s["per_seed"][0]["covered_valley_sites"],
+                     "ridge_sites": s["per_seed"][0]["covered_ridge_sites"],
+                     "footprint": float(np.mean([p["footprint_fraction"] for p in s["per_seed"]]))})
+        if source == "center" and spec in cfg.fig6_bases:
+            name = "fig6_binary.png" if spec == cfg.paper_base else f"fig6_binary_{_family(spec)}.png"
+            z = ",".join(map(str, cfg.binary_z))
+            figures.plot_binary(out / name, lat.base, s["example"], L,
+                                f"Figure 6: binary pile on {spec}, L={L}, z = {z}, centre source, "
+                                f"{cfg.binary_grains_per_site:g} grains per site, mix 1/2, seed {cfg.binary_seeds[0]}")
+            names.append(name)
+            examples[spec] = s["example"]
+    cat.keep("fig6", examples)
+    return rows, names
+
+
+def section_pile3d(cfg, cat, out):
+    """Figure 2 (the photograph) as a lit 3-D view: the centre-fed pile with its ridges, the binary pile."""
+    from compare.pile3d import plot_pile3d_panels
+
+    spec = cfg.paper_base
+    f5 = cat.kept("fig5").get(spec)
+    ex = cat.kept("fig6").get(spec)
+    L = dict(cfg.fig5)[spec]
+    lat = cat.lattice(spec, L)
+    panels = [{"height": f5["centre"].height, "mask": lat.mask, "ridges": f5["ridge_mask"],
+               "title": f"{spec}, L={L}, z_c={cfg.z_c}, centre source: pile and its ridge sites (red)"}]
+    if ex is not None:
+        panels.append({"height": ex["height"], "mask": ex["mask"], "top_species": ex["top_species"],
+                       "title": "binary pile z = " + ",".join(map(str, cfg.binary_z)) + ": top species"})
+    info = plot_pile3d_panels(out / "fig2_pile3d.png", panels,
+                              "Figure 2 as a lit 3-D view (light from the west, vertical exaggeration x3)")
+    return info, ["fig2_pile3d.png"]
+
+
+def section_growth(cfg, cat, out):
+    """The screening in time: growth.gif of the centre-fed pile at two z_c side by side."""
+    from compare.growth import growth_animation
+
+    spec, L, grains, frames = cfg.growth
+    lat = cat.lattice(spec, L)
+    info = growth_animation(out / "growth.gif", lat, cfg.growth_zcs, grains_per_site=grains, frames=frames)
+    return info, ["growth.gif"]
+
+
+def section_convergence(cfg, cat, out):
+    """Continuum solvers: speed against error over the convergence studies."""
+    from compare import figures
+    from continuum.convergence import convergence_study, fitted_orders
+
+    rows, orders = [], []
+    for st in cfg.convergence:
+        kw = {} if st.methods is None else {"methods": st.methods}
+        rs = convergence_study(cat.base(st.base), st.norm, levels=st.levels, h0=st.h0, mesh=st.mesh, **kw)
+        for r in rs:
+            r["base"], r["mesh"] = st.base, st.mesh
+        rows += rs
+        for m, fit in fitted_orders(rs).items():
+            orders.append({"base": st.base, "norm": st.norm, "mesh": st.mesh, "method": m, "order_linf": fit["linf"],
+                           "order_l2": fit["l2"], "order_ridges": fit["ridge_hausdorff"]})
+    with open(out / "convergence.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=["base", "mesh", "method", "norm", "h", "dofs", "linf", "l2",
+                                          "ridge_hausdorff", "seconds"])
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r[k] for k in w.fieldnames})
+    figures.plot_convergence(out / "convergence.png", rows, "Continuum solvers: L-infinity error of h against h "
+                             "and against solve time, every study of the report")
+    return {"rows": rows, "orders": orders}, ["convergence.png", "convergence.csv"]
+
+
+#: The sections in order: (summary key, progress message, function).
+SECTIONS = (
+    ("fig1", "Figure 1: bases and their ridge networks", section_fig1),
+    ("ridge_convergence", "ridge networks against the exact and FEM ones as L grows", section_ridge_convergence),
+    ("fig5", "Figure 5: ridge network at z_c = 2 (rain and centre source)", section_fig5),
+    ("heights", "heights: lattice maximal pile against z_c d_1 and z_c d_2", section_heights),
+    ("outflow", "outflow under steady rain against the normal-ray prediction", section_outflow),
+    ("screening", "screening: cone at first contact, active perimeter against z_c", section_screening),
+    ("segregation", "Figure 6: binary piles, segregation near valleys and ridges", section_segregation),
+    ("pile3d", "Figure 2: lit 3-D view of the piles", section_pile3d),
+    ("growth", "growth.gif: the pile in time at two z_c", section_growth),
+    ("convergence", "continuum solvers: speed against error (scikit-fem)", section_convergence),
+)
 
 
 class _Progress:
@@ -80,322 +405,32 @@ class _Progress:
 
 
 def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Config | None = None) -> dict:
-    """Run everything into the folder ``out`` (which must exist); returns the summary numbers.
+    """Run every section into the folder ``out`` (which must exist); returns the summary.
 
-    ``config`` overrides the sizes of :data:`QUICK` / :data:`FULL` (tests use a tiny one).
+    ``config`` replaces :data:`QUICK` / :data:`FULL` (tests use a tiny one); ``summary["mode"]``
+    is ``"quick"``, ``"full"`` or ``"custom"`` accordingly.
     """
-    import lattice
-    import meshes
-    from compare import figures
+    from compare.claims import evaluate_claims
+    from compare.lattice_value import Catalogue
     from compare.outputs import write_json
-    from compare.heights import height_comparison, height_convergence
-    from compare.lattice_ridges import ridge_sites
-    from compare.outflow import outflow_comparison, steady_outflow
-    from compare.report import jsonable, markdown_table
-    from compare.ridges import fem_ridge_comparison, ridge_comparison
-    from compare.screening import cone_comparison, screening_study
-    from compare.segregation import segregation_study
-    from continuum import exact_ridges
+    from compare.report_text import report_markdown
+    from compare.tables import jsonable
 
     cfg = config or (QUICK if quick else FULL)
     out = Path(out)
-    z = cfg.z_c
-    pr = _Progress(9, progress)
+    pr = _Progress(len(SECTIONS) + 1, progress)
     t_start = time.perf_counter()
-    summary: dict = {"mode": "quick" if quick else "full", "z_c": z}
-    md: list[str] = []
-    ridge_cache: dict = {}
-
-    def ridges_of(spec):
-        if spec not in ridge_cache:
-            b = meshes.parse_base(spec)
-            ridge_cache[spec] = (b, {n: exact_ridges(b, n) for n in ("l1", "l2")})
-        return ridge_cache[spec]
-
-    # 1. Figure 1 ---------------------------------------------------------------------------
-    pr.step("Figure 1: four bases and their ridge networks")
-    panels, rows = [], []
-    for spec, title in FIG1:
-        base, ref = ridges_of(spec)
-        L = cfg.fractal_size if spec.startswith("vicsek") else cfg.fig1_size
-        rc = ridge_comparison(base, L, z, continuum_ridges=ref)
-        panels.append({"base": base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": rc["ridges_l1_all"],
-                       "ridges_l2": rc["ridges_l2_all"], "title": f"{title}, L={L}"})
-        rows.append({"base": spec, "L": L, **{k: v for k, v in rc.items() if np.isscalar(v)}})
-    figures.plot_ridge_panels(out / "fig1_bases.png", panels,
-                              "Figure 1: perimeter (black), lattice ridge sites of the maximal pile z_c=2 (grey), "
-                              "exact l1 ridges (red), exact l2 medial axis (blue dotted)")
-    summary["fig1"] = rows
-
-    # 2. Ridge convergence over L -------------------------------------------------------------
-    pr.step("ridge networks against the exact ones as L grows")
-    conv_rows = []
-    for spec, sizes in cfg.ridge_sizes.items():
-        base, ref = ridges_of(spec)
-        for L in sizes:
-            rc = ridge_comparison(base, L, z, continuum_ridges=ref)
-            fc = fem_ridge_comparison(base, L, rc["ridge_mask"])
-            conv_rows.append({"base": spec, "L": L, **{k: v for k, v in rc.items() if np.isscalar(v)},
-                              **{k: v for k, v in fc.items() if np.isscalar(v)},
-                              "hausdorff_base_units": rc["ridge_hausdorff"] / L})
-    summary["ridge_convergence"] = conv_rows
-
-    # 3. Figure 5: the fractal base's network at z_c = 2 --------------------------------------
-    pr.step("Figure 5: ridge network on the fractal base at z_c = 2 (rain and centre source)")
-    base, ref = ridges_of("vicsek:3")
-    L = cfg.fractal_size
-    _, rain = steady_outflow(base, z, L, seed=0)
-    rc_rain = ridge_comparison(base, L, z, rain.height, rain.mask, continuum_ridges=ref)
-    n_sites = int(rain.mask.sum())
-    centre = lattice.run(base, z, size=L, source="center", stop=f"grains={20 * n_sites}", seed=0)
-    r_centre = ridge_sites(centre.height, centre.mask)
-    figures.plot_ridge_panels(out / "fig5_fractal_ridges.png", [
-        {"base": base, "ridge_mask": rc_rain["ridge_mask"], "size": L, "ridges": None, "site_color": "0.35",
-         "title": f"lattice ridges, rain to steady state, L={L}"},
-        {"base": base, "ridge_mask": rc_rain["ridge_mask"], "size": L, "ridges": rc_rain["ridges_l1_all"],
-         "zoom": ((0.0, 0.5), (0.25, 0.75)),
-         "title": "left arm: lattice (grey) and exact l1 (red)"},
-        {"base": base, "ridge_mask": r_centre, "size": L, "ridges": None, "height": centre.height, "site_color": "0.2",
-         "title": f"centre source, {20 * n_sites} grains: pile (orange), ridges"},
-    ], f"Figure 5: ridge network of the pile on vicsek:3 at z_c = 2; the centre-fed pile reaches "
-       f"{centre.active_perimeter_fraction:.2f} of the perimeter sinks")
-    summary["fig5"] = {"L": L, "rain_grains": rain.grains_dropped,
-                       "rain_is_full_pile": bool(np.array_equal(rain.height, lattice.full_pile(rain.mask, z))),
-                       **{k: v for k, v in rc_rain.items() if np.isscalar(v)},
-                       "centre_active_perimeter_fraction": centre.active_perimeter_fraction,
-                       "centre_footprint_fraction": centre.footprint / n_sites}
-
-    # 4. Heights -------------------------------------------------------------------------------
-    pr.step("heights: lattice maximal pile against z_c d_1 and z_c d_2")
-    h_rows = []
-    for spec in ("disk", "convex:7:3", "lshape", "vicsek:2", "minkowski:2"):
-        b = meshes.parse_base(spec)
-        sizes = cfg.height_sizes
-        if b.integer is not None and b.integer.denominator > 1:
-            den = int(b.integer.denominator)
-            s0 = den * -(-24 // den)  # the smallest multiple of the denominator >= 24
-            sizes = tuple(s0 * k for k in (1, 2, 3, 4)) if quick else tuple(s0 * k for k in (1, 2, 4, 8))
-        hc = height_convergence(b, sizes, z)
-        last = height_comparison(b, sizes[-1], z)
-        h_rows.append({"base": spec, "sizes": " ".join(map(str, sizes)), "order": hc["order"],
-                       "grains_min": min(hc["linf_l1_grains"]), "grains_max": max(hc["linf_l1_grains"]),
-                       "linf_l2_grains": last["height_linf_l2"],
-                       "excess_located": last["l2_excess_in_wedges_and_oblique"],
-                       "excess_max_axis": last["l2_excess_max_axis_edge"]})
-    for spec, L in (("vicsek:3", cfg.fractal_size), ("disk", cfg.fig1_size)):
-        b = meshes.parse_base(spec)
-        figures.plot_height_difference(out / f"heights_{spec.split(':')[0]}.png", b, height_comparison(b, L, z), L,
-                                       title=f"{spec}, L={L}, z_c={z}: lattice maximal pile minus the continuum "
-                                             "surfaces (grains)")
-    summary["heights"] = h_rows
-
-    # 5. Outflow -------------------------------------------------------------------------------
-    pr.step("outflow under rain at steady state against the normal-ray prediction")
-    o_rows, o_plot = [], []
-    for spec in ("square", "lshape", "vicsek:2", "disk"):
-        b = meshes.parse_base(spec)
-        sizes = cfg.outflow_sizes[spec]
-        for L in sizes:
-            flow, _ = steady_outflow(b, z, L, seed=0)
-            # Bins fixed in base units, centred on the vertex grid (1/16; 1/18 for the ternary
-            # vicsek:2), so the comparison converges as L grows and no corner atom sits on a bin edge.
-            oc = outflow_comparison(b, flow, L, bin_sites=L / (18 if spec == "vicsek:2" else 16))
-            o_rows.append({"base": spec, "L": L, "bin_sites": oc["bin_sites"], "correlation": oc["outflow_correlation"],
-                           "l1": oc["outflow_l1"], "ks": oc["outflow_ks"], "active_sinks": oc["active_sinks"]})
-        o_plot.append((f"{spec}, L={L}", oc))
-    figures.plot_outflow(out / "outflow.png", o_plot, "Outflow per perimeter bin (1/16 base units; 1/18 on vicsek:2) "
-                                                      "under steady rain, z_c=2")
-    summary["outflow"] = o_rows
-
-    # 6. Screening -------------------------------------------------------------------------------
-    pr.step("screening: centre source, active perimeter against z_c and grains")
-    b = meshes.parse_base("minkowski:2")
-    st = screening_study(b, cfg.screening_size, grains_per_site=cfg.screening_grains)
-    st_v = screening_study(meshes.parse_base("vicsek:3"), cfg.fractal_size, grains_per_site=cfg.screening_grains)
-    cone_rows, cone_plot = [], []
-    for spec, L in (("square", 41), ("disk", 64), ("vicsek:3", cfg.fractal_size)):
-        for move in ("down", "down-side"):
-            c = cone_comparison(meshes.parse_base(spec), L, z, move=move)
-            cone_rows.append({"base": spec, "L": L, "move": move,
-                              **{k: v for k, v in c.items() if np.isscalar(v)}})
-            if spec == "square":
-                cone_plot.append((f"lattice at first contact, {move} moves", c))
-    figures.plot_screening(out / "screening.png", st, cone_plot,
-                           f"Screening on minkowski:2 (L={cfg.screening_size}, centre source, down-side moves); "
-                           "right: pile at first contact vs inscribed l1 cone (square, L=41)")
-    summary["screening"] = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in st.items()}
-    summary["screening_vicsek"] = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in st_v.items()}
-    summary["cone"] = cone_rows
-
-    # 7. Segregation -------------------------------------------------------------------------------
-    pr.step("Figure 6: binary pile z = 5,4,3,3, segregation near valleys and ridges")
-    seg_rows = []
-    for spec, L, source in (("vicsek:3", cfg.binary_size, "center"), ("vicsek:3", cfg.binary_size, "rain"),
-                            ("minkowski:2", 104, "center"), ("minkowski:2", 104, "rain")):
-        b = meshes.parse_base(spec)
-        s = segregation_study(b, L, seeds=cfg.binary_seeds, grains_per_site=cfg.binary_grains_per_site, source=source)
-        seg_rows.append({"base": spec, "L": L, "source": source, "valley": s["valley_mean"],
-                         "valley_std": s["valley_std"], "ridge": s["ridge_mean"], "ridge_std": s["ridge_std"],
-                         "contrast": s["contrast_mean"], "contrast_std": s["contrast_std"],
-                         "seeds": s["contrast_n"], "seeds_run": len(cfg.binary_seeds)})
-        if source == "center":
-            name = "fig6_binary.png" if spec.startswith("vicsek") else "fig6_binary_minkowski.png"
-            figures.plot_binary(out / name, b, s["example"], L,
-                                f"Figure 6: binary pile on {spec}, L={L}, centre source, "
-                                f"{cfg.binary_grains_per_site:g} grains per site, mix 1/2, seed 0")
-    summary["segregation"] = seg_rows
-
-    # 8. Continuum convergence -------------------------------------------------------------------------------
-    pr.step("continuum solvers: speed against error (scikit-fem)")
-    from continuum.convergence import fitted_orders, plot_error_vs_time
-
-    conv, studies = [], [(*e, "gmsh", None)[:5] for e in cfg.convergence]
-    for spec, norm, levels, mesh, methods in studies:
-        rows_c = _convergence(spec, norm, levels, mesh, methods)
-        for r in rows_c:
-            r["base"], r["mesh"] = spec, mesh
-        conv += rows_c
-    with open(out / "convergence.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["base", "mesh", "method", "norm", "h", "dofs", "linf", "l2",
-                                          "ridge_hausdorff", "seconds"])
-        w.writeheader()
-        for r in conv:
-            w.writerow({k: r[k] for k in w.fieldnames})
-
-    def study(spec, norm, mesh):
-        return [r for r in conv if (r["base"], r["norm"], r["mesh"]) == (spec, norm, mesh)]
-
-    s0 = studies[0]
-    plot_error_vs_time(study(s0[0], s0[1], s0[3]), out / "convergence.png", title=f"{s0[0]}, {s0[1]}")
-    orders = []
-    for spec, norm, _, mesh, _ in studies:
-        for m, fit in fitted_orders(study(spec, norm, mesh)).items():
-            orders.append({"base": spec, "norm": norm, "mesh": mesh, "method": m, "order_linf": fit["linf"],
-                           "order_l2": fit["l2"], "order_ridges": fit["ridge_hausdorff"]})
-    summary["convergence"] = conv
-    summary["convergence_orders"] = orders
-
-    # 9. The report -------------------------------------------------------------------------------
+    mode = "custom" if config is not None else ("quick" if quick else "full")
+    summary: dict = {"mode": mode, "z_c": cfg.z_c, "paper_base": cfg.paper_base, "figures": {}, "seconds": {}}
+    cat = Catalogue()
+    for key, msg, fn in SECTIONS:
+        pr.step(msg)
+        t0 = time.perf_counter()
+        summary[key], summary["figures"][key] = fn(cfg, cat, out)
+        summary["seconds"][key] = time.perf_counter() - t0
     pr.step("writing report.md")
-    summary["seconds"] = time.perf_counter() - t_start
-    md += _report(summary, cfg, markdown_table)
-    (out / "report.md").write_text("\n".join(md) + "\n")
+    summary["claims"] = evaluate_claims(summary)
+    summary["seconds"]["total"] = time.perf_counter() - t_start
+    (out / "report.md").write_text(report_markdown(summary, cfg))
     write_json(out / "summary.json", jsonable(summary))
     return summary
-
-
-def _convergence(spec, norm, levels, mesh="gmsh", methods=None):
-    import meshes
-    from continuum.convergence import convergence_study
-
-    kw = {} if methods is None else {"methods": methods}
-    return convergence_study(meshes.parse_base(spec), norm, levels=levels, h0=0.1, mesh=mesh, **kw)
-
-
-def _screening_tables(s, table) -> list[str]:
-    out = []
-    for key, name in (("screening", "minkowski:2"), ("screening_vicsek", "vicsek:3")):
-        st = s[key]
-        cols = [f"G={g:g}" for g in st["grains_per_site"]]
-        for q, label in (("active_fraction", "active perimeter fraction"), ("footprint_fraction", "footprint fraction")):
-            out += [f"{name} (L = {st['size']}), {label}; rows z_c, columns G grains dropped per base site:", "",
-                    table([{"z_c": z, **dict(zip(cols, st[q][a]))} for a, z in enumerate(st["zcs"])], ["z_c"] + cols)]
-    return out
-
-
-def _report(s: dict, cfg: Config, table) -> list[str]:
-    tol_half = np.sqrt(2) / 2 + 1 / 16
-    md = [f"# Sandpiles on fractal bases: lattice against continuum ({s['mode']} run, {s['seconds']:.0f} s)", "",
-          "Conventions (`compare.conventions`): lattice spacing a = 1/L in base units (bounding box's longer side 1), "
-          "site (i, j) centred at ((i+1/2)a, (j+1/2)a), one grain is a = 1/L high, so z_c plays k = tan(theta) and the "
-          "4-neighbour automaton's continuum limit is h = k d_1 (taxicab distance). Sinks sit half a site outside "
-          "the polygon: on a lattice-aligned base the maximal pile is exactly z_c L d_1 of the polygon grown by "
-          "half a site, i.e. z_c (L d_1 + 1/2) next to edges and z_c (L d_1 + 1) in reflex-corner wedges. "
-          "Heights in grains, distances in lattice spacings unless stated.", "",
-          "## Figure 1: bases and their ridge networks", "",
-          "![Figure 1](fig1_bases.png)", "",
-          "Lattice ridge sites (grey) of the maximal pile at z_c = 2 against the exact l1 ridges (red, the "
-          "automaton's limit) and the exact l2 medial axis (blue dotted, isotropic sand). The disk shows the "
-          "lattice anisotropy: its l1 pile is a pyramid (ridges on the diagonals), its l2 pile a cone (no ridge).", "",
-          table(s["fig1"], ["base", "L", "ridge_hausdorff", "ridge_mean_distance", "ridge_precision", "ridge_recall",
-                            "lattice_junctions", "continuum_junctions", "lattice_end_points", "continuum_end_points",
-                            "l2_ridge_hausdorff", "l2_ridge_precision", "l2_ridge_recall"]),
-          "## Ridge networks as L grows", "",
-          f"Tolerances (tests/test_compare_ridges.py): on lattice-aligned bases Hausdorff <= sqrt(2)/2 + 1/16 = "
-          f"{tol_half:.3f} spacings and precision = recall = 1 at tau = 1 spacing (the pile is exactly the grown "
-          "polygon's l1 surface, so each ridge passes within half a site diagonal of a ridge site); minkowski:2, whose "
-          "weak crests along knight directions are marked every other column, within sqrt(5) + 1/16 = 2.30 spacings "
-          "and recall >= 0.9. In base units these bounds shrink like 1/L (column hausdorff_base_units).", "",
-          table(s["ridge_convergence"], ["base", "L", "ridge_hausdorff", "hausdorff_base_units", "ridge_mean_distance",
-                                         "ridge_precision", "ridge_recall", "lattice_junctions", "continuum_junctions",
-                                         "lattice_end_points", "continuum_end_points"]),
-          "Against the FEM ridges (scikit-fem `hopf-lax`, l1, gradient turn > 30 degrees; "
-          "`compare.ridges.fem_ridge_comparison`) on the lattice's own cells cut by both diagonals "
-          "(`meshes.grid_mesh(base, L)`, column fem_mesh = grid) where the base is integer and axis-parallel "
-          "and L a multiple of its denominator, else on a Gmsh mesh of h = a. On the grid the l1 pile's kinks "
-          "along grid lines and diagonals are mesh edges: tolerance (tests/test_fem_grid.py) sqrt(2)/2 + 1/16 = "
-          f"{tol_half:.3f} spacings on square, vicsek:2, vicsek:3 (measured 0.65-0.67 at every L; on Gmsh meshes "
-          "vicsek:2 drifted 3.0/5.6/5.6, vicsek:3 0.8/3.0/4.2); sqrt(2)/2 + 1 + 1/16 = 1.77 on lshape, whose "
-          "slope-1/2 crests (between the reflex corner's wedge and a side) cross the cells. minkowski:2 has such "
-          "crests at many corners: the FEM misses short pieces of them (2.3/5.2/3.0 spacings, Gmsh 3.6/7.1/10.6); "
-          "not asserted.", "",
-          table(s["ridge_convergence"], ["base", "L", "fem_mesh", "fem_ridge_hausdorff", "fem_ridge_mean_distance",
-                                         "fem_ridge_precision", "fem_ridge_recall", "fem_junctions", "fem_end_points",
-                                         "fem_dofs", "fem_seconds"]),
-          "## Figure 5: the fractal base's ridge network at z_c = 2", "",
-          "![Figure 5](fig5_fractal_ridges.png)", "",
-          f"Rain to the steady state on vicsek:3 at L = {s['fig5']['L']} ({s['fig5']['rain_grains']} grains; "
-          f"reached the maximal pile: {s['fig5']['rain_is_full_pile']}): Hausdorff {s['fig5']['ridge_hausdorff']:.3f} "
-          f"spacings, precision {s['fig5']['ridge_precision']:.3f}, recall {s['fig5']['ridge_recall']:.3f}, "
-          f"junctions {s['fig5']['lattice_junctions']} (exact {s['fig5']['continuum_junctions']}), end points "
-          f"{s['fig5']['lattice_end_points']} (exact {s['fig5']['continuum_end_points']}). The centre-fed pile "
-          f"(right) reaches only {s['fig5']['centre_active_perimeter_fraction']:.3f} of the perimeter sinks and "
-          f"covers {s['fig5']['centre_footprint_fraction']:.3f} of the base: the screening of the paper.", "",
-          "## Heights", "",
-          "Order of max|h a - z_c d_1| (continuum units) against a, fitted over the sizes; the grain error stays "
-          "between grains_min and grains_max, so the order can be off 1 by at most log(max/min)/log(L_max/L_min). "
-          "Against l2 the excess z_c L (d_1 - d_2) lies entirely on reflex-wedge and oblique-edge sites "
-          "(excess_located = 1, excess_max_axis = 0 to round-off).", "",
-          table(s["heights"], ["base", "sizes", "order", "grains_min", "grains_max", "linf_l2_grains", "excess_located",
-                               "excess_max_axis"]),
-          "![heights vicsek:3](heights_vicsek.png)", "", "![heights disk](heights_disk.png)", "",
-          "## Outflow under rain", "",
-          "Lattice outflow per sink (rain at steady state, then 20 grains per site) against the continuum "
-          "prediction (each base point drains along its normal ray; reflex corners collect their wedge as an atom), "
-          "binned along the perimeter in bins 1/16 base units long (1/18 on vicsek:2), centred on the vertex grid "
-          "so no corner atom is split by a bin edge; fixed in base units, so the comparison converges with L (the "
-          "grains' random walk spreads a corner atom over O(sqrt(L)) sites, a vanishing length). Bounds asserted in "
-          "tests: correlation > 0.97 (square L=32, bins 1/8), > 0.9 (lshape L=32, 1/8), > 0.97 (vicsek:2 L=54, "
-          "1/9), KS < 0.035; the L1 distance shrinks with L (square, 32 -> 64). On the disk the prediction is flat "
-          "and correlation is meaningless: read L1 and KS.", "",
-          table(s["outflow"], ["base", "L", "bin_sites", "correlation", "l1", "ks", "active_sinks"]),
-          "![outflow](outflow.png)", "",
-          "## Point source and screening", "",
-          "![screening](screening.png)", "",
-          *_screening_tables(s, table),
-          "Pile at first contact against the inscribed l1 cone z_c (n_0 - |p - p_0|_1)^+ (n_0: the source's taxicab "
-          "distance to the nearest sink). With `down` moves the pile is the cone plus at most one grain per site "
-          "(asserted: 0 <= h - cone <= 1); with `down-side` moves grains also roll sideways, the pile spreads before "
-          "it touches (volume ratio > 1).", "",
-          table(s["cone"], ["base", "L", "move", "cone_linf", "cone_mean_abs", "cone_volume_ratio", "cone_jaccard",
-                            "first_contact", "cone_first_contact"]),
-          "## Figure 6: binary pile, z = 5,4,3,3", "",
-          "![Figure 6](fig6_binary.png)", "", "![Figure 6, minkowski:2](fig6_binary_minkowski.png)", "",
-          "Species-1 (the steeper, 'brown') surface fraction on covered valley sites (reflex-corner wedges) and ridge "
-          "sites (ridges of the base's maximal pile, grown by one site), mean and spread over seeds. The paper: "
-          "valleys dark (species 1), ridges white: a positive contrast.", "",
-          table(s["segregation"], ["base", "L", "source", "valley", "valley_std", "ridge", "ridge_std", "contrast",
-                                   "contrast_std", "seeds", "seeds_run"]),
-          "## Continuum solvers: speed against error", "",
-          "scikit-fem on Gmsh meshes (mesh = gmsh) or on the integer grid's cells cut by both diagonals (mesh = "
-          "grid, `meshes.grid_mesh`, h = the cell side), h halved per level; errors of h against "
-          "`continuum.exact_distance`, ridge Hausdorff against `continuum.exact_ridges` (continuum.convergence). "
-          "l1 on the grid: round-off where every kink is a grid line or diagonal (vicsek:3 from n = 54 on, so its "
-          "fitted 'order' only measures the drop to round-off), "
-          "first order on lshape (its slope-1/2 crests cut cells); on Gmsh meshes the valleys cut elements too "
-          "and L-infinity drops to order ~0.6. Fitted orders (slope of log error against log h):", "",
-          table(s["convergence_orders"], ["base", "norm", "mesh", "method", "order_linf", "order_l2", "order_ridges"]),
-          table(s["convergence"], ["base", "norm", "mesh", "method", "h", "dofs", "linf", "l2", "ridge_hausdorff",
-                                   "seconds"]),
-          "![convergence](convergence.png)", ""]
-    return md

@@ -194,7 +194,7 @@ def polyline_counts(ridges, tol: float) -> dict:
     return {"junctions": int((deg >= 3).sum()), "end_points": int((deg == 1).sum())}
 
 
-def ridge_comparison(base, size: int, z_c: int, height=None, mask=None, *, tau: float = 1.0,
+def ridge_comparison(lat, z_c: int, height=None, *, tau: float = 1.0,
                      min_angle: float = LATTICE_MIN_ANGLE, weak_angle: float = np.radians(10.0),
                      norms=("l1", "l2"), continuum_ridges=None) -> dict:
     """Lattice ridge sites of a pile against the exact continuum ridges, ``l1`` and ``l2``.
@@ -204,8 +204,10 @@ def ridge_comparison(base, size: int, z_c: int, height=None, mask=None, *, tau: 
     measured against the continuum ridges turning by at least ``weak_angle`` (a finely
     polygonised curve's spokes turn by less and are not ridges of the curve), recall against
     the parts turning by at least ``min_angle`` (what the lattice can resolve, see
-    :data:`LATTICE_MIN_ANGLE`). ``norms`` selects the references; ``continuum_ridges`` may hold
-    ``{norm: exact_ridges(base, norm)}`` already computed (they do not depend on L).
+    :data:`LATTICE_MIN_ANGLE`). ``lat`` is the :class:`compare.Lattice` of the base; ``height``
+    a pile on ``lat.mask`` (default its exact maximal pile). ``norms`` selects the references;
+    ``continuum_ridges`` may hold ``{norm: exact_ridges(base, norm)}`` already computed (they
+    do not depend on L; :class:`compare.Catalogue` keeps them per base).
 
     Returns
     -------
@@ -217,18 +219,15 @@ def ridge_comparison(base, size: int, z_c: int, height=None, mask=None, *, tau: 
         ``ridges_l1``, ``ridges_l2`` (the strong parts), ``ridges_l1_all``, ``ridges_l2_all``
         (turning by at least ``weak_angle``) for figures.
     """
-    import lattice
     from continuum import exact_ridges
 
-    from compare.conventions import site_centres
     from compare.lattice_ridges import ridge_sites, skeleton_counts
 
-    if mask is None:
-        mask = lattice.rasterise(base, size)
+    base, size = lat.base, lat.size
     if height is None:
-        height = lattice.full_pile(mask, z_c)
-    rmask = ridge_sites(height, mask)
-    sites = site_centres(size, rmask.shape)[rmask]
+        height = lat.full_pile(z_c)
+    rmask = ridge_sites(height, lat.mask)
+    sites = lat.centres[rmask]
     out = {"ridge_tau": float(tau), "ridge_sites": int(rmask.sum())}
     sk = skeleton_counts(rmask)
     out["lattice_junctions"], out["lattice_end_points"] = sk["junctions"], sk["end_points"]
@@ -268,9 +267,9 @@ def fem_mesh_kind(base, size: int, norm: str = "l1") -> str:
     return "gmsh"
 
 
-def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", method: str = "hopf-lax",
+def fem_ridge_comparison(lat, ridge_mask, *, norm: str = "l1", method: str = "hopf-lax",
                          angle: float = 30.0, tau: float = 1.0, mesh: str = "auto", grid_sub: int = 1) -> dict:
-    """Lattice ridge sites against the ridges of a scikit-fem solution on a mesh of size ``h = a``.
+    """Lattice ridge sites (``ridge_mask`` on ``lat``) against the ridges of a scikit-fem solution, ``h = a``.
 
     The mesh resolves the lattice's scale: for ``norm="l1"`` (the automaton's limit) on a base
     that allows it (:func:`fem_mesh_kind`), the lattice's own cells cut by both diagonals
@@ -301,8 +300,7 @@ def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", metho
     from continuum import solve
     from continuum.fem_ridges import fem_ridges
 
-    from compare.conventions import site_centres
-
+    base, size = lat.base, lat.size
     if mesh not in ("auto", "grid", "gmsh"):
         raise InputError(f"mesh must be 'auto', 'grid' or 'gmsh', got {mesh!r}")
     kind = fem_mesh_kind(base, size, norm) if mesh == "auto" else mesh
@@ -312,7 +310,7 @@ def fem_ridge_comparison(base, size: int, ridge_mask, *, norm: str = "l1", metho
     sol = solve(mesh, norm, 1.0, method)
     fr = fem_ridges(sol, angle)
     polys = [r.points for r in fr.ridges]
-    m = ridge_metrics(site_centres(size, ridge_mask.shape)[ridge_mask], polys, size, tau)
+    m = ridge_metrics(lat.centres[ridge_mask], polys, size, tau)
     return {"fem_ridge_hausdorff": m["hausdorff"], "fem_ridge_mean_distance": m["mean_distance"],
             "fem_ridge_precision": m["precision"], "fem_ridge_recall": m["recall"], "fem_dofs": int(mesh.p.shape[1]),
             "fem_seconds": float(sol.seconds), "fem_junctions": int(len(fr.junctions)),

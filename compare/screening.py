@@ -23,25 +23,23 @@ import numpy as np
 
 from meshes.errors import InputError
 
-__all__ = ["cone_comparison", "inscribed_cone", "screening_study"]
+__all__ = ["SCREENING_KEYS", "cone_comparison", "inscribed_cone", "screening_study"]
 
 
-def inscribed_cone(mask, z_c: int, source) -> np.ndarray:
-    """The lattice's inscribed :math:`\\ell_1` cone (grains) about the site ``source``."""
-    import lattice
-
-    mask = np.asarray(mask, bool)
+def inscribed_cone(lat, z_c: int, source) -> np.ndarray:
+    """The lattice's inscribed :math:`\\ell_1` cone (grains) about the site ``source`` of ``lat``."""
+    mask = lat.mask
     i0, j0 = source
     if not mask[i0, j0]:
         raise InputError(f"cone source {source} is off the base")
-    n0 = int(lattice.full_pile(mask, 1)[i0, j0])
+    n0 = int(lat.full_pile(1)[i0, j0])
     i, j = np.indices(mask.shape)
     cone = z_c * np.maximum(0, n0 - np.abs(i - i0) - np.abs(j - j0))
     return np.where(mask, cone, 0).astype(np.int64)
 
 
-def cone_comparison(base, size: int, z_c: int, *, seed: int = 0, move: str = "down-side") -> dict:
-    """Run a centre source to first contact and compare the pile with the inscribed cone.
+def cone_comparison(lat, z_c: int, *, seed: int = 0, move: str = "down-side") -> dict:
+    """Run a centre source on ``lat`` to first contact and compare the pile with the inscribed cone.
 
     Returns
     -------
@@ -53,11 +51,11 @@ def cone_comparison(base, size: int, z_c: int, *, seed: int = 0, move: str = "do
     """
     import lattice
 
-    res = lattice.run(base, z_c, size=size, source="center", stop="first-contact", seed=seed, move=move)
+    res = lat.run(z_c, source="center", stop="first-contact", seed=seed, move=move)
     if res.first_contact is None:  # a budget cut the run short: there is no pile at first contact to compare
-        raise RuntimeError(f"centre source on {base.name!r} stopped ({res.stop_reason}) before first contact")
+        raise RuntimeError(f"centre source on {lat.name!r} stopped ({res.stop_reason}) before first contact")
     src = lattice.center_site(res.mask)
-    cone = inscribed_cone(res.mask, z_c, src)
+    cone = inscribed_cone(lat, z_c, src)
     h = res.height.astype(np.int64)
     foot = cone > 0
     a, b = h > 0, foot
@@ -74,34 +72,48 @@ def cone_comparison(base, size: int, z_c: int, *, seed: int = 0, move: str = "do
     }
 
 
-def screening_study(base, size: int, zcs=(1, 2, 3, 4), grains_per_site=(1, 2, 4, 8, 16, 32), *, seed: int = 0,
+#: The observables of :func:`screening_study`, each shaped (z_c, G) as a mean and a spread over seeds.
+SCREENING_KEYS = ("active_fraction", "footprint_fraction", "volume_fraction", "lost_fraction")
+
+
+def screening_study(lat, zcs=(1, 2, 3, 4), grains_per_site=(1, 2, 4, 8, 16, 32), *, seeds=(0,),
                     move: str = "down-side", progress=None) -> dict:
-    """Centre source: active perimeter fraction and extent against :math:`z_c` and grains per site.
+    """Centre source on ``lat``: active perimeter fraction and extent against :math:`z_c` and grains per site.
+
+    One run per (z_c, seed), read after every ``G`` of ``grains_per_site`` (increasing) by
+    :func:`compare.pieces.run_in_pieces`: the state after G grains is the same as a run
+    stopped there, and no grain is rolled twice.
 
     Returns
     -------
     dict
-        ``zcs``, ``grains_per_site`` and, shaped (len(zcs), len(grains_per_site)):
-        ``active_fraction``, ``footprint_fraction``, ``volume_fraction`` (of the full pile),
-        ``lost_fraction`` (of the grains dropped).
+        ``zcs``, ``grains_per_site``, ``seeds`` and, shaped (len(zcs), len(grains_per_site)):
+        the mean over seeds of ``active_fraction``, ``footprint_fraction``, ``volume_fraction``
+        (of the full pile), ``lost_fraction`` (of the grains dropped), and their sample
+        standard deviations ``<key>_std`` (NaN with one seed); ``per_seed`` (seeds first).
     """
-    import lattice
+    from compare.pieces import run_in_pieces
 
-    mask = lattice.rasterise(base, size)
-    n = int(mask.sum())
-    shape = (len(zcs), len(grains_per_site))
-    out = {k: np.zeros(shape) for k in ("active_fraction", "footprint_fraction", "volume_fraction", "lost_fraction")}
+    n = lat.n_sites
+    Gs = [max(1, int(round(g * n))) for g in grains_per_site]
+    if any(b <= a for a, b in zip(Gs, Gs[1:])):
+        raise InputError(f"grains_per_site must increase, got {list(grains_per_site)}")
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise InputError("screening_study needs at least one seed")
+    per = np.zeros((len(seeds), len(zcs), len(Gs), len(SCREENING_KEYS)))
     for a, z in enumerate(zcs):
-        full = float(lattice.full_pile(mask, z).sum())
-        for b, g in enumerate(grains_per_site):
-            G = max(1, int(round(g * n)))
-            r = lattice.run(base, z, size=size, source="center", stop=f"grains={G}", seed=seed, move=move)
-            out["active_fraction"][a, b] = r.active_perimeter_fraction
-            out["footprint_fraction"][a, b] = r.footprint / n
-            out["volume_fraction"][a, b] = r.volume / full
-            out["lost_fraction"][a, b] = r.grains_lost / max(1, r.grains_dropped)
-            if progress:
-                progress()
-    out.update(zcs=list(map(int, zcs)), grains_per_site=list(map(float, grains_per_site)), size=int(size),
-               base_sites=n, move=move)
+        full = float(lat.full_pile(z).sum())
+        for k, seed in enumerate(seeds):
+            stops = [f"grains={G}" for G in Gs]
+            for b, r in enumerate(run_in_pieces(lat.mask, stops, z=z, source="center", seed=seed, move=move)):
+                per[k, a, b] = (r.active_perimeter_fraction, r.footprint / n, r.volume / full,
+                                r.grains_lost / max(1, r.grains_dropped))
+                if progress:
+                    progress()
+    out = {key: per[..., q].mean(axis=0) for q, key in enumerate(SCREENING_KEYS)}
+    for q, key in enumerate(SCREENING_KEYS):
+        out[f"{key}_std"] = per[..., q].std(axis=0, ddof=1) if len(seeds) > 1 else np.full(per.shape[1:3], np.nan)
+    out.update(zcs=list(map(int, zcs)), grains_per_site=list(map(float, grains_per_site)), size=lat.size,
+               base=lat.name, base_sites=n, move=move, seeds=seeds, per_seed=per)
     return out

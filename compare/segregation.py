@@ -20,27 +20,25 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from compare.conventions import site_centres
+from meshes.errors import InputError
 
-__all__ = ["segregation_regions", "segregation_study", "species_fractions"]
+__all__ = ["segregation_regions", "segregation_study", "sign_test", "species_fractions"]
 
 
-def segregation_regions(base, mask, size: int, corner_sites: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
-    """Bool maps ``(valley, ridge)`` of the lattice sites (see the module docstring)."""
-    import lattice
-
-    from compare.heights import classify_sites
+def segregation_regions(lat, corner_sites: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """Bool maps ``(valley, ridge)`` of the sites of ``lat`` (see the module docstring)."""
     from compare.lattice_ridges import ridge_sites
 
-    mask = np.asarray(mask, bool)
-    c = site_centres(size, mask.shape)
-    valley = np.zeros(mask.shape, bool)
-    valley[mask] = classify_sites(base, c[mask]) == 1
-    rv = base.reflex_vertices
+    mask = lat.mask
+    valley = lat.on_base(lat.region == 1, False)
+    rv = lat.base.reflex_vertices
     if len(rv):
-        near = np.abs(c[..., None, :] - rv).max(axis=-1).min(axis=-1) <= corner_sites / size
-        valley |= near & mask
-    ridge = ridge_sites(lattice.full_pile(mask, 1), mask)
+        from scipy.spatial import cKDTree
+
+        # Chebyshev distance to the nearest reflex corner, by a tree (a fractal has hundreds of them).
+        d, _ = cKDTree(rv).query(lat.base_centres, p=np.inf)
+        valley |= lat.on_base(d <= corner_sites / lat.size, False)
+    ridge = ridge_sites(lat.full_pile(1), mask)
     ridge = ndimage.binary_dilation(ridge, structure=np.ones((3, 3), bool)) & mask & ~valley
     return valley, ridge
 
@@ -58,29 +56,53 @@ def species_fractions(top_species, height, valley, ridge) -> dict:
             "covered_valley_sites": int((valley & cov).sum()), "covered_ridge_sites": int((ridge & cov).sum())}
 
 
-def segregation_study(base, size: int, z=(5, 4, 3, 3), mix: float = 0.5, *, seeds=(0, 1, 2, 3),
+def sign_test(x) -> dict:
+    r"""How far the mean of ``x`` (one value per seed) is from 0: t statistic and sign-flip p-value.
+
+    ``t`` is :math:`\bar x / (s/\sqrt n)` (NaN for n < 2 or s = 0 with a zero mean); ``p`` the
+    exact two-sided permutation p-value of the mean under random signs (all :math:`2^n`
+    flips, n <= 16): the fraction of flips whose :math:`|\bar x|` is at least the observed one.
+    With n seeds the smallest possible p is :math:`2/2^n`.
+    """
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    n = len(x)
+    if n < 2:
+        return {"t": float("nan"), "p": float("nan"), "n": n}
+    sd, m = float(x.std(ddof=1)), float(x.mean())
+    t = m / (sd / np.sqrt(n)) if sd > 0 else (np.copysign(np.inf, m) if m else float("nan"))
+    if n > 16:
+        raise InputError(f"sign_test enumerates 2^n sign flips: at most 16 values, got {n}")
+    signs = 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)) & 1)
+    means = np.abs(signs @ x) / n
+    p = float(np.mean(means >= abs(x.mean()) - 1e-12))
+    return {"t": float(t), "p": p, "n": n}
+
+
+def segregation_study(lat, z=(5, 4, 3, 3), mix: float = 0.5, *, seeds=(0, 1, 2, 3),
                       grains_per_site: float = 20.0, source: str = "center", progress=None) -> dict:
-    """Binary runs over seeds: species-1 surface fractions near valleys and near ridges.
+    """Binary runs on ``lat`` over seeds: species-1 surface fractions near valleys and near ridges.
 
     Returns
     -------
     dict
         ``valley_mean``, ``valley_std``, ``ridge_mean``, ``ridge_std``, ``contrast_mean``
         (valley minus ridge), ``contrast_std`` (sample standard deviations over the seeds whose
-        region was covered, ``valley_n``/``ridge_n``/``contrast_n`` of them), ``per_seed`` (list of dicts), the parameters, and
+        region was covered, ``valley_n``/``ridge_n``/``contrast_n`` of them), ``contrast_t`` and
+        ``contrast_p`` (:func:`sign_test` of the per-seed contrasts), ``per_seed`` (list of dicts), the parameters, and
         ``example`` (the first seed's ``top_species``, ``height``, ``section``, ``valley``, ``ridge``).
     """
     import lattice
 
-    mask = lattice.rasterise(base, size)
-    valley, ridge = segregation_regions(base, mask, size)
-    G = max(1, int(round(grains_per_site * mask.sum())))
+    mask = lat.mask
+    valley, ridge = segregation_regions(lat)
+    G = max(1, int(round(grains_per_site * lat.n_sites)))
     per, example = [], None
     for s in seeds:
-        r = lattice.run_binary(base, z, mix, size=size, source=source, stop=f"grains={G}", seed=int(s))
+        r = lat.run_binary(z, mix, source=source, stop=f"grains={G}", seed=int(s))
         f = species_fractions(r.top_species, r.height, valley, ridge)
         f["seed"] = int(s)
-        f["footprint_fraction"] = r.footprint / mask.sum()
+        f["footprint_fraction"] = r.footprint / lat.n_sites
         per.append(f)
         if example is None:
             src = lattice.center_site(r.mask)
@@ -100,9 +122,10 @@ def segregation_study(base, size: int, z=(5, 4, 3, 3), mix: float = 0.5, *, seed
         return mean, (float(x.std(ddof=1)) if len(x) > 1 else float("nan")), int(len(x))
 
     (vm, vs, vn), (gm, gs, gn), (cm, cs, cn) = mean_std(v), mean_std(g), mean_std(v - g)
+    sig = sign_test(v - g)
     return {
         "valley_mean": vm, "valley_std": vs, "ridge_mean": gm, "ridge_std": gs, "contrast_mean": cm, "contrast_std": cs,
-        "valley_n": vn, "ridge_n": gn, "contrast_n": cn,
-        "per_seed": per, "z": list(map(int, z)), "mix": float(mix), "size": int(size),
+        "valley_n": vn, "ridge_n": gn, "contrast_n": cn, "contrast_t": sig["t"], "contrast_p": sig["p"],
+        "per_seed": per, "z": list(map(int, z)), "mix": float(mix), "size": lat.size, "base": lat.name,
         "grains_per_site": float(grains_per_site), "source": source, "example": example,
     }

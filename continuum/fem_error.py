@@ -10,6 +10,8 @@ r"""Errors of a FEM pile against the exact pile :math:`k\,d(x, \partial\Omega)`.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 __all__ = ["fem_errors", "ridge_hausdorff"]
@@ -37,12 +39,26 @@ def fem_errors(sol, base, reference=None) -> dict:
     return {"linf": linf, "l2": l2}
 
 
+# The exact ridges of one base per (norm, step, angle): the methods of a convergence level share
+# its h, and the exact network does not depend on the FEM solution (kept as long as the base).
+_EXACT: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _exact_ridges(base, norm, step, angle):
+    from continuum.exact_ridges import exact_ridges
+
+    memo = _EXACT.setdefault(base, {})
+    key = (norm, float(step), float(angle))
+    if key not in memo:
+        memo[key] = exact_ridges(base, norm, max_step=step, min_angle=np.radians(angle))
+    return memo[key]
+
+
 def ridge_hausdorff(ridges, base, norm: str, angle: float, step: float) -> float:
     """Hausdorff distance between FEM ridges and ``continuum.exact_ridges`` turning by > ``angle`` degrees."""
-    from continuum.exact_ridges import exact_ridges
     from continuum.fem_ridges import hausdorff
 
-    exact = exact_ridges(base, norm, max_step=step, min_angle=np.radians(angle))
+    exact = _exact_ridges(base, norm, step, angle)
     # Keep only the stretches that turn by more than the threshold: a ridge kept by
     # min_angle may fade out (e.g. the parabola ending at a reflex corner, where d is C1),
     # and the FEM detector cannot see that part either.

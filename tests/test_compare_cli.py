@@ -6,7 +6,7 @@ import pytest
 from tolerances import RIDGE_HALF_DIAGONAL
 
 from compare.cli import main
-from compare.report import METRIC_KEYS
+from compare.compare_base import METRIC_KEYS
 
 REQUIRED = ("height_linf_l1", "height_linf_l2", "ridge_hausdorff", "ridge_mean_distance", "ridge_precision",
             "ridge_recall", "outflow_correlation")

@@ -5,6 +5,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import meshes
+from compare import Lattice
 from compare.heights import REGIONS, fit_order, height_comparison, height_convergence
 from tolerances import ROUNDOFF
 
@@ -12,7 +13,7 @@ from tolerances import ROUNDOFF
 @pytest.mark.parametrize("spec,L", [("square", 24), ("lshape", 32), ("vicsek:2", 54)])
 def test_l1_difference_is_the_half_site_offset_on_aligned_bases(spec, L):
     z = 2
-    r = height_comparison(meshes.parse_base(spec), L, z)
+    r = height_comparison(Lattice(spec, L), z)
     reflex = len(meshes.parse_base(spec).reflex_vertices) > 0
     # Exact: z/2 next to edges, z in reflex wedges (see compare.conventions); round-off of L*d.
     assert_allclose(r["height_linf_l1"], z if reflex else z / 2, atol=L * ROUNDOFF)
@@ -21,7 +22,7 @@ def test_l1_difference_is_the_half_site_offset_on_aligned_bases(spec, L):
 
 @pytest.mark.parametrize("spec,L", [("lshape", 32), ("vicsek:2", 54), ("minkowski:2", 52)])
 def test_l2_excess_lives_in_reflex_wedges_only_on_axis_aligned_bases(spec, L):
-    r = height_comparison(meshes.parse_base(spec), L, 3)
+    r = height_comparison(Lattice(spec, L), 3)
     # On an axis edge's sites d_1 = d_2 exactly: the excess there is round-off only.
     assert r["l2_excess_max_axis_edge"] <= L * ROUNDOFF
     assert r["sites_oblique_edge"] == 0
@@ -34,14 +35,14 @@ def test_l2_excess_lives_in_reflex_wedges_only_on_axis_aligned_bases(spec, L):
 def test_no_excess_on_the_square_is_not_reported_as_located():
     # Inside the square the nearest side is perpendicular: d_1 = d_2 at every centre, no excess
     # at all, so "the fraction of the excess in the wedges" has no value (it used to read 1).
-    r = height_comparison(meshes.parse_base("square"), 16, 2)
+    r = height_comparison(Lattice("square", 16), 2)
     assert r["l2_excess_max_axis_edge"] <= 16 * ROUNDOFF and r["sites_reflex_wedge"] == 0
     assert np.isnan(r["l2_excess_in_wedges_and_oblique"])
 
 
 def test_l2_excess_on_oblique_edges_of_a_disk():
     L = 64
-    r = height_comparison(meshes.parse_base("disk"), L, 1)
+    r = height_comparison(Lattice("disk", L), 1)
     assert r["sites_oblique_edge"] > 0.9 * r["mask"].sum()
     # Closed form on the circle (radius R = 1/2): the diamond of radius d_1 around x fits in the
     # disk, d_1 = min_n (R - x.n) / |n|_inf over unit n, while d_2 = R - |x|.
@@ -59,14 +60,14 @@ def test_l2_excess_on_oblique_edges_of_a_disk():
 
 
 def test_order_one_on_an_aligned_base_exactly():
-    c = height_convergence(meshes.parse_base("vicsek:2"), [27, 54, 81, 108], 2)
+    c = height_convergence([Lattice("vicsek:2", L) for L in (27, 54, 81, 108)], 2)
     # The grain error is z exactly at every size (reflex wedges), so the order is 1 to round-off.
     assert_allclose(c["order"], 1.0, atol=1e-9)
 
 
 def test_order_one_on_oblique_bases():
     for spec in ("disk", "convex:7:3"):
-        c = height_convergence(meshes.parse_base(spec), [32, 64, 128, 256], 2)
+        c = height_convergence([Lattice(spec, L) for L in (32, 64, 128, 256)], 2)
         g = np.array(c["linf_l1_grains"])
         # n - L d_1 lies in [0, 1] sites here (measured), so the grain error lies in [0, z]; between
         # the sizes it varies by the factor max(g)/min(g): the fitted order can be off by at most

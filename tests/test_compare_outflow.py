@@ -5,6 +5,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import meshes
+from compare import Lattice
 from compare.outflow import continuum_outflow, outflow_comparison, perimeter_bins, perimeter_coordinate, steady_outflow
 
 
@@ -40,10 +41,12 @@ def test_reflex_corner_collects_an_atom():
 @pytest.mark.parametrize("spec,L,per_unit,bound", [("square", 32, 8, 0.97), ("lshape", 32, 8, 0.9), ("vicsek:2", 54, 9, 0.97)])
 def test_lattice_outflow_correlates_with_prediction(spec, L, per_unit, bound):
     base = meshes.parse_base(spec)
-    out, res = steady_outflow(base, 2, L, seed=3, grains_per_site=20)
+    lat = Lattice(base, L)
+    out, res, steady = steady_outflow(lat, 2, seed=3, grains_per_site=20)
     assert out.sum() == int(np.ceil(20 * res.mask.sum()))  # every extra grain left the full pile
+    assert steady.stop_reason == "steady" and res.grains_dropped == steady.grains_dropped + out.sum()
     # Bins of 1/per_unit base units, centred on the vertex grid (corners mid-bin).
-    o = outflow_comparison(base, out, L, bin_sites=L / per_unit)
+    o = outflow_comparison(lat, out, bin_sites=L / per_unit)
     # Bounds: measured over seeds 0, 3, 5: square 0.985-0.989, lshape 0.938-0.954, vicsek:2
     # 0.987-0.991, KS <= 0.023; the margin covers the counting noise (~5 % per bin at ~400 grains)
     # and the lattice's few-site spreading of the corner atoms.
@@ -58,6 +61,7 @@ def test_outflow_distance_shrinks_with_L():
     base = meshes.parse_base("square")
     d = []
     for L in (32, 64):
-        flow, _ = steady_outflow(base, 2, L, seed=0)
-        d.append(outflow_comparison(base, flow, L, bin_sites=L / 16)["outflow_l1"])
+        lat = Lattice(base, L)
+        flow, _, _ = steady_outflow(lat, 2, seed=0)
+        d.append(outflow_comparison(lat, flow, bin_sites=L / 16)["outflow_l1"])
     assert d[1] < 0.9 * d[0]

@@ -91,15 +91,18 @@ def _l1_ridges(spec):
     # The exact ridges do not depend on L: one computation per base for both sizes.
     import continuum
 
-    return meshes.parse_base(spec), {"l1": continuum.exact_ridges(meshes.parse_base(spec), "l1")}
+    base = meshes.parse_base(spec)
+    return base, {"l1": continuum.exact_ridges(base, "l1")}
 
 
 @pytest.mark.parametrize("spec,L", [("lshape", 32), ("lshape", 64), ("vicsek:2", 54), ("vicsek:2", 108)])
 def test_ridges_agree_on_axis_aligned_bases(spec, L):
     from compare.ridges import ridge_comparison
 
+    from compare import Lattice
+
     base, ref = _l1_ridges(spec)
-    r = ridge_comparison(base, L, 2, norms=("l1",), continuum_ridges=ref)
+    r = ridge_comparison(Lattice(base, L), 2, norms=("l1",), continuum_ridges=ref)
     assert r["ridge_hausdorff"] <= HALF_DIAGONAL
     assert r["ridge_precision"] == 1.0 and r["ridge_recall"] == 1.0  # tau = 1 > sqrt2/2
     assert (r["lattice_junctions"], r["lattice_end_points"]) == (r["continuum_junctions"], r["continuum_end_points"])
@@ -109,8 +112,10 @@ def test_ridges_agree_on_axis_aligned_bases(spec, L):
 def test_ridges_agree_on_minkowski(L):
     from compare.ridges import ridge_comparison
 
+    from compare import Lattice
+
     base, ref = _l1_ridges("minkowski:2")
-    r = ridge_comparison(base, L, 2, norms=("l1",), continuum_ridges=ref)
+    r = ridge_comparison(Lattice(base, L), 2, norms=("l1",), continuum_ridges=ref)
     # minkowski:2 has weak crests along knight directions (slope 1/2) between its reflex corners;
     # the integer pile marks them at every other column, so a crest point is at most one knight
     # move, sqrt(5) spacings, from a marked site (+1/16 sampling). Strong crests: as above.
@@ -127,7 +132,9 @@ def test_lattice_ridges_against_fem_ridges(L):
     base = meshes.parse_base("lshape")
     mask = lattice.rasterise(base, L)
     r = ridge_sites(lattice.full_pile(mask, 2), mask)
-    f = fem_ridge_comparison(base, L, r, mesh="gmsh")  # the grid mesh: tests/test_fem_grid.py
+    from compare import Lattice
+
+    f = fem_ridge_comparison(Lattice(base, L), r, mesh="gmsh")  # the grid mesh: tests/test_fem_grid.py
     # Lattice sites lie within sqrt(2)/2 spacings of the exact l1 ridges (above); the FEM ridge is
     # a chain of mesh edges of length ~h = a crossing the elements the exact ridge crosses, so
     # within one element of it: sqrt(2)/2 + 1 spacings, plus 1/16 for sampling.

@@ -8,6 +8,7 @@ import pytest
 import lattice
 import meshes
 from compare.lattice_ridges import ridge_sites
+from compare import Lattice
 from compare.ridges import fem_mesh_kind, fem_ridge_comparison
 from continuum.convergence import convergence_study, fitted_orders
 from tolerances import RIDGE_HALF_DIAGONAL, ROUNDOFF
@@ -35,7 +36,7 @@ def on_grid_edges(polys, L):
                                      ("vicsek:3", 162)])
 def test_grid_fem_ridges_meet_the_lattice_ridges(spec, L):
     base = meshes.parse_base(spec)
-    f = fem_ridge_comparison(base, L, lattice_ridges(base, L))
+    f = fem_ridge_comparison(Lattice(base, L), lattice_ridges(base, L))
     assert f["fem_mesh"] == "grid"
     assert on_grid_edges(f["fem_ridges"], L)
     # On these meshes the l1 pile is P1 (every kink is a grid line or diagonal at n = L, L/D
@@ -52,7 +53,7 @@ def test_grid_fem_ridges_on_lshape(L):
     # the cells instead of running along their edges, so the FEM crest is a chain of edges of
     # the cells it crosses, within one cell of the exact one: sqrt(2)/2 + 1 (+1/16 sampling).
     base = meshes.parse_base("lshape")
-    f = fem_ridge_comparison(base, L, lattice_ridges(base, L))
+    f = fem_ridge_comparison(Lattice(base, L), lattice_ridges(base, L))
     assert f["fem_mesh"] == "grid" and on_grid_edges(f["fem_ridges"], L)
     assert f["fem_ridge_hausdorff"] <= RIDGE_HALF_DIAGONAL + 1
     assert f["fem_ridge_precision"] >= 0.98 and f["fem_ridge_recall"] == 1.0
@@ -66,7 +67,7 @@ def test_grid_fem_ridges_on_minkowski_half_cells(L):
     # the cells; exact where they are cell edges). Triangle inequality: sqrt(5) + 1/16 + sqrt(2)/2.
     # Measured 2.06 at both L; on cells of side a: 5.16 (L = 104), 2.97 (208); Gmsh 7.1, 10.6.
     base = meshes.parse_base("minkowski:2")
-    f = fem_ridge_comparison(base, L, lattice_ridges(base, L), grid_sub=2)
+    f = fem_ridge_comparison(Lattice(base, L), lattice_ridges(base, L), grid_sub=2)
     assert f["fem_mesh"] == "grid" and f["fem_dofs"] == meshes.grid_mesh(base, 2 * L).p.shape[1]
     assert f["fem_ridge_hausdorff"] <= np.sqrt(5) + 1 / 16 + np.sqrt(2) / 2
     assert f["fem_ridge_precision"] >= 0.95 and f["fem_ridge_recall"] >= 0.95
@@ -78,12 +79,12 @@ def test_mesh_choice():
     assert fem_mesh_kind(meshes.parse_base("vicsek:2"), 54, "l2") == "gmsh"
     assert fem_mesh_kind(meshes.parse_base("disk:32"), 64) == "gmsh"
     base = meshes.parse_base("square")
-    f = fem_ridge_comparison(base, 16, lattice_ridges(base, 16), mesh="gmsh")
+    f = fem_ridge_comparison(Lattice(base, 16), lattice_ridges(base, 16), mesh="gmsh")
     assert f["fem_mesh"] == "gmsh"
     with pytest.raises(meshes.InputError, match="mesh must be"):
-        fem_ridge_comparison(base, 16, lattice_ridges(base, 16), mesh="fine")
+        fem_ridge_comparison(Lattice(base, 16), lattice_ridges(base, 16), mesh="fine")
     with pytest.raises(meshes.InputError, match="grid_sub"):
-        fem_ridge_comparison(base, 16, lattice_ridges(base, 16), grid_sub=0)
+        fem_ridge_comparison(Lattice(base, 16), lattice_ridges(base, 16), grid_sub=0)
 
 
 def test_l1_convergence_grid_against_gmsh():

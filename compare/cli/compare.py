@@ -27,8 +27,9 @@ def run(args) -> int:
     import sys
 
     import meshes
-    from compare.outputs import atomic_dir, write_json
-    from compare.report import compare_base, jsonable
+    from compare.compare_base import compare_base
+    from compare.lattice_value import Lattice
+    from compare.outputs import atomic_dir
     from lattice.full import check_zc
     from meshes.errors import InputError
 
@@ -36,9 +37,10 @@ def run(args) -> int:
     if args.size < 4:
         raise InputError(f"--size must be an integer >= 4, got {args.size}")
     z = check_zc(args.zc, "--zc")
+    lat = Lattice(base, args.size)
+    lat.mask  # a size too small for the base is refused here, before any output folder exists
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
-        m = compare_base(base, args.size, z, seed=args.seed, out_dir=tmp, progress=True)
-        write_json(tmp / "metrics.json", jsonable(m))
+        m = compare_base(lat, z, seed=args.seed, out_dir=tmp, progress=True)
     print(f"sandpile compare: {base.name} L={args.size} z_c={z}: height_linf_l1 {m['height_linf_l1']:.3g} grains, "
           f"ridge_hausdorff {m['ridge_hausdorff']:.3g} spacings, outflow_correlation "
           f"{m['outflow_correlation']:.3f}; wrote {args.out}/metrics.json, report.md", file=sys.stderr)

@@ -52,6 +52,9 @@ def register(subparsers) -> None:
     r.add_argument("--checkpoint-every", type=positive_float, default=60.0, metavar="T",
                    help="save DIR.checkpoint.npz every T seconds (default 60)")
     r.add_argument("--quiet", action="store_true", help="no progress line")
+    r.add_argument("--animate", type=positive_int, nargs="?", const=0, default=None, metavar="N",
+                   help="also write DIR/growth.gif: the top view every N grains (default N: the number of base "
+                   "sites; at most 60 frames, thinned as the run goes on); sets --series-every to N")
     r.set_defaults(func=run)
     f = sub.add_parser("full", help="the exact largest stable pile; writes DIR/fields.npz, metrics.json, top.png",
                        description="The largest stable pile, z_c x the taxicab distance to the nearest sink "
@@ -98,6 +101,7 @@ def run(args) -> int:
 
     import lattice
     from compare.outputs import atomic_dir, project_version, write_json
+    from compare.pile3d import write_pile3d
     from meshes import parse_base
     from meshes.errors import InputError
 
@@ -126,6 +130,7 @@ def run(args) -> int:
             np.savez_compressed(tmp / "fields.npz", height=h, mask=mask)
             write_json(tmp / "metrics.json", metrics)
             _plot(tmp / "top.png", h, mask, None, f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
+            write_pile3d(tmp / "pile3d.png", h, mask, title=f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
         print(f"lattice full {args.spec}: volume {metrics['volume']}, max height {metrics['max_height']} -> {args.out}")
         return 0
 
@@ -153,6 +158,19 @@ def run(args) -> int:
             z = [int(v) for v in args.z.split(",")]
         except ValueError:
             raise InputError(f"--z {args.z!r}: expected 4 integers z11,z12,z21,z22") from None
+    rec = None
+    if args.animate is not None:
+        from compare.growth import animated_run
+
+        every = args.animate or int(mask.sum())
+        if args.series_every not in (None, every):
+            raise InputError(f"--animate {every} takes its frames at the series samples: --series-every must be "
+                             f"{every} or left out")
+        for k in ("size", "series_every", "checkpoint_every"):
+            kw.pop(k)
+        res, rec = animated_run(mask, z if args.species == 2 else args.zc, binary=args.species == 2, mix=args.mix,
+                                every=every, **kw)
+    elif args.species == 2:
         res = lattice.run_binary(base, z, args.mix, **kw)
     else:
         res = lattice.run(base, args.zc, **kw)
@@ -172,8 +190,15 @@ def run(args) -> int:
         np.savez_compressed(tmp / "fields.npz", **fields)
         write_json(tmp / "metrics.json", metrics)
         zdesc = f"z={args.z}, mix={args.mix}" if args.species == 2 else f"z_c={args.zc}"
-        _plot(tmp / "top.png", res.height, res.mask, res.top_species,
-              f"{args.spec}, L={args.size}, {zdesc}, {args.source}, {args.move}, {res.grains_dropped} grains")
+        title = f"{args.spec}, L={args.size}, {zdesc}, {args.source}, {args.move}, {res.grains_dropped} grains"
+        _plot(tmp / "top.png", res.height, res.mask, res.top_species, title)
+        write_pile3d(tmp / "pile3d.png", res.height, res.mask, top_species=res.top_species, title=title)
+        if rec is not None:
+            from compare.growth import write_growth_gif
+
+            gif = write_growth_gif(tmp / "growth.gif", [rec], [f"{args.spec}, L={args.size}, {zdesc}"], base)
+            metrics["growth_gif"] = gif
+            write_json(tmp / "metrics.json", metrics)
     if ckpt.exists():
         os.remove(ckpt)
     print(f"lattice run {args.spec}: {res.grains_dropped} grains ({res.stop_reason}), volume {res.volume}, "

@@ -1,15 +1,16 @@
-"""All comparisons for one base (``sandpile compare``), and the markdown they are reported in."""
+"""All comparisons for one base at one size (``sandpile compare``), and every file they write."""
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["METRIC_KEYS", "compare_base", "jsonable", "markdown_table", "metrics_markdown"]
+from compare.tables import jsonable, markdown_table
+
+__all__ = ["METRIC_KEYS", "compare_base", "metrics_markdown"]
 
 #: The scalar metrics ``sandpile compare`` always writes, with their units.
 METRIC_KEYS = {
@@ -31,44 +32,6 @@ METRIC_KEYS = {
 }
 
 
-def jsonable(obj):
-    """Scalars and nested containers with NaN and infinities turned into None (strict JSON)."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items() if not isinstance(v, np.ndarray)}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    return obj
-
-
-def _fmt(v) -> str:
-    if v is None:
-        return "–"
-    if isinstance(v, (bool, np.bool_)):
-        return str(bool(v))
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        if not math.isfinite(v):
-            return "–"
-        a = abs(v)
-        return f"{v:.3g}" if a == 0 or 1e-3 <= a < 1e4 else f"{v:.2e}"
-    return str(v)
-
-
-def markdown_table(rows: list[dict], columns: list[str], headers: list[str] | None = None) -> str:
-    """A markdown table of ``rows`` (dicts) restricted to ``columns``."""
-    headers = headers or columns
-    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(columns)]
-    for r in rows:
-        lines.append("| " + " | ".join(_fmt(r.get(c)) for c in columns) + " |")
-    return "\n".join(lines) + "\n"
-
-
 def metrics_markdown(metrics: dict) -> str:
     """The :data:`METRIC_KEYS` of ``metrics`` as a two-column table with their units."""
     rows = [{"metric": k, "value": metrics.get(k), "meaning": v} for k, v in METRIC_KEYS.items()]
@@ -80,12 +43,23 @@ def _log(progress, msg):
         print(msg, file=sys.stderr, flush=True)
 
 
-def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, progress: bool = False,
-                 outflow_grains_per_site: float = 20.0) -> dict:
-    """Heights, ridges and outflow of one base at one size; figures and report.md into ``out_dir``.
+def compare_base(lat, z_c: int, *, seed: int = 0, out_dir=None, progress: bool = False,
+                 outflow_grains_per_site: float = 20.0, catalogue=None) -> dict:
+    """Heights, ridges and outflow of one lattice; ``metrics.json``, ``report.md`` and figures into ``out_dir``.
 
-    Heights and ridges use the exact maximal pile (``lattice.full_pile``, which rain reaches);
-    the outflow uses a rain run to the steady state and ``outflow_grains_per_site`` more grains.
+    Heights and ridges use the exact maximal pile (``lat.full_pile``, which rain reaches);
+    the outflow a rain run to the steady state continued by ``outflow_grains_per_site`` more
+    grains per site (:func:`compare.outflow.steady_outflow`).
+
+    Parameters
+    ----------
+    lat : compare.Lattice
+    z_c : int
+    out_dir : path, optional
+        An existing folder: ``metrics.json`` (every scalar), ``report.md``, ``ridges.png``,
+        ``heights.png``, ``outflow.png``. Nothing is written without it.
+    catalogue : compare.Catalogue, optional
+        Where the exact continuum ridges of the base are kept (a new one by default).
 
     Returns
     -------
@@ -94,29 +68,34 @@ def compare_base(base, size: int, z_c: int, *, seed: int = 0, out_dir=None, prog
     """
     from compare import figures
     from compare.heights import height_comparison
+    from compare.lattice_value import Catalogue
     from compare.outflow import outflow_comparison, steady_outflow
+    from compare.outputs import write_json
     from compare.ridges import fem_ridge_comparison, ridge_comparison
 
+    cat = catalogue or Catalogue()
+    base, size = lat.base, lat.size
     t0 = time.perf_counter()
     out = {"base": base.name, "size": int(size), "z_c": int(z_c), "seed": int(seed)}
     _log(progress, f"[compare] {base.name}: heights (L={size}, z_c={z_c})")
-    hc = height_comparison(base, size, z_c)
+    hc = height_comparison(lat, z_c)
     out.update({k: v for k, v in hc.items() if not isinstance(v, np.ndarray)})
     _log(progress, f"[compare] {base.name}: ridges")
-    rc = ridge_comparison(base, size, z_c, hc["height"], hc["mask"])
+    rc = ridge_comparison(lat, z_c, continuum_ridges=cat.ridge_pair(base))
     out.update({k: v for k, v in rc.items() if isinstance(v, (int, float, np.integer, np.floating))})
     _log(progress, f"[compare] {base.name}: FEM ridges (scikit-fem, l1, h = 1/L)")
-    fc = fem_ridge_comparison(base, size, rc["ridge_mask"])
+    fc = fem_ridge_comparison(lat, rc["ridge_mask"])
     out.update({k: v for k, v in fc.items() if isinstance(v, (int, float, str, np.integer, np.floating))})
     _log(progress, f"[compare] {base.name}: outflow under rain")
-    flow, res = steady_outflow(base, z_c, size, seed=seed, grains_per_site=outflow_grains_per_site)
+    flow, res, _ = steady_outflow(lat, z_c, seed=seed, grains_per_site=outflow_grains_per_site)
     # Bins 1/16 base units long, centred on multiples of 1/16 (the vertex grid of the dyadic bases).
-    oc = outflow_comparison(base, flow, size, bin_sites=size / 16)
+    oc = outflow_comparison(lat, flow, bin_sites=size / 16)
     out.update({k: v for k, v in oc.items() if isinstance(v, (int, float, np.integer, np.floating))})
     out["rain_reached_full_pile"] = bool(np.array_equal(res.height, hc["height"]))
     out["seconds"] = time.perf_counter() - t0
     if out_dir is not None:
         d = Path(out_dir)
+        write_json(d / "metrics.json", jsonable(out))
         figures.plot_ridge_overlay(d / "ridges.png", base, rc["ridge_mask"], size, rc["ridges_l1_all"],
                                    title=f"{base.name}, L={size}, z_c={z_c}: lattice ridge sites (grey), "
                                          f"exact l1 ridges (red), l2 (blue dotted)", ridges_l2=rc["ridges_l2_all"])

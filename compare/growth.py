@@ -1,0 +1,205 @@
+"""The growth of a pile as an animated GIF: the screening made visible.
+
+A run is watched through its checkpoint: with ``checkpoint_every = 0`` ``lattice.run`` writes
+its state after every kernel call, i.e. every ``series_every`` grains (and every 2**24 moves),
+and then calls ``progress``; :class:`FrameRecorder` reads the heights and the outflow from the
+file there. The run itself is the same bit for bit as without the recorder, whatever the stop
+rule. Each frame keeps a downsampled copy (at most ``max_side`` per side: heights as uint16,
+active perimeter sinks as a bool block maximum), and at most ``max_frames`` frames are kept:
+past that, every other frame is dropped and the capture interval doubles, so memory stays
+bounded by ``max_frames * max_side**2 * 3`` bytes whatever the run's length.
+
+Drawing: matplotlib (Agg, headless) draws each frame into its canvas, pillow writes the GIF
+with one palette for all frames; one panel per run side by side: the top view in sand colours by height, the perimeter in black, the perimeter sinks
+that have received a grain in red (lit as they start to receive), and a caption with the grain
+count and the active perimeter fraction.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["FrameRecorder", "animated_run", "growth_animation", "write_growth_gif"]
+
+
+class FrameRecorder:
+    """Downsampled frames of one run, read from its checkpoint file after each kernel call.
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (L, M)
+    checkpoint : path
+        The file the run checkpoints to (``checkpoint_every=0``).
+    every : int
+        Grains between frames (the run's ``series_every``).
+    max_frames, max_side : int
+        The memory bound (see the module docstring).
+    """
+
+    def __init__(self, mask, checkpoint, every: int, *, max_frames: int = 60, max_side: int = 200,
+                 neighbours: int = 4):
+        import lattice
+
+        from compare.pile3d import downsample_step
+
+        self.mask = np.asarray(mask, bool)
+        self.path = Path(checkpoint)
+        self.every = int(every)
+        self.max_frames = int(max_frames)
+        self.step = downsample_step(self.mask.shape, max_side)
+        self.sinks = lattice.perimeter_sinks(self.mask, neighbours)  # padded, as the run's outflow
+        self.n_sinks = int(self.sinks.sum())
+        self.frames: list[dict] = []
+        self._next = self.every
+
+    def __call__(self, dropped, max_grains=None, reason=None):
+        if dropped < self._next and reason is None:
+            return
+        self._next = (dropped // self.every + 1) * self.every
+        self.capture(dropped)
+
+    def capture(self, dropped: int) -> None:
+        from compare.pile3d import _block_any, _strided
+
+        L, M = self.mask.shape
+        with np.load(self.path) as z:
+            h = z["h"].reshape(L + 2, M + 2)[1:-1, 1:-1]
+            active = (z["outflow"].reshape(L + 2, M + 2) > 0) & self.sinks
+        self.frames.append({"grains": int(dropped), "height": _strided(h, self.step).astype(np.uint16),
+                            "active": _block_any(active, self.step),
+                            "active_fraction": float(active.sum() / max(1, self.n_sinks))})
+        if len(self.frames) > self.max_frames:
+            # Keep every other frame (the last one always) and capture half as often.
+            self.frames = self.frames[::-2][::-1]
+            self.every *= 2
+
+
+def animated_run(mask, z, *, binary: bool = False, mix: float = 0.5, every: int, max_frames: int = 60,
+                 max_side: int = 200, checkpoint=None, progress=None, **kw):
+    """``lattice.run`` (or ``run_binary``) with a :class:`FrameRecorder`; returns ``(result, recorder)``.
+
+    ``every``: grains between frames (it becomes the run's ``series_every``). ``checkpoint``: the
+    run's own checkpoint file (a temporary one by default); ``progress`` is called too.
+    """
+    import lattice
+
+    with tempfile.TemporaryDirectory(prefix="sandpile-growth-") as d:
+        ckpt = Path(checkpoint) if checkpoint is not None else Path(d) / "run.npz"
+        rec = FrameRecorder(mask, ckpt, every, max_frames=max_frames, max_side=max_side,
+                            neighbours=kw.get("neighbours", 4))
+
+        def hook(dropped, max_grains, reason):
+            rec(dropped, max_grains, reason)
+            if progress is not None:
+                progress(dropped, max_grains, reason)
+
+        fn = lattice.run_binary if binary else lattice.run
+        args = (mask, z, mix) if binary else (mask, z)
+        res = fn(*args, series_every=int(every), checkpoint=ckpt, checkpoint_every=0.0, progress=hook, **kw)
+        if not rec.frames or rec.frames[-1]["grains"] != res.grains_dropped:
+            rec.capture(res.grains_dropped)
+    return res, rec
+
+
+def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) -> dict:
+    """Draw the recorders' frames side by side into an animated GIF; returns frames, pixels and bytes.
+
+    Runs with fewer frames hold their last frame. ``base``: its rings are drawn as the perimeter
+    (else the mask's outline).
+    """
+    from compare.figures import _plt
+
+    plt = _plt()
+    n = len(recorders)
+    fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 4.0), dpi=80, squeeze=False)
+    axes = axes[0]
+    nf = max(len(r.frames) for r in recorders)
+    arts = []
+    for ax, rec, title in zip(axes, recorders, titles):
+        L = max(rec.mask.shape)
+        ext = (0, rec.mask.shape[0] / L, 0, rec.mask.shape[1] / L)
+        top = max(1, max(int(f["height"].max()) for f in rec.frames))
+        mk = rec.mask[rec.step // 2::rec.step, rec.step // 2::rec.step]
+        ax.set_facecolor("0.3")
+        ax.imshow(np.ma.masked_where(~mk.T, np.ones(mk.T.shape)), origin="lower", extent=ext, cmap="gray",
+                  vmin=0, vmax=1.2, interpolation="nearest")
+        f0 = rec.frames[0]
+        im = ax.imshow(np.ma.masked_where(f0["height"].T == 0, f0["height"].T), origin="lower", extent=ext,
+                       cmap="YlOrBr", vmin=0, vmax=top, interpolation="nearest")
+        # Sinks are on the padded grid: sink (i, j) of the padded grid is centred at ((i - 1/2) a, (j - 1/2) a).
+        sk = np.ma.masked_where(~f0["active"].T, np.ones(f0["active"].T.shape))
+        pad_ext = (-rec.step / L, (f0["active"].shape[0] - 1) * rec.step / L,
+                   -rec.step / L, (f0["active"].shape[1] - 1) * rec.step / L)
+        act = ax.imshow(sk, origin="lower", extent=pad_ext, cmap=_red(), vmin=0, vmax=1, interpolation="nearest")
+        if base is not None:
+            for r in base.rings:
+                c = np.vstack([r, r[:1]])
+                ax.plot(c[:, 0], c[:, 1], color="k", lw=0.6)
+        else:
+            ax.contour(np.linspace(0, ext[1], rec.mask.shape[0]), np.linspace(0, ext[3], rec.mask.shape[1]),
+                       rec.mask.T.astype(float), [0.5], colors="k", linewidths=0.6)
+        ax.set_xlim(-0.02, 1.02)
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(title, fontsize=8)
+        cap = ax.text(0.5, -0.06, "", transform=ax.transAxes, ha="center", va="top", fontsize=8)
+        arts.append((rec, im, act, cap))
+    fig.tight_layout()
+    # Each frame: update the arrays and captions, draw the canvas once, keep its pixels (about
+    # 40 ms of CPU a frame; matplotlib's PillowWriter saves a whole figure per frame, twice that).
+    rgb = []
+    for k in range(nf):
+        for rec, im, act, cap in arts:
+            f = rec.frames[min(k, len(rec.frames) - 1)]
+            im.set_data(np.ma.masked_where(f["height"].T == 0, f["height"].T))
+            act.set_data(np.ma.masked_where(~f["active"].T, np.ones(f["active"].T.shape)))
+            cap.set_text(f"{f['grains']:,} grains, active perimeter {f['active_fraction']:.3f}")
+        fig.canvas.draw()
+        rgb.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+    plt.close(fig)
+    _save_gif(path, rgb, fps)
+    h, w = rgb[0].shape[:2]
+    return {"frames": int(nf), "width": int(w), "height": int(h), "bytes": int(Path(path).stat().st_size)}
+
+
+def _save_gif(path, rgb, fps):
+    from PIL import Image
+
+    # One palette for every frame (taken from the last, the fullest), so colours do not flicker.
+    pal = Image.fromarray(rgb[-1]).quantize(colors=128, method=Image.Quantize.MEDIANCUT)
+    frames = [Image.fromarray(a).quantize(palette=pal, dither=Image.Dither.NONE) for a in rgb]
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=int(1000 / fps), loop=0,
+                   optimize=False)
+
+
+def _red():
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap(["red"])
+
+
+def growth_animation(path, lat, zcs=(1, 4), *, grains_per_site: float = 8.0, frames: int = 40, seed: int = 0) -> dict:
+    """Centre-fed piles on ``lat`` at each z_c of ``zcs``, side by side in one GIF.
+
+    Returns
+    -------
+    dict
+        ``frames``, ``width``, ``height``, ``bytes`` of the GIF, ``grains_per_frame``,
+        ``final_active_fraction`` per z_c, ``base``, ``L``, ``zcs``.
+    """
+    G = max(1, int(round(grains_per_site * lat.n_sites)))
+    every = max(1, G // int(frames))
+    recs, finals = [], []
+    for z in zcs:
+        res, rec = animated_run(lat.mask, z, every=every, max_frames=frames + 1, source="center",
+                                stop=f"grains={G}", seed=seed)
+        recs.append(rec)
+        finals.append(res.active_perimeter_fraction)
+    info = write_growth_gif(path, recs, [f"{lat.name}, L={lat.size}, z_c={z}" for z in zcs], lat.base)
+    info.update(grains_per_frame=every, final_active_fraction=finals, base=lat.name, L=lat.size, zcs=list(zcs),
+                grains=G)
+    return info
