@@ -6,7 +6,7 @@ and then calls ``progress``; :class:`FrameRecorder` reads the heights and the ou
 file there. The run itself is the same bit for bit as without the recorder, whatever the stop
 rule. Each frame keeps a downsampled copy (at most ``max_side`` per side: heights as uint16,
 active perimeter sinks as a bool block maximum), and at most ``max_frames`` frames are kept:
-past that, every other frame is dropped and the capture interval doubles, so memory stays
+past that, the capture interval doubles and only the frames on its grid stay, so memory stays
 bounded by ``max_frames * max_side**2 * 3`` bytes whatever the run's length.
 
 Drawing: matplotlib (Agg, headless) draws each frame into its canvas, pillow writes the GIF
@@ -59,9 +59,10 @@ class FrameRecorder:
         if dropped < self._next and reason is None:
             return
         self._next = (dropped // self.every + 1) * self.every
-        self.capture(dropped)
+        self.capture(dropped, final=reason is not None)
 
-    def capture(self, dropped: int) -> None:
+    def capture(self, dropped: int, final: bool = False) -> None:
+        """Read the checkpoint now (``final``: the run's last state, kept through any thinning)."""
         from compare.pile3d import _block_any, _strided
 
         L, M = self.mask.shape
@@ -71,10 +72,12 @@ class FrameRecorder:
         self.frames.append({"grains": int(dropped), "height": _strided(h, self.step).astype(np.uint16),
                             "active": _block_any(active, self.step),
                             "active_fraction": float(active.sum() / max(1, self.n_sinks))})
-        if len(self.frames) > self.max_frames:
-            # Keep every other frame (the last one always) and capture half as often.
-            self.frames = self.frames[::-2][::-1]
+        while len(self.frames) > self.max_frames:
+            # Capture half as often and keep the frames on the coarser grid (and the latest).
             self.every *= 2
+            keep = self.frames[-1:] if final else []
+            self.frames = [f for f in self.frames[: len(self.frames) - len(keep)] if f["grains"] % self.every == 0] + keep
+            self._next = (dropped // self.every + 1) * self.every
 
 
 def animated_run(mask, z, *, binary: bool = False, mix: float = 0.5, every: int, max_frames: int = 60,
@@ -100,7 +103,7 @@ def animated_run(mask, z, *, binary: bool = False, mix: float = 0.5, every: int,
         args = (mask, z, mix) if binary else (mask, z)
         res = fn(*args, series_every=int(every), checkpoint=ckpt, checkpoint_every=0.0, progress=hook, **kw)
         if not rec.frames or rec.frames[-1]["grains"] != res.grains_dropped:
-            rec.capture(res.grains_dropped)
+            rec.capture(res.grains_dropped, final=True)
     return res, rec
 
 

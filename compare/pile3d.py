@@ -90,13 +90,16 @@ def pile_rgb(height, mask, *, top_species=None, ridges=None, step: int = 1, exag
         top = max(float(h.max()), 1.0)
         rgb = colormaps["YlOrBr"](0.15 + 0.6 * h / top)[..., :3]
     rgb = np.where((m & (h > 0))[..., None], rgb, np.where(m[..., None], _BARE, _OFF))
-    ls = LightSource(azdeg=azdeg, altdeg=altdeg)
-    # Heights in grains on a grid of `step` sites: dx = dy = step.
-    shaded = ls.shade_rgb(rgb, h, vert_exag=exaggeration, dx=step, dy=step, blend_mode="soft")
-    if ridges is not None:  # drawn over the shading, so that they read on the dark side too
+    if ridges is not None:
         r = _block_any(ridges, step)[: h.shape[0], : h.shape[1]] & m
-        shaded = np.where(r[..., None], _RIDGE, shaded)
-    return np.transpose(shaded, (1, 0, 2)), h
+    # LightSource reads an image: rows from north to south, columns from west to east. Our arrays
+    # are [x, y]: transpose, and flip the rows so that row 0 is the north (largest y).
+    ls = LightSource(azdeg=azdeg, altdeg=altdeg)
+    shaded = ls.shade_rgb(np.transpose(rgb, (1, 0, 2))[::-1], h.T[::-1], vert_exag=exaggeration, dx=step, dy=step,
+                          blend_mode="soft")[::-1]
+    if ridges is not None:  # drawn over the shading, so that they read on the dark side too
+        shaded = np.where(r.T[..., None], _RIDGE, shaded)
+    return shaded, h
 
 
 def _draw(ax, p, max_side, exaggeration):

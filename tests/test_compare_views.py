@@ -1,0 +1,71 @@
+"""The 3-D view (compare.pile3d) and the growth animation (compare.growth): bounded, headless, faithful."""
+
+import numpy as np
+import pytest
+
+import lattice
+from compare import Lattice
+from compare.growth import FrameRecorder, animated_run, growth_animation
+from compare.pile3d import _block_any, downsample_step, pile_rgb, plot_pile3d, write_pile3d
+
+
+def test_downsampling_bounds_the_field_and_keeps_one_site_ridges():
+    assert downsample_step((4374, 4374), 1000) == 5 and downsample_step((100, 80), 1000) == 1
+    r = np.zeros((4374, 4374), bool)
+    r[2001, :] = True  # a one-site ridge on a row no stride hits
+    b = _block_any(r, 5)
+    assert b.shape == (875, 875) and b[400].all() and b.sum() == 875
+
+
+def test_hillshade_lights_the_west_side():
+    # A ridge along y: the west slope (rising to the east) faces a light from the west.
+    i = np.arange(41)
+    h = np.repeat((20 - np.abs(i - 20))[:, None], 30, axis=1)
+    m = np.ones_like(h, bool)
+    img, hs = pile_rgb(h, m, step=1, exaggeration=1.0)
+    assert img.shape == (30, 41, 3) and hs.shape == (41, 30)
+    west, east = img[:, 5].mean(), img[:, 35].mean()
+    assert west > east + 0.1
+
+
+def test_pile3d_png(tmp_path):
+    lat = Lattice("vicsek:2", 27)
+    r = lat.run_binary((5, 4, 3, 3), source="center", stop="grains=2000")
+    info = write_pile3d(tmp_path / "p.png", lat.full_pile(2), lat.mask, title="full")
+    assert info == {"step": 1, "shape": [27, 27], "panels": 1} and (tmp_path / "p.png").stat().st_size > 0
+    plot_pile3d(tmp_path / "b.png", r.height, r.mask, top_species=r.top_species)
+    assert (tmp_path / "b.png").stat().st_size > 0
+
+
+def test_animated_run_is_the_run_and_frames_match_it(tmp_path):
+    lat = Lattice("minkowski:2", 52)
+    G = 3 * lat.n_sites
+    res, rec = animated_run(lat.mask, 2, every=G // 6, max_frames=10, source="center", stop=f"grains={G}", seed=2)
+    direct = lattice.run(lat.mask, 2, source="center", stop=f"grains={G}", seed=2)
+    assert np.array_equal(res.height, direct.height) and np.array_equal(res.outflow, direct.outflow)
+    assert [f["grains"] for f in rec.frames] == [k * (G // 6) for k in range(1, 7)] + ([G] if G % 6 else [])
+    last = rec.frames[-1]
+    assert np.array_equal(last["height"], direct.height) and last["active_fraction"] == direct.active_perimeter_fraction
+    # Each frame is the state a run stopped there reaches.
+    k = G // 6 * 2
+    mid = lattice.run(lat.mask, 2, source="center", stop=f"grains={k}", seed=2)
+    assert np.array_equal(rec.frames[1]["height"], mid.height)
+
+
+def test_frame_cap_thins_frames_and_keeps_the_last(tmp_path):
+    lat = Lattice("vicsek:2", 27)
+    G = 40 * 50
+    res, rec = animated_run(lat.mask, 1, every=50, max_frames=8, source="center", stop=f"grains={G}")
+    assert len(rec.frames) <= 8 and rec.frames[-1]["grains"] == G
+    g = [f["grains"] for f in rec.frames]
+    assert g == sorted(g) and len(set(np.diff(g[:-1]))) == 1  # evenly spaced after thinning
+    assert g[0] % rec.every == 0 and rec.every >= 50 * G / 50 / 8
+
+
+def test_growth_gif(tmp_path):
+    from PIL import Image
+
+    info = growth_animation(tmp_path / "g.gif", Lattice("vicsek:2", 27), (1, 4), grains_per_site=2, frames=4)
+    im = Image.open(tmp_path / "g.gif")
+    assert im.n_frames == info["frames"] == 5 and im.size == (info["width"], info["height"])
+    assert info["final_active_fraction"][0] >= info["final_active_fraction"][1]
