@@ -136,11 +136,12 @@ def report_markdown(s: dict, cfg) -> str:
           "## Figure 6: binary piles, z = " + ",".join(map(str, cfg.binary_z)), "", *_figs(s, "segregation"),
           "Species-1 (the steeper, 'brown') top fraction on covered valley sites (reflex-corner wedges, i.e. the "
           "holes' and pockets' corners too) and ridge sites (ridges of the base's maximal pile, grown by one site), "
-          "mean and spread over seeds; contrast = valley - ridge, t its t statistic over seeds and p the exact "
-          "sign-flip p-value (`compare.segregation.sign_test`; with n seeds p >= 2/2^n). The paper: valleys dark "
+          "mean and spread over seeds; contrast = valley - ridge, t its t statistic over seeds, p_t the two-sided "
+          "t-test p-value and p_flip the exact sign-flip p-value (`compare.segregation.sign_test`; distribution-free "
+          "but p_flip >= 2/2^n with n seeds). The paper: valleys dark "
           "(species 1), ridges white: a positive contrast.", "",
           table(s["segregation"], ["base", "L", "source", "valley", "valley_std", "ridge", "ridge_std", "contrast",
-                                   "contrast_std", "t", "p", "seeds", "seeds_run", "valley_sites", "ridge_sites",
+                                   "contrast_std", "t", "p_t", "p_flip", "seeds", "seeds_run", "valley_sites", "ridge_sites",
                                    "footprint"]),
           "## Continuum solvers: speed against error", "",
           "scikit-fem on Gmsh meshes (mesh = gmsh) or on the integer grid's cells cut by both diagonals (mesh = "

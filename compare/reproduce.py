@@ -79,10 +79,10 @@ QUICK = Config(
     outflow_bins={"square": 16, "lshape": 16, "vicsek:2": 18, "disk": 16},
     cone=(("square", 41), ("disk", 64), ("vicsek:3", 81)),
     screening=((PAPER, 106), ("vicsek:3", 81), ("minkowski:2", 81)),
-    screening_zcs=(1, 2, 3, 4, 5), screening_grains=(1, 4, 8), screening_seeds=(0, 1, 2),
+    screening_zcs=(1, 2, 3, 4, 5), screening_grains=(1, 4, 16), screening_seeds=(0, 1, 2),
     segregation=((PAPER, 106, "center"), (PAPER, 106, "rain"), ("vicsek:3", 81, "center"), ("vicsek:3", 81, "rain"),
                  ("minkowski:2", 104, "center"), ("minkowski:2", 104, "rain")),
-    binary_seeds=(0, 1, 2), binary_grains_per_site=20.0,
+    binary_seeds=(0, 1, 2), binary_grains_per_site=40.0,
     growth=(PAPER, 106, 8.0, 24),
     convergence=(Study("square", "l2", 3), Study("lshape", "l1", 3, "gmsh", ("hopf-lax",)),
                  Study("lshape", "l1", 3, "grid", ("hopf-lax",))),
@@ -106,7 +106,7 @@ FULL = Config(
     outflow_bins={"square": 16, "lshape": 16, "vicsek:2": 18, "disk": 16},
     cone=(("square", 41), ("disk", 64), ("vicsek:3", 243)),
     screening=((PAPER, 159), ("vicsek:3", 162), ("minkowski:2", 156)),
-    screening_zcs=(1, 2, 3, 4, 5), screening_grains=(1, 2, 4, 8, 16), screening_seeds=(0, 1, 2, 3),
+    screening_zcs=(1, 2, 3, 4, 5), screening_grains=(1, 4, 16, 32), screening_seeds=(0, 1, 2),
     segregation=((PAPER, 159, "center"), (PAPER, 159, "rain"), ("vicsek:3", 162, "center"),
                  ("vicsek:3", 162, "rain"), ("minkowski:2", 104, "center"), ("minkowski:2", 104, "rain")),
     binary_seeds=(0, 1, 2, 3, 4, 5), binary_grains_per_site=40.0,
@@ -199,12 +199,12 @@ def section_fig5(cfg, cat, out):
         if k == 0:
             panels += [
                 {"base": lat.base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": None, "site_color": "0.35",
-                 "title": f"{name}: lattice ridges, rain to steady state"},
+                 "title": f"{name}\nlattice ridges, rain to steady state"},
                 {"base": lat.base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": rc["ridges_l1_all"],
-                 "zoom": ((0.0, 0.5), (0.25, 0.75)), "title": "left half: lattice (grey), exact l1 (red)"},
+                 "zoom": ((0.0, 0.5), (0.25, 0.75)), "title": "left half\nlattice (grey), exact l1 (red)"},
             ]
         panels.append({"base": lat.base, "ridge_mask": r_centre, "size": L, "ridges": None, "height": centre.height,
-                       "site_color": "0.2", "title": f"{name}: centre source, {cfg.centre_grains_per_site:g} "
+                       "site_color": "0.2", "title": f"{name}, centre source\n{cfg.centre_grains_per_site:g} "
                                                      f"grains/site: pile (orange), ridges"})
     figures.plot_ridge_panels(out / "fig5_fractal_ridges.png", panels,
                               f"Figure 5: ridge network at z_c = {cfg.z_c}; the centre-fed pile reaches "
@@ -306,7 +306,7 @@ def section_segregation(cfg, cat, out):
                               source=source)
         rows.append({"base": spec, "L": L, "source": source, "valley": s["valley_mean"], "valley_std": s["valley_std"],
                      "ridge": s["ridge_mean"], "ridge_std": s["ridge_std"], "contrast": s["contrast_mean"],
-                     "contrast_std": s["contrast_std"], "t": s["contrast_t"], "p": s["contrast_p"],
+                     "contrast_std": s["contrast_std"], "t": s["contrast_t"], "p_t": s["contrast_p_t"], "p_flip": s["contrast_p_flip"],
                      "seeds": s["contrast_n"], "seeds_run": len(cfg.binary_seeds),
                      "valley_sites": s["per_seed"][0]["covered_valley_sites"],
                      "ridge_sites": s["per_seed"][0]["covered_ridge_sites"],
@@ -333,12 +333,17 @@ def section_pile3d(cfg, cat, out):
     L = dict(cfg.fig5)[spec]
     lat = cat.lattice(spec, L)
     panels = [{"height": f5["centre"].height, "mask": lat.mask, "ridges": f5["ridge_mask"],
-               "title": f"{spec}, L={L}, z_c={cfg.z_c}, centre source: pile and its ridge sites (red)"}]
+               "title": f"{spec}, L={L}, z_c={cfg.z_c}, centre source\npile and its ridge sites (red)"}]
     if ex is not None:
         panels.append({"height": ex["height"], "mask": ex["mask"], "top_species": ex["top_species"],
-                       "title": "binary pile z = " + ",".join(map(str, cfg.binary_z)) + ": top species"})
+                       "title": "binary pile z = " + ",".join(map(str, cfg.binary_z)) + ", centre source\n"
+                                "top species: 1 brown, 2 white"})
+    from compare.pile3d import EXAGGERATION
+
     info = plot_pile3d_panels(out / "fig2_pile3d.png", panels,
-                              "Figure 2 as a lit 3-D view (light from the west, vertical exaggeration x3)")
+                              f"Figure 2 as a lit view: light from the west, heights x {EXAGGERATION} (one grain = "
+                              "one site); left the 3-D surface, middle the hillshade with ridge sites, right the "
+                              "binary pile by top species")
     return info, ["fig2_pile3d.png"]
 
 
@@ -420,7 +425,7 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     out = Path(out)
     pr = _Progress(len(SECTIONS) + 1, progress)
     t_start = time.perf_counter()
-    mode = "custom" if config is not None else ("quick" if quick else "full")
+    mode = "quick" if cfg is QUICK else "full" if cfg is FULL else "custom"
     summary: dict = {"mode": mode, "z_c": cfg.z_c, "paper_base": cfg.paper_base, "figures": {}, "seconds": {}}
     cat = Catalogue()
     for key, msg, fn in SECTIONS:

@@ -57,26 +57,30 @@ def species_fractions(top_species, height, valley, ridge) -> dict:
 
 
 def sign_test(x) -> dict:
-    r"""How far the mean of ``x`` (one value per seed) is from 0: t statistic and sign-flip p-value.
+    r"""How far the mean of ``x`` (one value per seed) is from 0: t statistic, t-test and sign-flip p-values.
 
-    ``t`` is :math:`\bar x / (s/\sqrt n)` (NaN for n < 2 or s = 0 with a zero mean); ``p`` the
-    exact two-sided permutation p-value of the mean under random signs (all :math:`2^n`
-    flips, n <= 16): the fraction of flips whose :math:`|\bar x|` is at least the observed one.
-    With n seeds the smallest possible p is :math:`2/2^n`.
+    ``t`` is :math:`\bar x / (s/\sqrt n)`; ``p_t`` its two-sided p-value on :math:`n - 1` degrees
+    of freedom (Student's t: assumes normal per-seed values); ``p_flip`` the exact two-sided
+    permutation p-value of the mean under random signs (all :math:`2^n` flips, n <= 16), which
+    assumes only symmetry but can be no smaller than :math:`2/2^n`. NaN for n < 2; with every
+    value the same non-zero number, ``t`` is infinite and ``p_t`` 0.
     """
+    from scipy import stats
+
     x = np.asarray(x, float)
     x = x[np.isfinite(x)]
     n = len(x)
-    if n < 2:
-        return {"t": float("nan"), "p": float("nan"), "n": n}
-    sd, m = float(x.std(ddof=1)), float(x.mean())
-    t = m / (sd / np.sqrt(n)) if sd > 0 else (np.copysign(np.inf, m) if m else float("nan"))
     if n > 16:
         raise InputError(f"sign_test enumerates 2^n sign flips: at most 16 values, got {n}")
+    if n < 2:
+        return {"t": float("nan"), "p_t": float("nan"), "p_flip": float("nan"), "n": n}
+    sd, m = float(x.std(ddof=1)), float(x.mean())
+    t = m / (sd / np.sqrt(n)) if sd > 0 else (np.copysign(np.inf, m) if m else float("nan"))
+    p_t = float(2 * stats.t.sf(abs(t), n - 1)) if np.isfinite(t) else (0.0 if m else float("nan"))
     signs = 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)) & 1)
     means = np.abs(signs @ x) / n
-    p = float(np.mean(means >= abs(x.mean()) - 1e-12))
-    return {"t": float(t), "p": p, "n": n}
+    p_flip = float(np.mean(means >= abs(m) - 1e-12))
+    return {"t": float(t), "p_t": p_t, "p_flip": p_flip, "n": n}
 
 
 def segregation_study(lat, z=(5, 4, 3, 3), mix: float = 0.5, *, seeds=(0, 1, 2, 3),
@@ -89,7 +93,7 @@ def segregation_study(lat, z=(5, 4, 3, 3), mix: float = 0.5, *, seeds=(0, 1, 2, 
         ``valley_mean``, ``valley_std``, ``ridge_mean``, ``ridge_std``, ``contrast_mean``
         (valley minus ridge), ``contrast_std`` (sample standard deviations over the seeds whose
         region was covered, ``valley_n``/``ridge_n``/``contrast_n`` of them), ``contrast_t`` and
-        ``contrast_p`` (:func:`sign_test` of the per-seed contrasts), ``per_seed`` (list of dicts), the parameters, and
+        ``contrast_p_t``, ``contrast_p_flip`` (:func:`sign_test` of the per-seed contrasts), ``per_seed`` (list of dicts), the parameters, and
         ``example`` (the first seed's ``top_species``, ``height``, ``section``, ``valley``, ``ridge``).
     """
     import lattice
@@ -125,7 +129,8 @@ def segregation_study(lat, z=(5, 4, 3, 3), mix: float = 0.5, *, seeds=(0, 1, 2, 
     sig = sign_test(v - g)
     return {
         "valley_mean": vm, "valley_std": vs, "ridge_mean": gm, "ridge_std": gs, "contrast_mean": cm, "contrast_std": cs,
-        "valley_n": vn, "ridge_n": gn, "contrast_n": cn, "contrast_t": sig["t"], "contrast_p": sig["p"],
+        "valley_n": vn, "ridge_n": gn, "contrast_n": cn, "contrast_t": sig["t"], "contrast_p_t": sig["p_t"],
+        "contrast_p_flip": sig["p_flip"],
         "per_seed": per, "z": list(map(int, z)), "mix": float(mix), "size": lat.size, "base": lat.name,
         "grains_per_site": float(grains_per_site), "source": source, "example": example,
     }

@@ -86,3 +86,18 @@ def test_segregation_study_runs_and_reports_spread():
     assert s["valley_std"] > 0  # the seeds differ: a spread of zero would mean one run counted thrice
     one = segregation_study(lat, seeds=(0,), grains_per_site=5)
     assert np.isnan(one["valley_std"]) and one["valley_mean"] == v[0]  # one seed: no spread to report
+
+
+def test_sign_test_against_scipy_and_enumeration():
+    from scipy import stats
+
+    from compare.segregation import sign_test
+
+    x = np.array([0.12, 0.2, 0.05, 0.17, 0.09, 0.15])
+    r = sign_test(x)
+    ref = stats.ttest_1samp(x, 0.0)
+    assert_allclose([r["t"], r["p_t"]], [ref.statistic, ref.pvalue], rtol=1e-12)
+    # All six positive: only the all-plus and all-minus flips reach |mean|: p = 2/64.
+    assert r["p_flip"] == 2 / 64 and r["n"] == 6
+    assert sign_test([1.0, -1.0])["p_flip"] == 1.0
+    assert np.isnan(sign_test([0.3])["t"])

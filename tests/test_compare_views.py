@@ -69,3 +69,25 @@ def test_growth_gif(tmp_path):
     im = Image.open(tmp_path / "g.gif")
     assert im.n_frames == info["frames"] == 5 and im.size == (info["width"], info["height"])
     assert info["final_active_fraction"][0] >= info["final_active_fraction"][1]
+
+
+def test_lattice_cli_writes_pile3d_and_growth_gif(tmp_path, capsys):
+    import json
+
+    from PIL import Image
+
+    from compare.cli import main
+
+    out = tmp_path / "run"
+    assert main(["lattice", "run", "vicsek:2", "--size", "27", "--stop", "grains=3000", "--animate", "500",
+                 "--out", str(out), "--quiet"]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    im = Image.open(out / "growth.gif")
+    assert im.n_frames == m["growth_gif"]["frames"] == 6 and (out / "pile3d.png").stat().st_size > 0
+    assert main(["lattice", "full", "vicsek:2", "--size", "27", "--out", str(tmp_path / "full")]) == 0
+    assert (tmp_path / "full" / "pile3d.png").stat().st_size > 0
+    # Frames come at the series samples: a different --series-every is refused before any output.
+    bad = tmp_path / "bad"
+    assert main(["lattice", "run", "vicsek:2", "--size", "27", "--stop", "grains=3000", "--animate", "500",
+                 "--series-every", "100", "--out", str(bad)]) == 2
+    assert "--series-every" in capsys.readouterr().err and not bad.exists()

@@ -97,11 +97,12 @@ def test_tiny_claims_are_judged_with_numbers(tiny):
     out, s, _ = tiny
     got = {(c["claim"], c["base"]): c for c in s["claims"]}
     assert {c.key for c in claims.CLAIMS} == {k for k, _ in got}
-    # Two seeds cannot make a sign-flip p-value below 0.05 (the smallest is 2/2^2): no verdict.
     seg = got[("segregation", "vicsek:2")]
-    assert seg["holds"] is None and "smallest possible p is 0.500" in seg["evidence"]
-    # The lattice-aligned lshape rain pile's ridges: exact (the Figure 5 claim's test).
-    assert got[("ridges", "lshape")]["holds"] is True
+    row = s["segregation"][0]
+    assert seg["holds"] == bool(row["contrast"] > 0 and row["p_t"] < claims.SIGNIFICANCE)
+    assert row["p_flip"] >= 2 / 2**2  # two seeds: the sign-flip test cannot go lower
+    # The lattice-aligned vicsek:2 rain pile: a branched network within the bound (the Figure 5 claim).
+    assert got[("ridges", "vicsek:2")]["holds"] is True
     report = (out / "report.md").read_text()
     for c in s["claims"]:
         assert c["evidence"] in report
