@@ -139,10 +139,12 @@ def report_markdown(s: dict, cfg) -> str:
           "mean and spread over seeds; contrast = valley - ridge, t its t statistic over seeds, p_t the two-sided "
           "t-test p-value and p_flip the exact sign-flip p-value (`compare.segregation.sign_test`; distribution-free "
           "but p_flip >= 2/2^n with n seeds). The paper: valleys dark "
-          "(species 1), ridges white: a positive contrast.", "",
+          "(species 1), ridges white: a positive contrast. all_covered is the species-1 fraction over every covered "
+          "site (the baseline), footprint the covered fraction of the base; valley_sites and ridge_sites count the "
+          "covered region sites of the first seed.", "",
           table(s["segregation"], ["base", "L", "source", "valley", "valley_std", "ridge", "ridge_std", "contrast",
                                    "contrast_std", "t", "p_t", "p_flip", "seeds", "seeds_run", "valley_sites", "ridge_sites",
-                                   "footprint"]),
+                                   "all_covered", "footprint"]),
           "## Continuum solvers: speed against error", "",
           "scikit-fem on Gmsh meshes (mesh = gmsh) or on the integer grid's cells cut by both diagonals (mesh = "
           "grid, `meshes.grid_mesh`, h = the cell side), h halved per level; errors of h against "

@@ -310,6 +310,7 @@ def section_segregation(cfg, cat, out):
                      "seeds": s["contrast_n"], "seeds_run": len(cfg.binary_seeds),
                      "valley_sites": s["per_seed"][0]["covered_valley_sites"],
                      "ridge_sites": s["per_seed"][0]["covered_ridge_sites"],
+                     "all_covered": float(np.mean([p["all"] for p in s["per_seed"]])),
                      "footprint": float(np.mean([p["footprint_fraction"] for p in s["per_seed"]]))})
         if source == "center" and spec in cfg.fig6_bases:
             name = "fig6_binary.png" if spec == cfg.paper_base else f"fig6_binary_{_family(spec)}.png"
