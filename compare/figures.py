@@ -44,9 +44,9 @@ def _finish(plt, fig, path, title=""):
 
 
 def _perimeter(ax, base, lw=1.2):
-    for r in base.rings:
-        c = np.vstack([r, r[:1]])
-        ax.plot(c[:, 0], c[:, 1], color="k", lw=lw)
+    from matplotlib.collections import LineCollection
+
+    ax.add_collection(LineCollection([np.vstack([r, r[:1]]) for r in base.rings], colors="k", linewidths=lw))
 
 
 def _square_axes(ax):
@@ -78,13 +78,17 @@ def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None, r
                   interpolation="nearest", alpha=0.6)
     if ridge_mask is not None:
         _sites(ax, ridge_mask, size, site_color)
+    from matplotlib.collections import LineCollection
+
     for rr, color, ls, lw in ((ridges_l2, _L2, ":", 0.9), (ridges, _CONTINUUM, "-", 0.45)):
-        for r in rr or ():
-            p = polyline_points(r)
-            if len(p) == 1:
-                ax.plot(p[:, 0], p[:, 1], "o", color=color, ms=3)
-            else:
-                ax.plot(p[:, 0], p[:, 1], color=color, lw=lw, ls=ls)
+        pts = [polyline_points(r) for r in rr or ()]
+        # One collection per network: a fractal has hundreds of polylines, one Line2D each is slow.
+        lines = [p for p in pts if len(p) > 1]
+        dots = np.array([p[0] for p in pts if len(p) == 1]).reshape(-1, 2)
+        if lines:
+            ax.add_collection(LineCollection(lines, colors=color, linewidths=lw, linestyles=ls))
+        if len(dots):
+            ax.plot(dots[:, 0], dots[:, 1], "o", color=color, ms=3, ls="none")
     _perimeter(ax, base)
     _square_axes(ax)
     if zoom is not None:

@@ -138,9 +138,9 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
                    -rec.step / L, (f0["active"].shape[1] - 1) * rec.step / L)
         act = ax.imshow(sk, origin="lower", extent=pad_ext, cmap=_red(), vmin=0, vmax=1, interpolation="nearest")
         if base is not None:
-            for r in base.rings:
-                c = np.vstack([r, r[:1]])
-                ax.plot(c[:, 0], c[:, 1], color="k", lw=0.6)
+            from compare.figures import _perimeter
+
+            _perimeter(ax, base, lw=0.6)
         else:
             ax.contour(np.linspace(0, ext[1], rec.mask.shape[0]), np.linspace(0, ext[3], rec.mask.shape[1]),
                        rec.mask.T.astype(float), [0.5], colors="k", linewidths=0.6)

@@ -156,5 +156,8 @@ def report_markdown(s: dict, cfg) -> str:
                                            "ridge_hausdorff", "seconds"]),
           *_figs(s, "convergence"),
           "## Time per section", "",
-          table([{"section": k, "seconds": v} for k, v in s["seconds"].items()], ["section", "seconds"])]
+          "Wall time and CPU time of this process (numba kernels may use a second thread; a shared machine "
+          "stretches the wall time, not the CPU time).", "",
+          table([{"section": k, "seconds": v, "cpu_seconds": s["cpu_seconds"].get(k)} for k, v in s["seconds"].items()],
+                ["section", "seconds", "cpu_seconds"])]
     return "\n".join(md) + "\n"

@@ -427,16 +427,19 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     pr = _Progress(len(SECTIONS) + 1, progress)
     t_start = time.perf_counter()
     mode = "quick" if cfg is QUICK else "full" if cfg is FULL else "custom"
-    summary: dict = {"mode": mode, "z_c": cfg.z_c, "paper_base": cfg.paper_base, "figures": {}, "seconds": {}}
+    summary: dict = {"mode": mode, "z_c": cfg.z_c, "paper_base": cfg.paper_base, "figures": {}, "seconds": {},
+                     "cpu_seconds": {}}
     cat = Catalogue()
     for key, msg, fn in SECTIONS:
         pr.step(msg)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         summary[key], summary["figures"][key] = fn(cfg, cat, out)
         summary["seconds"][key] = time.perf_counter() - t0
+        summary["cpu_seconds"][key] = time.process_time() - c0
     pr.step("writing report.md")
     summary["claims"] = evaluate_claims(summary)
     summary["seconds"]["total"] = time.perf_counter() - t_start
+    summary["cpu_seconds"]["total"] = sum(summary["cpu_seconds"].values())
     (out / "report.md").write_text(report_markdown(summary, cfg))
     write_json(out / "summary.json", jsonable(summary))
     return summary
