@@ -45,9 +45,9 @@ def _finish(plt, fig, path, title=""):
 
 
 def _perimeter(ax, base, lw=1.2):
-    for r in base.rings:
-        c = np.vstack([r, r[:1]])
-        ax.plot(c[:, 0], c[:, 1], color="k", lw=lw)
+    from matplotlib.collections import LineCollection
+
+    ax.add_collection(LineCollection([np.vstack([r, r[:1]]) for r in base.rings], colors="k", linewidths=lw))
 
 
 def _square_axes(ax):
@@ -79,13 +79,17 @@ def _draw_ridge_panel(ax, base, ridge_mask, size, ridges, title, metrics=None, r
                   interpolation="nearest", alpha=0.6)
     if ridge_mask is not None:
         _sites(ax, ridge_mask, size, site_color)
+    from matplotlib.collections import LineCollection
+
     for rr, color, ls, lw in ((ridges_l2, _L2, ":", 0.9), (ridges, _CONTINUUM, "-", 0.45)):
-        for r in rr or ():
-            p = polyline_points(r)
-            if len(p) == 1:
-                ax.plot(p[:, 0], p[:, 1], "o", color=color, ms=3)
-            else:
-                ax.plot(p[:, 0], p[:, 1], color=color, lw=lw, ls=ls)
+        pts = [polyline_points(r) for r in rr or ()]
+        # One collection per network: a fractal has hundreds of polylines, one Line2D each is slow.
+        lines = [p for p in pts if len(p) > 1]
+        dots = np.array([p[0] for p in pts if len(p) == 1]).reshape(-1, 2)
+        if lines:
+            ax.add_collection(LineCollection(lines, colors=color, linewidths=lw, linestyles=ls))
+        if len(dots):
+            ax.plot(dots[:, 0], dots[:, 1], "o", color=color, ms=3, ls="none")
     _perimeter(ax, base)
     _square_axes(ax)
     if zoom is not None:
@@ -176,31 +180,37 @@ def plot_outflow(path, comparisons, title=""):
     _finish(plt, fig, path, title)
 
 
-def plot_screening(path, study, cone=None, title=""):
-    """Active perimeter fraction and footprint against grains per site, one line per z_c.
+def plot_screening(path, studies, cone=None, title=""):
+    """Active perimeter fraction and footprint against z_c at fixed sand per site, one line per base.
 
-    ``cone``: a :func:`compare.screening.cone_comparison` result, or a list of ``(label, result)``
-    sharing one cone, drawn as sections through the source.
+    ``studies``: :func:`compare.screening.screening_study` results (mean and ``*_std`` over seeds),
+    read at their last grains per site, drawn with error bars of one standard deviation.
+    ``cone``: a list of ``(label, cone_comparison result)`` sharing one cone, drawn as sections
+    through the source.
     """
     plt = _plt()
-    fig, axes = plt.subplots(1, 3 if cone is not None else 2, figsize=(12 if cone is not None else 8.5, 3.6))
-    g = np.array(study["grains_per_site"])
-    for a, z in enumerate(study["zcs"]):
-        axes[0].plot(g, study["active_fraction"][a], "o-", ms=3, label=f"z_c = {z}")
-        axes[1].plot(g, study["footprint_fraction"][a], "o-", ms=3, label=f"z_c = {z}")
+    fig, axes = plt.subplots(1, 3 if cone else 2, figsize=(12.5 if cone else 8.5, 3.8))
+    for st, marker in zip(studies, "osd^v<>"):
+        z = np.array(st["zcs"])
+        label = f"{st['base']} (L={st['size']})"
+        for ax, key in zip(axes[:2], ("active_fraction", "footprint_fraction")):
+            m = np.array(st[key])[:, -1]
+            e = np.nan_to_num(np.array(st[f"{key}_std"])[:, -1])
+            ax.errorbar(z, m, yerr=e, marker=marker, ms=4, capsize=3, lw=1, label=label)
+    g = studies[0]["grains_per_site"][-1] if studies else 0
     for ax, lab in zip(axes[:2], ("active perimeter fraction", "footprint / base sites")):
-        ax.set_xscale("log")
-        ax.set_xlabel("grains dropped per base site", fontsize=8)
+        ax.set_xlabel(f"z_c (centre source, {g:g} grains per base site)", fontsize=8)
         ax.set_ylabel(lab, fontsize=8)
+        ax.set_ylim(0, 1.02)
         ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
-    if cone is not None:
-        cones = cone if isinstance(cone, list) else [("lattice, first contact", cone)]
-        c = cones[0][1]["cone"]
+    if cone:
+        c = cone[0][1]["cone"]
         i0, j0 = np.unravel_index(int(np.argmax(c)), c.shape)
         # The diagonal through the apex: where the l1 cone (a diamond) and a rounder pile differ most.
         k = np.arange(-min(i0, j0), min(c.shape[0] - i0, c.shape[1] - j0))
-        for (label, cc), color in zip(cones, ("k", "tab:green", "tab:purple")):
+        for (label, cc), color in zip(cone, ("k", "tab:green", "tab:purple")):
             axes[2].plot(k, cc["height"][i0 + k, j0 + k], "-", color=color, lw=1, label=label)
         axes[2].plot(k, c[i0 + k, j0 + k], "--", color=_CONTINUUM, lw=1, label="inscribed l1 cone")
         axes[2].set_xlabel("sites along the diagonal through the source", fontsize=8)
@@ -236,16 +246,13 @@ def plot_binary(path, base, example, size, title=""):
         axes[0].set_ylim(max(-0.02, mid[1] - half.max()), min(1.02, mid[1] + half.max()))
     y = (example["section_row"] + 0.5) / size
     axes[0].axhline(y, color="tab:blue", lw=0.6)
-    axes[0].set_title("top view: species 1 brown (z11=5, z12=4), species 2 white (z21=z22=3)", fontsize=7)
+    axes[0].set_title("top view of the top species", fontsize=8)
     from matplotlib.patches import Patch
 
-    fig.legend(handles=[Patch(facecolor="saddlebrown", label="species 1 (top view: on top)"),
-                        Patch(facecolor="white", edgecolor="0.5", lw=0.5, label="species 2"),
-                        Patch(facecolor="0.85", label="bare base (no grain)"),
-                        Patch(facecolor="0.3", label="off the base / empty"),
-                        plt.Line2D([], [], color="k", lw=0.8, label="perimeter"),
-                        plt.Line2D([], [], color="tab:blue", lw=0.6, label="row of the section")],
-               loc="lower center", ncol=6, fontsize=7, frameon=False)
+    axes[0].legend(handles=[Patch(color="saddlebrown", label="species 1 (steeper, z11, z12)"),
+                            Patch(facecolor="white", edgecolor="k", lw=0.5, label="species 2"),
+                            Patch(color="0.85", label="bare base"), Patch(color="0.3", label="off the base")],
+                   fontsize=6, loc="lower left", framealpha=0.9)
     sec = example["section"].astype(float)
     simg = np.where(sec == 0, np.nan, np.where(sec == 1, 2, 0))
     axes[1].imshow(np.ma.masked_invalid(simg.T), origin="lower", aspect="auto", cmap=cmap, vmin=0, vmax=2,
