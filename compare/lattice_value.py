@@ -35,8 +35,8 @@ class Lattice:
 
     Parameters
     ----------
-    base : meshes.Base or str
-        A base, or a spec for :func:`meshes.parse_base`.
+    base : meshes.Base, str or shapely.Polygon
+        A base, a spec for :func:`meshes.parse_base`, or a polygon (see :func:`meshes.as_base`).
     size : int
         L, at least 1 (the raster refuses a size too small for the base, naming where).
     """
@@ -46,12 +46,9 @@ class Lattice:
     _piles: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self):
-        if isinstance(self.base, str):
-            import meshes
+        from meshes import as_base
 
-            object.__setattr__(self, "base", meshes.parse_base(self.base))
-        if not isinstance(self.base, Base):
-            raise InputError(f"expected a meshes.Base or a spec string, got {type(self.base).__name__}")
+        object.__setattr__(self, "base", as_base(self.base))  # a Base, a spec string or a shapely Polygon
         s = self.size
         if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 1:
             raise InputError(f"lattice size must be a positive integer, got {s!r}")

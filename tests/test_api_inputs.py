@@ -44,21 +44,27 @@ BASE_FUNCTIONS = {
     "continuum.axis_crests": (lambda b: continuum.axis_crests(b), lambda r: r),
     "continuum.solve": (lambda b: continuum.solve(b, h=0.25), lambda r: _by_node(r.mesh.p, r.h)),
     "compare.offset_base": (lambda b: compare.offset_base(b, 8), lambda r: r.shell),
-    "compare.height_comparison": (lambda b: compare.height_comparison(b, 8, 2), lambda r: r["height_linf_l1"]),
-    "compare.height_convergence": (lambda b: compare.height_convergence(b, [8, 16], 2), lambda r: r["linf_l1"]),
-    "compare.ridge_comparison": (lambda b: compare.ridge_comparison(b, 8, 2, norms=("l1",)),
+    # the comparisons take a compare.Lattice, which takes the base in any of these forms
+    "compare.Lattice": (lambda b: compare.Lattice(b, 8), lambda r: (r.mask, r.full_pile(2))),
+    "compare.height_comparison": (lambda b: compare.height_comparison(compare.Lattice(b, 8), 2),
+                                  lambda r: r["height_linf_l1"]),
+    "compare.height_convergence": (lambda b: compare.height_convergence([compare.Lattice(b, 8), compare.Lattice(b, 16)], 2),
+                                   lambda r: r["linf_l1"]),
+    "compare.ridge_comparison": (lambda b: compare.ridge_comparison(compare.Lattice(b, 8), 2, norms=("l1",)),
                                  lambda r: (r["ridge_mask"], r["ridge_hausdorff"], r["ridge_recall"])),
-    "compare.cone_comparison": (lambda b: compare.cone_comparison(b, 8, 2), lambda r: r["cone"]),
-    "compare.screening_study": (lambda b: compare.screening_study(b, 8, (1,), (1,)), lambda r: r["active_fraction"]),
-    "compare.steady_outflow": (lambda b: compare.steady_outflow(b, 2, 8, grains_per_site=2), lambda r: (r[0], r[1].height)),
+    "compare.cone_comparison": (lambda b: compare.cone_comparison(compare.Lattice(b, 8), 2), lambda r: r["cone"]),
+    "compare.screening_study": (lambda b: compare.screening_study(compare.Lattice(b, 8), (1,), (1,)),
+                                lambda r: r["active_fraction"]),
+    "compare.steady_outflow": (lambda b: compare.steady_outflow(compare.Lattice(b, 8), 2, grains_per_site=2),
+                               lambda r: (r[0], r[1].height)),
 }
 
 # Too slow to run thrice here (each is run whole elsewhere); the coercion at their top is checked
 # by the refusal of a wrong type, which only as_base raises with this message.
 REFUSE_ONLY = {
-    "compare.compare_base": lambda b: compare.compare_base(b, 8, 2),
-    "compare.segregation_study": lambda b: compare.segregation_study(b, 8),
-    "compare.outflow_comparison": lambda b: compare.outflow_comparison(b, np.zeros((10, 10)), 8),
+    "compare.compare_base": lambda b: compare.compare_base(compare.Lattice(b, 8), 2),
+    "compare.segregation_study": lambda b: compare.segregation_study(compare.Lattice(b, 8)),
+    "compare.outflow_comparison": lambda b: compare.outflow_comparison(compare.Lattice(b, 8), np.zeros((10, 10))),
     "continuum.convergence_study": lambda b: convergence_study(b, levels=1),
     "continuum.adaptive_vs_uniform": lambda b: adaptive_vs_uniform(b),
     "meshes.mesh_file": lambda b: meshes.mesh_file(b, 0.25),
@@ -115,7 +121,6 @@ def test_as_base_keeps_an_integer_polygon_exact_and_refuses_multipolygons():
     ("center_site", lambda m: lattice.center_site(m)),
     ("perimeter_sinks", lambda m: lattice.perimeter_sinks(m)),
     ("parse_source", lambda m: lattice.parse_source("point:0.3,0.3", m)),
-    ("inscribed_cone", lambda m: compare.inscribed_cone(m, 2, (2, 2))),
     ("ridge_sites", lambda m: compare.ridge_sites(lattice.full_pile(m, 2), m, 2)),
 ])
 def test_lattice_functions_take_integer_masks(name, call):
