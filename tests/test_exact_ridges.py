@@ -171,7 +171,7 @@ def test_bad_input():
     with pytest.raises(InputError, match="norm"):
         exact_ridges(nc.square(), "l3")
     with pytest.raises(InputError, match="Base"):
-        exact_ridges("square")
+        exact_ridges(12345)  # a spec string is a base (meshes.as_base); a number is not
     with pytest.raises(InputError, match="max_step"):
         exact_ridges(nc.square(), max_step=0.0)
     clash = Base("clash", np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1e-12], [1.0, 1.0], [0.0, 1.0]]))

@@ -117,7 +117,7 @@ def test_refusals():
     with pytest.raises(InputError, match="triangles"):
         grid_mesh(meshes.parse_base("square"), 4096)
     with pytest.raises(InputError, match="meshes.Base"):
-        grid_mesh("square", 4)
+        grid_mesh(12345, 4)  # a spec string is a base (meshes.as_base); a number is not
     tri = meshes.make_base(np.array([[0, 0], [4, 0], [0, 4]]), name="tri")
     with pytest.raises(GeometryError, match="oblique edge"):
         grid_mesh(tri, 4)
