@@ -105,7 +105,8 @@ def _ridge_legend(fig, plt, panels):
         h.append(Patch(facecolor="#fdae6b", label="lattice pile (height)"))
     greys = list(dict.fromkeys(p.get("site_color", _LATTICE_GREY) for p in panels if p.get("ridge_mask") is not None))
     if greys:
-        h.append(Patch(facecolor=greys[0], label="lattice ridge sites" + (" (a grey per panel)" if len(greys) > 1 else "")))
+        label = "lattice ridge sites" + (" (a grey per panel)" if len(greys) > 1 else "")
+        h.append(Patch(facecolor=greys[0], label=label))
     h.append(plt.Line2D([], [], color=_CONTINUUM, lw=0.8, label="exact l1 ridges"))
     if any(p.get("ridges_l2") for p in panels):
         h.append(plt.Line2D([], [], color=_L2, lw=0.9, ls=":", label="exact l2 medial axis"))

@@ -395,7 +395,7 @@ def _report(s: dict, cfg: Config, table) -> list[str]:
           "first order on lshape (its slope-1/2 crests cut cells); on Gmsh meshes the valleys cut elements too "
           "and L-infinity drops to order ~0.6. Fitted orders (slope of log error against log h):", "",
           table(s["convergence_orders"], ["base", "norm", "mesh", "method", "order_linf", "order_l2", "order_ridges"]),
-          table(s["convergence"], ["base", "norm", "mesh", "method", "h", "nodes", "linf", "linf_nodes", "l2", "ridge_hausdorff",
-                                   "solve_seconds"]),
+          table(s["convergence"], ["base", "norm", "mesh", "method", "h", "nodes", "linf", "linf_nodes", "l2",
+                                   "ridge_hausdorff", "solve_seconds"]),
           "![convergence](convergence.png)", ""]
     return md

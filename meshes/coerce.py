@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from meshes.base import Base
@@ -24,11 +26,13 @@ def as_base(obj, name: str | None = None) -> Base:
 
     Parameters
     ----------
-    obj : meshes.Base, str or shapely.Polygon
+    obj : meshes.Base, str, os.PathLike or shapely.Polygon
         A Base is returned as it is; a string is a spec (``"vicsek:3"``, ``"file:base.wkt"``,
-        see :func:`meshes.parse_base`); a shapely ``Polygon`` (holes allowed) goes through
-        :func:`meshes.make_base`, so it is normalised to the unit box like every base. A polygon
-        whose coordinates are all integers keeps an exact integer form.
+        see :func:`meshes.parse_base`); a path is a base file (:func:`meshes.load_base`); a
+        shapely ``Polygon`` (holes allowed) goes through :func:`meshes.make_base`, so it is
+        normalised to the unit box like every base. A polygon whose coordinates are all integers
+        keeps an exact integer form; ``base.to_shapely()`` of a fractal base has float
+        coordinates and loses it (pass the Base itself).
     name : str, optional
         Label of a base made from a polygon (default ``"polygon"``).
 
@@ -49,6 +53,10 @@ def as_base(obj, name: str | None = None) -> Base:
         from meshes.spec import parse_base
 
         return parse_base(obj)
+    if isinstance(obj, os.PathLike):
+        from meshes.fileio import load_base
+
+        return load_base(obj)
     try:
         import shapely
     except ImportError:  # pragma: no cover - shapely is a dependency
@@ -64,8 +72,8 @@ def as_base(obj, name: str | None = None) -> Base:
 
         return make_base(_ring(obj.exterior.coords), [_ring(r.coords) for r in obj.interiors],
                          name=name or "polygon")
-    raise InputError(f"expected a base: a meshes.Base, a spec string such as 'vicsek:3' or a shapely Polygon; "
-                     f"got {type(obj).__name__}")
+    raise InputError("expected a base: a meshes.Base, a spec string such as 'vicsek:3', a file path or a "
+                     f"shapely Polygon; got {type(obj).__name__}")
 
 
 def as_trimesh(obj):
@@ -91,7 +99,8 @@ def as_trimesh(obj):
     if meshio is not None and isinstance(obj, meshio.Mesh):
         tri = [c.data for c in obj.cells if c.type == "triangle"]
         if not tri:
-            raise InputError(f"the meshio mesh has no triangle cells (only {', '.join(c.type for c in obj.cells) or 'none'})")
+            kinds = ", ".join(c.type for c in obj.cells) or "none"
+            raise InputError(f"the meshio mesh has no triangle cells (only {kinds})")
         t = np.vstack(tri)
         used, t_new = np.unique(t, return_inverse=True)
         p = np.asarray(obj.points, dtype=float)[used, :2]

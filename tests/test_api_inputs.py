@@ -95,6 +95,12 @@ def test_every_base_function_refuses_other_types_clearly(name):
         call(12345)
 
 
+def test_as_base_reads_a_path_as_a_base_file(tmp_path):
+    meshes.write_base("vicsek:2", tmp_path / "v.wkt")
+    b = meshes.as_base(tmp_path / "v.wkt")
+    assert_allclose(b.shell, meshes.parse_base("vicsek:2").shell, rtol=0, atol=0)
+
+
 def test_as_base_keeps_an_integer_polygon_exact_and_refuses_multipolygons():
     b = meshes.as_base(LSHAPE_POLYGON)
     assert b.integer is not None and b.area == 0.75

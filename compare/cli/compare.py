@@ -41,5 +41,6 @@ def run(args) -> int:
         write_json(tmp / "metrics.json", jsonable(m))
     print(f"sandpile compare: {base.name} L={args.size} z_c={z}: height_linf_l1 {m['height_linf_l1']:.3g} grains, "
           f"ridge_hausdorff {m['ridge_hausdorff']:.3g} spacings, outflow_correlation "
-          f"{m['outflow_correlation']:.3f} (bins 1/{round(1 / m['bin_length'])} base units); wrote {args.out}/metrics.json, report.md", file=sys.stderr)
+          f"{m['outflow_correlation']:.3f} (bins 1/{round(1 / m['bin_length'])} base units); "
+          f"wrote {args.out}/metrics.json, report.md", file=sys.stderr)
     return 0

@@ -76,7 +76,8 @@ def run(args) -> int:
     nodal_error = sol.h - args.k * exact_distance(base, sol.mesh.p.T, args.norm)
     metrics = {"spec": args.spec, "base": base.name, "norm": args.norm, "k": args.k, "method": sol.method,
                "h": args.h, "refine": bool(args.refine), "adapt_steps": int(args.adapt), "nodes": sol.nodes,
-               "elements": int(sol.mesh.t.shape[1]), "linf": err["linf"], "linf_nodes": err["linf_nodes"], "l2": err["l2"],
+               "elements": int(sol.mesh.t.shape[1]), "linf": err["linf"], "linf_nodes": err["linf_nodes"],
+               "l2": err["l2"],
                "ridge_hausdorff": rh, "ridge_angle_deg": args.angle, "n_ridges": len(ridges.ridges),
                "n_junctions": len(ridges.junctions), "n_endpoints": len(ridges.endpoints),
                **slope_summary(sol), "solve_seconds": sol.seconds, "mesh_seconds": t_mesh, "solver": sol.info}
@@ -90,9 +91,9 @@ def run(args) -> int:
             write_pvd(tmp / "adapt.pvd", [(n, 0, f"adapt/step_{n}.vtu") for n in range(len(steps))])
         write_ridges_geojson(tmp / "ridges.geojson", ridges, {"spec": args.spec, "norm": args.norm, "k": args.k})
         write_json(tmp / "metrics.json", metrics)
-        plot_pile(tmp / "pile.png", sol, base, ridges, f"{args.spec}: {sol.method}, {args.norm}, h = {args.h:g}: heights, "
-                  f"FEM ridges (> {args.angle:g} deg), mesh; linf {err['linf']:.2e}")
-    print(f"continuum solve: linf {err['linf']:.3e} (nodes only: linf_nodes {err['linf_nodes']:.3e}), l2 {err['l2']:.3e}, "
-          f"ridge Hausdorff {rh:.3e}; element slope / k: max {metrics['max_slope_over_k']:.3g}, 99th percentile "
+        plot_pile(tmp / "pile.png", sol, base, ridges, f"{args.spec}: {sol.method}, {args.norm}, h = {args.h:g}: "
+                  f"heights, FEM ridges (> {args.angle:g} deg), mesh; linf {err['linf']:.2e}")
+    print(f"continuum solve: linf {err['linf']:.3e} (nodes only: linf_nodes {err['linf_nodes']:.3e}), "
+          f"l2 {err['l2']:.3e}, ridge Hausdorff {rh:.3e}; element slope / k: max {metrics['max_slope_over_k']:.3g}, 99th percentile "
           f"{metrics['p99_slope_over_k']:.3g} (P1 elements cut by a ridge exceed k) -> {args.out}", file=sys.stderr)
     return 0 if np.isfinite(err["linf"]) else 1
