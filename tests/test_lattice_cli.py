@@ -72,3 +72,13 @@ def test_bad_input_exit_code_2(tmp_path, capsys, args, match):
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and match in err[0]
     assert not (tmp_path / "x").exists()
+
+
+def test_slope_is_z_c_everywhere_and_seconds_is_the_whole_command(tmp_path):
+    # --z-c is an alias of --zc; metrics spell the slope z_c; seconds covers the command, kernel_seconds the kernel
+    assert main(["lattice", "full", "square", "--size", "8", "--z-c", "3", "--out", str(tmp_path / "f")]) == 0
+    m = json.loads((tmp_path / "f" / "metrics.json").read_text())
+    assert m["params"]["z_c"] == 3 and "z" not in m["params"] and m["seconds"] > 0
+    assert main(["lattice", "run", "square", "--size", "8", "--z-c", "2", "--quiet", "--out", str(tmp_path / "r")]) == 0
+    m = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    assert m["params"]["z_c"] == 2 and 0 <= m["kernel_seconds"] < m["seconds"]
