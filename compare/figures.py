@@ -109,7 +109,8 @@ def _ridge_legend(fig, plt, panels):
         h.append(Patch(facecolor="#fdae6b", label="lattice pile (height)"))
     greys = list(dict.fromkeys(p.get("site_color", _LATTICE_GREY) for p in panels if p.get("ridge_mask") is not None))
     if greys:
-        h.append(Patch(facecolor=greys[0], label="lattice ridge sites" + (" (a grey per panel)" if len(greys) > 1 else "")))
+        label = "lattice ridge sites" + (" (a grey per panel)" if len(greys) > 1 else "")
+        h.append(Patch(facecolor=greys[0], label=label))
     h.append(plt.Line2D([], [], color=_CONTINUUM, lw=0.8, label="exact l1 ridges"))
     if any(p.get("ridges_l2") for p in panels):
         h.append(plt.Line2D([], [], color=_L2, lw=0.9, ls=":", label="exact l2 medial axis"))
@@ -249,10 +250,13 @@ def plot_binary(path, base, example, size, title=""):
     axes[0].set_title("top view of the top species", fontsize=8)
     from matplotlib.patches import Patch
 
-    axes[0].legend(handles=[Patch(color="saddlebrown", label="species 1 (steeper, z11, z12)"),
-                            Patch(facecolor="white", edgecolor="k", lw=0.5, label="species 2"),
-                            Patch(color="0.85", label="bare base"), Patch(color="0.3", label="off the base")],
-                   fontsize=6, loc="lower left", framealpha=0.9)
+    fig.legend(handles=[Patch(facecolor="saddlebrown", label="species 1 (steeper, z11, z12; on top)"),
+                        Patch(facecolor="white", edgecolor="0.5", lw=0.5, label="species 2"),
+                        Patch(facecolor="0.85", label="bare base (no grain)"),
+                        Patch(facecolor="0.3", label="off the base / empty"),
+                        plt.Line2D([], [], color="k", lw=0.8, label="perimeter"),
+                        plt.Line2D([], [], color="tab:blue", lw=0.6, label="row of the section")],
+               loc="lower center", ncol=6, fontsize=7, frameon=False)
     sec = example["section"].astype(float)
     simg = np.where(sec == 0, np.nan, np.where(sec == 1, 2, 0))
     axes[1].imshow(np.ma.masked_invalid(simg.T), origin="lower", aspect="auto", cmap=cmap, vmin=0, vmax=2,

@@ -16,7 +16,7 @@ from meshes.errors import InputError
 __all__ = ["Interrupted", "State", "load", "save"]
 
 #: The option of ``sandpile lattice run`` behind each parameter of a run (for mismatch messages).
-OPTIONS = {"base": "SPEC", "shape": "--size", "z": "--zc / --z", "species": "--species", "mix": "--mix",
+OPTIONS = {"base": "SPEC", "shape": "--size", "z_c": "--zc", "z": "--z", "species": "--species", "mix": "--mix",
            "source": "--source", "move": "--move", "neighbours": "--neighbours", "batch": "--batch",
            "stop": "--stop", "window": "--window", "max_moves": "--max-moves", "seed": "--seed",
            "series_every": "--series-every"}

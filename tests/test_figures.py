@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+import compare
 import lattice
 import meshes
 from compare import figures, views
@@ -64,7 +65,7 @@ def test_height_maps_draw_the_perimeter(tmp_path):
     assert "perimeter" in _svg_text(tmp_path / "h.svg") and "height (grains)" in _svg_text(tmp_path / "h.svg")
     from compare.heights import height_comparison
 
-    figures.plot_height_difference(tmp_path / "d.svg", base, height_comparison(base, 27, 2), 27)
+    figures.plot_height_difference(tmp_path / "d.svg", base, height_comparison(compare.Lattice(base, 27), 2), 27)
     svg = _svg_text(tmp_path / "d.svg")
     assert "perimeter" in svg and "off the base" in svg
 
@@ -73,14 +74,14 @@ def test_binary_figure_and_ridge_panels_have_legends(tmp_path):
     from compare.segregation import segregation_study
 
     base = meshes.parse_base("vicsek:2")
-    s = segregation_study(base, 27, seeds=(0,), grains_per_site=4.0)
+    s = segregation_study(compare.Lattice(base, 27), seeds=(0,), grains_per_site=4.0)
     figures.plot_binary(tmp_path / "b.svg", base, s["example"], 27)
     svg = _svg_text(tmp_path / "b.svg")
     for label in ("species 1", "species 2", "bare base", "off the base", "perimeter", "row of the section"):
         assert label in svg
     from compare.ridges import ridge_comparison
 
-    rc = ridge_comparison(base, 27, 2)
+    rc = ridge_comparison(compare.Lattice(base, 27), 2)
     figures.plot_ridge_overlay(tmp_path / "r.svg", base, rc["ridge_mask"], 27, rc["ridges_l1_all"],
                                ridges_l2=rc["ridges_l2_all"])
     svg = _svg_text(tmp_path / "r.svg")

@@ -72,7 +72,7 @@ def test_checkpoint_of_another_run_is_refused(tmp_path):
         lattice.run(_mask(), 3, checkpoint=ckpt, **{**KW, "stop": "grains=100", "seed": 4})
     # the message names each option that differs, with both values, and how to discard the old one
     msg = str(err.value)
-    assert "--zc / --z 2 there, 3 here" in msg and "--seed 9 there, 4 here" in msg, msg
+    assert "--zc 2 there, 3 here" in msg and "--seed 9 there, 4 here" in msg, msg
     assert "stop" not in msg and f"delete {str(ckpt)!r}" in msg
 
 
