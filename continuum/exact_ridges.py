@@ -90,19 +90,44 @@ def integer_rings(base: Base) -> tuple[list[np.ndarray], int]:
     return rings, den
 
 
-def _sample_parabola(focus, a, b, p0, p1, max_step):
+#: Most samples a ridge network may ask for; beyond it max_step is too small for the base.
+MAX_RIDGE_SAMPLES = 5_000_000
+
+
+def _parabola_frame(focus, a, b):
     # Parabola of points equidistant from the focus and the line through a, b: in the frame
     # (t along the line, u along its left normal) u = ((t - t_f)^2 + u_f^2) / (2 u_f).
     e = (b - a) / np.hypot(*(b - a))
     nrm = np.array([-e[1], e[0]])
-    tf, uf = (focus - a) @ e, (focus - a) @ nrm
+    return e, nrm, (focus - a) @ e, (focus - a) @ nrm
+
+
+def _parabola_point(focus, a, b, p0, p1):
+    """The point of the arc halfway in t between its ends (inside the arc, never on the boundary)."""
+    e, nrm, tf, uf = _parabola_frame(focus, a, b)
+    if abs(uf) <= 1e-12 * np.hypot(*(b - a)):
+        return 0.5 * (p0 + p1)
+    t = 0.5 * ((p0 - a) @ e + (p1 - a) @ e)
+    return a + t * e + ((t - tf) ** 2 + uf**2) / (2 * uf) * nrm
+
+
+def _parabola_samples(focus, a, b, p0, p1, max_step) -> int:
+    """Samples for the arc at spacing <= max_step: its length is at most
+    :math:`|t_1 - t_0|` plus the total variation of :math:`u` (the arc is a graph over t)."""
+    e, nrm, tf, uf = _parabola_frame(focus, a, b)
+    if abs(uf) <= 1e-12 * np.hypot(*(b - a)):
+        return 2
     t0, t1 = (p0 - a) @ e, (p1 - a) @ e
-    if abs(uf) <= 1e-12 * np.hypot(*(b - a)):  # focus on the line: the arc degenerates to a line
+    u = lambda t: ((t - tf) ** 2 + uf**2) / (2 * uf)  # noqa: E731
+    tv = abs(u(t1) - u(t0)) if (t0 - tf) * (t1 - tf) >= 0 else abs(u(t0) - u(tf)) + abs(u(t1) - u(tf))
+    return max(2, int(np.ceil((abs(t1 - t0) + tv) / max_step)) + 1)
+
+
+def _sample_parabola(focus, a, b, p0, p1, n):
+    e, nrm, tf, uf = _parabola_frame(focus, a, b)
+    if n <= 2:
         return np.array([p0, p1])
-    # Arc length <= |t1 - t0| sqrt(1 + max |du/dt|^2), du/dt = (t - t_f) / u_f.
-    slope = max(abs(t0 - tf), abs(t1 - tf)) / abs(uf)
-    n = max(2, int(np.ceil(abs(t1 - t0) * np.sqrt(1 + slope**2) / max_step)) + 1)
-    t = np.linspace(t0, t1, n)
+    t = np.linspace((p0 - a) @ e, (p1 - a) @ e, n)
     u = ((t - tf) ** 2 + uf**2) / (2 * uf)
     pts = a + t[:, None] * e + u[:, None] * nrm
     pts[0], pts[-1] = p0, p1  # keep Boost's exact vertices at the ends
@@ -137,7 +162,9 @@ def ridges_l2(base: Base, max_step: float = 1e-3) -> list[Ridge]:
     segs_int = np.concatenate([np.stack([r, np.roll(r, -1, axis=0)], axis=1) for r in rings])
     segs = segs_int / den
     verts = segs[:, 0]
-    vid = {tuple(p): k for k, p in enumerate(segs_int[:, 0].tolist())}
+    vid: dict[tuple, int] = {}
+    for k, p in enumerate(segs_int[:, 0].tolist()):
+        vid.setdefault(tuple(p), k)  # a pinch starts a segment of each ring there: the first
 
     pv = pyvoronoi.Pyvoronoi(1)
     for s in segs_int.tolist():
@@ -153,31 +180,43 @@ def ridges_l2(base: Base, max_step: float = 1e-3) -> list[Ridge]:
         return Feature("vertex", vid[tuple(int(v) for v in pv.RetrievePoint(c))])
 
     tiny = (4.0 if base.integer is None else 1e-6) / den
+    # Clip first: a Voronoi edge inside the base has both ends in its closed bounding box, and
+    # on thin bases the edges outside reach thousands of units away (sampling them first asked
+    # for 193 GiB on a sliver). Only then is anything sampled.
+    x0, y0, x1, y1 = base.bounds
+    slack = 1e-9 + 4.0 / den  # Boost's vertices are floats; a float base moved to the grid by 1/(2 den)
+    in_box = ((xy[:, 0] >= x0 - slack) & (xy[:, 0] <= x1 + slack) & (xy[:, 1] >= y0 - slack)
+              & (xy[:, 1] <= y1 + slack)) if len(xy) else np.zeros(0, bool)
     cand = []
     for i, e in enumerate(edges):
-        if i > e.twin or not e.is_primary or e.start < 0 or e.end < 0:
+        if i > e.twin or not e.is_primary or e.start < 0 or e.end < 0 or not (in_box[e.start] and in_box[e.end]):
             continue
         fa, fb = feature(e.cell), feature(edges[e.twin].cell)
         p0, p1 = xy[e.start], xy[e.end]
         if e.is_linear or fa.kind == fb.kind:
-            pts = np.array([p0, p1])
+            arc, mid = None, 0.5 * (p0 + p1)
         else:
             pf, sf = (fa, fb) if fa.kind == "vertex" else (fb, fa)
-            a, b = segs[sf.index]
-            pts = _sample_parabola(verts[pf.index], a, b, p0, p1, max_step)
+            arc = (verts[pf.index], *segs[sf.index])
+            mid = _parabola_point(*arc, p0, p1)
         # Boost splits a vertex where more than three edges meet into nearly coincident ones;
         # after rounding a float base to the grid the split is a few grid steps long.
-        if np.hypot(*(pts[-1] - pts[0])) <= tiny and len(pts) == 2:
+        if np.hypot(*(p1 - p0)) <= tiny and arc is None:
             continue
-        cand.append((pts, (fa, fb)))
+        cand.append((p0, p1, arc, mid, (fa, fb)))
     if not cand:
         return []
-    # An edge never crosses the boundary, so its middle sample tells inside from outside.
-    mids = np.array([0.5 * (p[len(p) // 2 - 1] + p[len(p) // 2]) if len(p) % 2 == 0 else p[len(p) // 2] for p, _ in cand])
-    keep = base.contains(mids)
+    # An edge never crosses the boundary, so one point inside it tells inside from outside.
+    keep = base.contains(np.array([c[3] for c in cand]))
     cand = [c for c, k in zip(cand, keep) if k]
     if not cand:
         return []
+    counts = [2 if arc is None else _parabola_samples(*arc, p0, p1, max_step) for p0, p1, arc, _, _ in cand]
+    if sum(counts) > MAX_RIDGE_SAMPLES:
+        raise InputError(f"ridges of {base.name!r}: {sum(counts):,} samples at max_step = {max_step:g}, more than "
+                         f"the limit of {MAX_RIDGE_SAMPLES:,}; use a larger max_step")
+    cand = [(np.array([p0, p1]) if arc is None else _sample_parabola(*arc, p0, p1, n), f)
+            for (p0, p1, arc, _, f), n in zip(cand, counts)]
     # One batched distance call for every ridge point (a call per ridge costs a thread launch).
     allpts = np.concatenate([pts for pts, _ in cand])
     dist = np.split(exact_distance(base, allpts, "l2"), np.cumsum([len(pts) for pts, _ in cand])[:-1])

@@ -67,7 +67,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
 
 
-def _clean(ring: np.ndarray, label: str, repairs: list[str]) -> np.ndarray:
+def _clean(ring: np.ndarray, label: str, repairs: list[str], fmt=_fmt) -> np.ndarray:
     """Drop a closing vertex, merge repeated and collinear vertices; refuse degenerate rings."""
     if len(ring) >= 2 and np.array_equal(ring[0], ring[-1]):
         ring = ring[:-1]
@@ -98,7 +98,7 @@ def _clean(ring: np.ndarray, label: str, repairs: list[str]) -> np.ndarray:
         back = flat & ((a * b).sum(axis=1) < 0)
         if back.any():
             k = int(np.flatnonzero(back)[0])
-            raise GeometryError(f"{label}: the boundary turns back on itself (zero-width spike) at {_fmt(ring[k])}")
+            raise GeometryError(f"{label}: the boundary turns back on itself (zero-width spike) at {fmt(ring[k])}")
         merged += int(flat.sum())
         ring = ring[~flat]
     if merged:
@@ -234,22 +234,24 @@ def make_base(
     rings = [_as_ring(shell, "shell")] + [_as_ring(h, f"hole {i}") for i, h in enumerate(holes)]
     integer = all(np.issubdtype(r.dtype, np.integer) for r in rings)
     labels = ["shell"] + [f"hole {i}" for i in range(len(rings) - 1)]
+    # Cleaning keeps the bounding box (it drops repeated and straight vertices only).
+    lo = rings[0].min(axis=0) if len(rings[0]) else np.zeros(2, rings[0].dtype)
+    span = rings[0].max(axis=0) - lo if len(rings[0]) else np.zeros(2, rings[0].dtype)
     if integer:
-        rings = [_clean(r, lab, repairs) for r, lab in zip(rings, labels)]
-        lo = rings[0].min(axis=0)
+        rings = [_clean(r, lab, repairs, _Where(lo, max(int(span.max()), 1))) for r, lab in zip(rings, labels)]
         side = int((rings[0].max(axis=0) - lo).max())
         rings = [r - lo for r in rings]
         where = _Where(lo, side, shifted=True)
     else:
         # Floats are validated after normalising: dividing by the side may merge vertices one
-        # ulp apart, and the normalised polygon is the one every consumer uses.
+        # ulp apart (and close a slit, refused then like any spike or overlap), and the
+        # normalised polygon is the one every consumer uses.
         rings = [r.astype(np.float64) for r in rings]
-        lo = rings[0].min(axis=0)
-        side = float((rings[0].max(axis=0) - lo).max())
+        side = float(span.max()) if len(rings[0]) else 0.0
         if side == 0:
-            raise GeometryError(f"shell has zero area: all {len(rings[0])} vertices coincide")
-        rings = [_clean((r - lo) / side, lab, repairs) for r, lab in zip(rings, labels)]
+            raise GeometryError(f"shell: needs at least 3 distinct vertices, got {min(len(rings[0]), 1)}")
         where = _Where(lo, side, normalised=True)
+        rings = [_clean((r - lo) / side, lab, repairs, where) for r, lab in zip(rings, labels)]
     check_vertex_budget(sum(len(r) for r in rings), f"base {name!r}")
     for k, (r, lab) in enumerate(zip(rings, labels)):
         want_ccw = k == 0

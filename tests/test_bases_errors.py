@@ -64,6 +64,24 @@ def test_geometry_errors(shell, holes, message):
     assert "\n" not in str(err.value)
 
 
+def test_validity_is_checked_on_the_normalised_polygon():
+    # A slit one ulp wide at x = a: valid as given, but dividing by the side 3 merges its two
+    # sides. The normalised polygon, the one every consumer uses, is what is validated: the
+    # slit closes into a zero-width spike and is refused, naming the raw and normalised point.
+    import shapely
+
+    a = 1.5081632653061225
+    b = np.nextafter(a, 2.0)
+    assert b != a and b / 3 == a / 3
+    ring = np.array([(0, 0), (3, 0), (3, 3), (b, 3), (b, 1), (a, 1), (a, 3), (0, 3)])
+    assert shapely.Polygon(ring).is_valid
+    with pytest.raises(GeometryError, match=r"zero-width spike\) at \(1\.508163265, 1\) \(normalised \(0\.50272"):
+        meshes.make_base(ring)
+    # Every accepted float base is valid as stored.
+    ok = meshes.make_base(np.array([(0, 0), (3, 0), (3, 3), (1.6, 3), (1.6, 1), (1.5, 1), (1.5, 3), (0, 3)]))
+    assert ok.to_shapely().is_valid
+
+
 def test_repairs_are_reported_and_shape_preserving():
     cw = meshes.make_base([(0, 0), (0, 1), (1, 1), (1, 0)])
     assert cw.repairs == ("shell: reversed to counter-clockwise",)

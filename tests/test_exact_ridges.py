@@ -210,3 +210,26 @@ def test_l1_network_does_not_depend_on_the_sample_grid(spec):
     a, b = _ridge_lines(coarse), _ridge_lines(fine)
     assert shapely.hausdorff_distance(a, b) < ROUNDOFF
     assert_allclose(a.length, b.length, rtol=ROUNDOFF)
+
+
+def test_thin_sliver_ridges_are_clipped_before_sampling():
+    # A fuzzed sliver (aspect about 3e-5): its far Voronoi edges outside the base once made
+    # the parabola sampler ask for 193 GiB. Clipping to the base first bounds the work by the
+    # base's size and max_step (tracemalloc sees numpy's allocations).
+    import tracemalloc
+
+    import meshes
+
+    base = meshes.make_base(np.array([[668580, 30], [22633, 1], [0, 0], [684990, 3], [1000000, 11], [861050, 14]]))
+    tracemalloc.start()
+    try:
+        ridges = exact_ridges(base, "l2")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert ridges and peak < 32 * 2**20
+    for r in ridges:
+        assert_allclose(r.distance, exact_distance(base, r.points, "l2"), rtol=0, atol=ROUNDOFF)
+    # A max_step too small for the network is refused with the estimate, before sampling.
+    with pytest.raises(InputError, match=r"samples at max_step = 1e-09, more than the limit"):
+        exact_ridges(nc.lshape(), "l2", max_step=1e-9)
