@@ -19,10 +19,13 @@ from meshes.errors import InputError
 # 0.50 (square with a hole, l2), 0.55 (same, l1), 0.44 / 1.45 (16-point star, l2 / l1), 0.50
 # (lshape, every k), 0.50 (vicsek:4), 0.58 (minkowski:3). Each fast case asserts its own constant
 # (measured x 1.3, rounded up); C_L2 / C_L1 (the largest, x 1.3) bound the unmeasured ones.
+# Pinched bases at h = 0.02: 0.48 / 0.78 (a hole's vertex on the shell's edge, l2 / l1), 0.36 /
+# 0.66 (two holes touching at a corner), 0.53 / 0.62 (a hole touching the shell's reflex corner).
 C_L2 = 0.75
 C_L1 = 2.0
 C = {"dumbbell": 0.45, "slit": 0.62, "frame-l2": 0.65, "frame-l1": 0.72, "star-l2": 0.57, "star-l1": 1.9,
-     "lshape": 0.65}
+     "lshape": 0.65, "vertex-on-edge-l2": 0.63, "vertex-on-edge-l1": 1.02, "holes-touching-l2": 0.47,
+     "holes-touching-l1": 0.86, "hole-on-shell-l2": 0.69, "hole-on-shell-l1": 0.81}
 
 
 def _check(base, h, norm="l2", method="hopf-lax", k=1.0, c=None):
@@ -72,6 +75,30 @@ def test_hole_whose_vertices_are_all_reflex(norm):
     import networkx as nx
 
     assert len(nx.cycle_basis(fem_ridges(sol).graph)) >= 1
+
+
+UNIT = np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])
+PINCHED = {
+    # a hole's vertex touching the shell inside one of its edges (the edge is split there)
+    "vertex-on-edge": lambda: meshes.make_base(UNIT, [np.array([[0.5, 0], [0.7, 0.3], [0.3, 0.3]])]),
+    # two holes touching each other at a corner (a bow's waist)
+    "holes-touching": lambda: meshes.make_base(UNIT, [np.array([[0.25, 0.25], [0.5, 0.25], [0.5, 0.5], [0.25, 0.5]]),
+                                                      np.array([[0.5, 0.5], [0.75, 0.5], [0.75, 0.75], [0.5, 0.75]])]),
+    # a hole touching the shell at its reflex corner
+    "hole-on-shell": lambda: meshes.make_base(np.array([[0, 0], [1, 0], [1, 0.5], [0.5, 0.5], [0.5, 1], [0, 1.0]]),
+                                              [np.array([[0.3, 0.3], [0.5, 0.3], [0.5, 0.5], [0.3, 0.5]])]),
+}
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+@pytest.mark.parametrize("case", PINCHED)
+def test_pinched_bases(case, norm):
+    base = PINCHED[case]()
+    assert len(base.pinches) == 1 and base.to_shapely().is_valid
+    sol, _ = _check(base, 0.02, norm, c=C[f"{case}-{norm}"])
+    # The pinch is one boundary node, where the pile is 0.
+    at = np.flatnonzero(np.hypot(*(sol.mesh.p - base.pinches[0][:, None])) == 0)
+    assert len(at) == 1 and sol.h[at[0]] == 0
 
 
 @pytest.mark.parametrize("norm", ["l2", "l1"])
