@@ -261,9 +261,12 @@ def make_base(
     # Orientation first (a crossing ring is refused below, whatever its signed area said).
     rings, pinches = normal_form(rings, labels, where)
     labels = ["shell"] + [f"hole {i}" for i in range(len(rings) - 1)]
-    if len(rings) > 1:
-        _check_holes(rings, labels, where)
-    _check_geos(rings, where)
+    try:
+        _check_geos(rings, where)
+    except GeometryError:
+        if len(rings) > 1:  # a message naming the hole, where one applies
+            _check_holes(rings, labels, where)
+        raise
     int_form = None
     if integer:
         int_rings = [np.ascontiguousarray(r, dtype=np.int64) for r in rings]

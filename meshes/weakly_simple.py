@@ -203,12 +203,19 @@ def _loops(ring: np.ndarray) -> list[np.ndarray]:
 
 
 def _area2_sign(ring: np.ndarray) -> int:
-    if np.issubdtype(ring.dtype, np.integer):
-        x, y = ring[:, 0].astype(object), ring[:, 1].astype(object)
-        s = int(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-    else:
-        x, y = ring[:, 0], ring[:, 1]
-        s = float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    """Sign of the shoelace sum; exact (the float sum is trusted only beyond its error bound)."""
+    if len(ring) <= 64 and np.issubdtype(ring.dtype, np.integer):  # the many small pockets: Python ints
+        pts = ring.tolist()
+        s = sum(p[0] * q[1] - q[0] * p[1] for p, q in zip(pts, pts[1:] + pts[:1]))
+        return (s > 0) - (s < 0)
+    x, y = ring[:, 0].astype(np.float64), ring[:, 1].astype(np.float64)
+    terms = x * np.roll(y, -1) - np.roll(x, -1) * y
+    s = float(terms.sum())
+    bound = 4 * len(ring) * 2.0**-53 * float((np.abs(x * np.roll(y, -1)) + np.abs(np.roll(x, -1) * y)).sum())
+    if abs(s) <= bound:
+        xs, ys = [_exact(v) for v in ring[:, 0]], [_exact(v) for v in ring[:, 1]]
+        n = len(xs)
+        s = sum(xs[k] * ys[(k + 1) % n] - xs[(k + 1) % n] * ys[k] for k in range(n))
     return (s > 0) - (s < 0)
 
 
