@@ -123,3 +123,34 @@ def test_random_polyominoes_agree_with_geos(union):
             assert shapely.equals(spliced.to_shapely(), base.to_shapely())
             np.testing.assert_array_equal(spliced.integer.pinches, base.integer.pinches)
             break
+
+
+@pytest.mark.parametrize("shell, holes, reflex, convex", [
+    # a hole's tip on the shell's bottom edge: the edge is split there; both wedges at the tip are convex
+    ([(0, 0), (10, 0), (10, 10), (0, 10)], [[(5, 0), (7, 3), (3, 3)]], {(7, 3), (3, 3)}, 6),
+    # two holes touching at a corner: each is reflex in its own ring, the two wedges are convex
+    ([(0, 0), (4, 0), (4, 4), (0, 4)], [[(1, 1), (2, 1), (2, 2), (1, 2)], [(2, 2), (3, 2), (3, 3), (2, 3)]],
+     {(1, 2), (2, 1), (1, 1), (2, 3), (3, 3), (3, 2)}, 6),
+    # a hole on the shell's reflex corner: it splits the 270-degree wedge into two of 90
+    ([(0, 0), (10, 0), (10, 5), (5, 5), (5, 10), (0, 10)], [[(3, 3), (5, 3), (5, 5), (3, 5)]],
+     {(3, 3), (5, 3), (3, 5)}, 7),
+])
+def test_corners_are_classified_by_their_interior_wedge(shell, holes, reflex, convex):
+    base = meshes.make_base(np.array(shell), [np.array(h) for h in holes])
+    den = base.integer.denominator
+    assert {tuple(p) for p in np.rint(base.reflex_vertices * den).astype(int).tolist()} == reflex
+    assert len(base.reflex_vertices) == len(reflex) and len(base.convex_vertices) == convex
+    assert len(base.reflex_vertices) + len(base.convex_vertices) == base.n_vertices
+
+
+def test_the_papers_base_has_no_reflex_pinch():
+    # In the raw self-touching ring each passage through a pinch goes round its own bump's
+    # corner, so the raw ring's own turns classify every corner by its true wedge.
+    base = meshes.parse_base("koch-quadratic:3")
+    ring = _raw_ring(3)
+    a = ring - np.roll(ring, 1, axis=0)
+    b = np.roll(ring, -1, axis=0) - ring
+    turn = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    assert (len(base.reflex_vertices), len(base.convex_vertices)) == ((turn < 0).sum(), (turn > 0).sum())
+    pinch = {tuple(p) for p in base.pinches.tolist()}
+    assert not pinch & {tuple(p) for p in base.reflex_vertices.tolist()}
