@@ -259,10 +259,11 @@ def make_base(
             rings[k] = r[::-1].copy()
             repairs.append(f"{lab}: reversed to {'counter-clockwise' if want_ccw else 'clockwise'}")
     # Orientation first (a crossing ring is refused below, whatever its signed area said).
-    rings, pinches = normal_form(rings, labels, where)
+    rings, pinches, valid = normal_form(rings, labels, where)
     labels = ["shell"] + [f"hole {i}" for i in range(len(rings) - 1)]
     try:
-        _check_geos(rings, where)
+        if not valid:
+            _check_geos(rings, where)
     except GeometryError:
         if len(rings) > 1:  # a message naming the hole, where one applies
             _check_holes(rings, labels, where)

@@ -67,14 +67,54 @@ def _pair_label(labels, ri: int, rj: int, verb: str) -> str:
     return f"{labels[a]} and {labels[b]} {verb}"
 
 
+#: Most segment pairs with overlapping boxes the touching analysis compares (arrays of 16 bytes a
+#: pair): beyond it the rings meet or crowd in too many places to check in memory.
+MAX_PAIRS = 20_000_000
+# Segments queried at once: bounds one query's output even when every box overlaps every other.
+_CHUNK = 32
+
+
 def _candidates(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Pairs (i < j) of segments whose bounding boxes meet (exact on the float coordinates)."""
     import shapely
 
     lines = shapely.linestrings(np.stack([a, b], axis=1).astype(np.float64))
     tree = shapely.STRtree(lines)
-    ij = tree.query(lines)
-    return ij[:, ij[0] < ij[1]]
+    out, total = [], 0
+    for start in range(0, len(lines), _CHUNK):
+        ij = tree.query(lines[start:start + _CHUNK])
+        ij[0] += start
+        ij = ij[:, ij[0] < ij[1]]
+        total += ij.shape[1]
+        if total > MAX_PAIRS:
+            raise GeometryError(
+                f"the rings touch or crowd in too many places to check: more than {MAX_PAIRS:,} pairs of edges "
+                f"with overlapping boxes after {start + _CHUNK:,} of {len(lines):,} edges"
+            )
+        out.append(ij)
+    return np.concatenate(out, axis=1) if out else np.empty((2, 0), np.int64)
+
+
+def _geos_simple(rings) -> bool:
+    """True when GEOS finds a valid polygon whose rings do not meet at all: nothing to normalise.
+
+    The common case, in O(n log n) whatever the shape (a star of long spikes included)."""
+    import shapely
+
+    rings_f = [r.astype(np.float64) for r in rings]
+    if not shapely.is_valid(shapely.Polygon(rings_f[0], rings_f[1:])):
+        return False
+    if len(rings) == 1:
+        return True
+    shell = shapely.LinearRing(rings_f[0])
+    shapely.prepare(shell)
+    holes = shapely.linearrings(rings_f[1:]) if len({len(r) for r in rings_f[1:]}) == 1 else \
+        np.array([shapely.LinearRing(h) for h in rings_f[1:]])
+    if shapely.intersects(shell, holes).any():
+        return False
+    polys = shapely.polygons(holes)
+    pairs = shapely.STRtree(polys).query(polys, predicate="intersects")
+    return not (pairs[0] < pairs[1]).any()
 
 
 def _touches(rings, labels, where):
@@ -224,7 +264,7 @@ def _falls_apart(where, loop, shared) -> GeometryError:
     return GeometryError(f"the interior falls apart into pieces joined only at points, at {where(pin)}")
 
 
-def normal_form(rings: list[np.ndarray], labels: list[str], where) -> tuple[list[np.ndarray], np.ndarray]:
+def normal_form(rings: list[np.ndarray], labels: list[str], where) -> tuple[list[np.ndarray], np.ndarray, bool]:
     """The OGC normal form of weakly simple rings and their pinch points.
 
     Parameters
@@ -243,16 +283,21 @@ def normal_form(rings: list[np.ndarray], labels: list[str], where) -> tuple[list
         Shell then holes, each a simple loop; the rings unchanged when nothing touches.
     pinches : ndarray, shape (k, 2)
         The points where loops touch, sorted, in the rings' dtype.
+    valid : bool
+        True when GEOS has already found these rings a valid polygon (no need to ask again).
 
     Raises
     ------
     GeometryError
-        Crossing or overlapping edges, or an interior in several pieces.
+        Crossing or overlapping edges, an interior in several pieces, or rings meeting in more
+        places than :data:`MAX_PAIRS` allows to check.
     """
     dtype = rings[0].dtype
+    if _geos_simple(rings):
+        return rings, np.empty((0, 2), dtype), True
     splits, touches = _touches(rings, labels, where)
     if touches == 0:
-        return rings, np.empty((0, 2), dtype)
+        return rings, np.empty((0, 2), dtype), False
     rings = _split_edges(rings, splits)
     counts: dict[tuple, int] = {}
     for r in rings:
@@ -274,7 +319,7 @@ def normal_form(rings: list[np.ndarray], labels: list[str], where) -> tuple[list
     if shell is None:  # unreachable for a counter-clockwise shell ring; kept as a guard
         raise GeometryError("the shell has no counter-clockwise loop")
     pinches = np.array(sorted(shared), dtype=dtype).reshape(-1, 2)
-    return [shell, *holes], pinches
+    return [shell, *holes], pinches, False
 
 
 def wedge_predecessors(rings, pinches) -> list[np.ndarray]:

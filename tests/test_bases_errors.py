@@ -191,3 +191,21 @@ def test_file_with_hole_and_floats(tmp_path):
     base = meshes.parse_base(f"file:{path}")
     assert base.integer is None and len(base.holes) == 1
     np.testing.assert_allclose(base.area, (3.5**2 - 1) / 3.5**2, rtol=1e-15)
+
+
+def test_touching_analysis_is_bounded(monkeypatch):
+    # The pairwise analysis (only for rings that GEOS does not find simple and apart) counts
+    # its segment pairs chunk by chunk and stops at the limit, before holding them all.
+    import meshes.weakly_simple as ws
+
+    ring, _ = meshes.iterate_generator(np.array([[0, 0], [1, 0], [1, 1], [0, 1]]),
+                                       meshes.families.koch_quadratic_generator("1/3"), 3)
+    monkeypatch.setattr(ws, "MAX_PAIRS", 300)
+    with pytest.raises(GeometryError, match=r"too many places to check: more than 300 pairs of edges"):
+        meshes.make_base(ring)
+    # A simple polygon never reaches it: GEOS decides it in O(n log n).
+    n = 2000
+    t = np.arange(2 * n) * np.pi / n
+    r = np.where(np.arange(2 * n) % 2 == 0, 1.0, 1e-3)
+    star = meshes.make_base(np.column_stack([r * np.cos(t), r * np.sin(t)]))
+    assert star.n_vertices == 2 * n and len(star.pinches) == 0
