@@ -199,29 +199,59 @@ test_raster_matches_exact_rationals, test_raster_matches_exact_rationals_long = 
     _raster_is_exact, 15, 600, st.one_of(star(), rectilinear(), holed(), sliver()), st.integers(2, 24))
 
 
-@fuzz(10, 300)
-@given(dyadic(), st.integers(2, 24))
-def test_dyadic_floats_rasterise_as_their_integer_twin(pair, L):
+def _as_rational(base):
+    """``base`` with an exact integer form of its own float64 vertices (each is k / 2^e): what the
+    naive Fraction raster needs. The float raster must agree with it exactly."""
+    from fractions import Fraction
+    from types import SimpleNamespace
+
+    fr = [[(Fraction(float(x)), Fraction(float(y))) for x, y in r] for r in base.rings]
+    den = max(max(v.denominator for q in r for v in q) for r in fr)
+    rings = [np.array([[int(x * den), int(y * den)] for x, y in r], dtype=object) for r in fr]
+    return SimpleNamespace(integer=SimpleNamespace(denominator=den, rings=rings))
+
+
+def _dyadic_as_integer(pair, L):
     floats, ints = pair
     try:
         fb, ib = meshes.make_base(floats), meshes.make_base(ints)
     except meshes.GeometryError:
         assume(False)
-    np.testing.assert_array_equal(lattice.rasterise(fb, L, check=False), naive_rasterise(ib, L))
+    mask = lattice.rasterise(fb, L, check=False)
+    # Exact on the base's own (normalised, float) vertices: normalising k / 2^m coordinates divides
+    # by a side that need not be a power of two, so a centre exactly on an edge of the integer twin
+    # may move an ulp to either side (1 case in 197 of the long profile, L = 2, off by 1.6e-17).
+    np.testing.assert_array_equal(mask, naive_rasterise(_as_rational(fb), L))
+    # away from the edges it is the integer twin's raster: every disagreement is a centre within
+    # round-off (1e-15) of the twin's boundary
+    diff = mask != naive_rasterise(ib, L)
+    if diff.any():
+        i, j = np.nonzero(diff)
+        centres = np.stack([(i + 0.5) / L, (j + 0.5) / L], 1)
+        assert exact_distance(ib, centres, "l2").max() <= 1e-15
 
 
-@fuzz(30, 1000)
-@given(st.integers(1, 9), st.integers(1, 9), st.integers(1, 4), st.sampled_from([4, 8]), st.data())
-def test_full_pile_matches_the_dijkstra_twin(L, M, z, nb, data):
+test_dyadic_floats_rasterise_as_their_integer_twin, test_dyadic_floats_rasterise_as_their_integer_twin_long = \
+    _twice(_dyadic_as_integer, 10, 300, dyadic(), st.integers(2, 24))
+
+
+def _full_pile_of_mask(L, M, z, nb, data):
     mask = np.array(data.draw(st.lists(st.booleans(), min_size=L * M, max_size=L * M)), bool).reshape(L, M)
     np.testing.assert_array_equal(lattice.full_pile(mask, z, nb), naive_full_pile(mask, z, nb))
 
 
-@fuzz(10, 300)
-@given(SIMPLE, st.integers(4, 20), st.sampled_from([4, 8]))
-def test_full_pile_of_a_raster_matches_the_dijkstra_twin(rings, L, nb):
+test_full_pile_matches_the_dijkstra_twin, test_full_pile_matches_the_dijkstra_twin_long = _twice(
+    _full_pile_of_mask, 30, 1000, st.integers(1, 9), st.integers(1, 9), st.integers(1, 4), st.sampled_from([4, 8]),
+    st.data())
+
+
+def _full_pile_of_raster(rings, L, nb):
     mask = lattice.rasterise(_base(rings), L, check=False)
     np.testing.assert_array_equal(lattice.full_pile(mask, 2, nb), naive_full_pile(mask, 2, nb))
+
+
+test_full_pile_of_a_raster_matches_the_dijkstra_twin, test_full_pile_of_a_raster_matches_the_dijkstra_twin_long = \
+    _twice(_full_pile_of_raster, 10, 300, SIMPLE, st.integers(4, 20), st.sampled_from([4, 8]))
 
 
 #: Exact distance against the brute-force twin: both the closed form per segment, evaluated in a
@@ -230,13 +260,16 @@ def test_full_pile_of_a_raster_matches_the_dijkstra_twin(rings, L, nb):
 DIST_TOL = 1e-14
 
 
-@fuzz(15, 500)
-@given(st.one_of(SIMPLE, near_degenerate()), st.sampled_from(["l2", "l1", "linf"]), st.integers(0, 2**32 - 1))
-def test_distance_matches_brute_force(rings, norm, seed):
+def _distance_is_brute_force(rings, norm, seed):
     base = _base(rings)
     pts = np.random.default_rng(seed).uniform(-0.1, 1.1, (40, 2))
     np.testing.assert_allclose(exact_distance(base, pts, norm), naive_distance(base, pts, norm), rtol=0,
                                atol=DIST_TOL)
+
+
+test_distance_matches_brute_force, test_distance_matches_brute_force_long = _twice(
+    _distance_is_brute_force, 15, 500, st.one_of(SIMPLE, near_degenerate()), st.sampled_from(["l2", "l1", "linf"]),
+    st.integers(0, 2**32 - 1))
 
 
 #: An l2 ridge point is computed from the integer Voronoi diagram: vertices exact, parabolic arcs
@@ -290,10 +323,15 @@ def _mesh_tiles_the_polygon(rings, h):
     except InputError:  # refused up front (too many triangles for a sliver at small h)
         assume(False)
     p, t = m.p, m.t
-    area = 0.5 * np.abs((p[0, t[1]] - p[0, t[0]]) * (p[1, t[2]] - p[1, t[0]])
-                        - (p[0, t[2]] - p[0, t[0]]) * (p[1, t[1]] - p[1, t[0]])).sum()
-    # n triangle areas of size <= 1 summed: round-off below n ulps of the total, per element
-    assert math.isclose(area, base.area, rel_tol=t.shape[1] * 2.2e-16 + 1e-15), (area, base.area)
+    e1, e2 = p[:, t[1]] - p[:, t[0]], p[:, t[2]] - p[:, t[0]]
+    area = 0.5 * np.abs(e1[0] * e2[1] - e2[0] * e1[1]).sum()
+    # Round-off, not relative to the area (a sliver's triangles are long and flat): each cross
+    # product errs by a few ulps of |e1| |e2|, the polygon's shoelace sum by a few ulps of its
+    # |x_i y_j| terms, and a boundary node Gmsh wrote with 16 digits sits up to an ulp off its edge.
+    eps = np.finfo(float).eps
+    r = np.vstack(base.rings)
+    tol = 4 * eps * (np.hypot(*e1) * np.hypot(*e2)).sum() + 4 * eps * np.abs(r[:, 0] * r[:, 1]).sum() * 2
+    assert abs(area - base.area) <= tol, (area, base.area, tol)
 
 
 test_mesh_area_equals_polygon_area, test_mesh_area_equals_polygon_area_long = _twice(
@@ -306,7 +344,10 @@ def _fem_error_is_first_order(rings, h, norm):
 
     base = _base(rings)
     assume(base.area > 0.05)  # a sliver has no interior node at these h: nothing to measure
-    sol = solve(meshes.mesh(base, h, cache=False), norm, 1.0, "hopf-lax")
+    try:
+        sol = solve(meshes.mesh(base, h, cache=False), norm, 1.0, "hopf-lax")
+    except InputError:  # a thin base whose mesh has no interior node: refused, rightly
+        assume(False)
     err = fem_errors(sol, base)["linf"]
     # C from the measured hard cases (tests/test_hard_cases.py: the largest linf/h x 1.3); on these
     # generators linf/h measured at most 0.54 (l2, 14 cases) and 0.72 (l1, 15 cases)
