@@ -26,7 +26,8 @@ def register(subparsers) -> None:
     sub = p.add_subparsers(dest="lattice_command", required=True, parser_class=type(p), metavar="{run,full}")
     r = sub.add_parser("run", help="run the automaton; writes DIR/fields.npz, DIR/metrics.json, DIR/top.png",
                        description="Drop grains and roll them. Progress on stderr. A run killed before it "
-                       "finishes resumes from DIR.checkpoint.npz when started again with the same options.")
+                       "finishes resumes from DIR.checkpoint.npz when started again with the same options; "
+                       "Ctrl-C and SIGTERM write it first and print the command that resumes.")
     _common(r)
     r.add_argument("--zc", type=int, default=None, metavar="Z",
                    help="critical slope z_c in grains per site, single species (default 2)")
