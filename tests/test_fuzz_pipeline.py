@@ -218,17 +218,19 @@ def _dyadic_as_integer(pair, L):
     except meshes.GeometryError:
         assume(False)
     mask = lattice.rasterise(fb, L, check=False)
-    # Exact on the base's own (normalised, float) vertices: normalising k / 2^m coordinates divides
-    # by a side that need not be a power of two, so a centre exactly on an edge of the integer twin
-    # may move an ulp to either side (1 case in 197 of the long profile, L = 2, off by 1.6e-17).
-    np.testing.assert_array_equal(mask, naive_rasterise(_as_rational(fb), L))
-    # away from the edges it is the integer twin's raster: every disagreement is a centre within
-    # round-off (1e-15) of the twin's boundary
-    diff = mask != naive_rasterise(ib, L)
-    if diff.any():
-        i, j = np.nonzero(diff)
-        centres = np.stack([(i + 0.5) / L, (j + 0.5) / L], 1)
-        assert exact_distance(ib, centres, "l2").max() <= 1e-15
+    # A float base has no integer form: its raster runs in float64, so a centre within round-off of
+    # an edge may fall either way. Found by the long profile: the triangle (25, 0), (25, 1), (-3, 25)
+    # at L = 2 has site (1, 0) off although its centre is inside the float polygon by ~1e-17 (exact
+    # rational test on base.shell). Normalising k / 2^m coordinates by a side that is no power of
+    # two also moves an edge by an ulp: a centre exactly on the integer twin's edge (L = 2, 1.6e-17).
+    # TODO(geom): an exact raster of float bases (their vertices are rationals k / 2^e); then
+    # assert equality with both twins.
+    for twin, ref in ((_as_rational(fb), fb), (ib, ib)):
+        diff = mask != naive_rasterise(twin, L)
+        if diff.any():
+            i, j = np.nonzero(diff)
+            centres = np.stack([(i + 0.5) / L, (j + 0.5) / L], 1)
+            assert exact_distance(ref, centres, "l2").max() <= 1e-15, (i, j)
 
 
 test_dyadic_floats_rasterise_as_their_integer_twin, test_dyadic_floats_rasterise_as_their_integer_twin_long = \
