@@ -33,7 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from lattice import _kernels as K
-from lattice.full import check_zc, diagonal_threshold, full_pile, pad
+from lattice.full import check_zc, diagonal_threshold, full_pile_padded, pad
+from lattice.memory import check_memory
 from lattice.raster import rasterise
 from lattice.checkpoint import State, load, save
 from lattice.result import LatticeResult
@@ -155,8 +156,13 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
         zcode = int(zmat_or_zc)
         mix_thr = np.uint64(0)
     zd = np.vectorize(diagonal_threshold, otypes=[np.int64])(zo)
-    fmax = full_pile(mask, int(zo.max()), neighbours)
-    if int(fmax.max()) + batch >= 2**31:
+    fp = full_pile_padded(mask, int(zo.max()), neighbours)
+    fmax = int(fp.max())
+    # A binary run stacks one byte per grain of the largest stable pile (State.stack).
+    stack = (int(fp.sum(dtype=np.int64)) + batch * n_sites) / (L * M) if binary else 0.0
+    del fp
+    check_memory(max(L, M), "binary" if binary else "run", extra_per_site=stack)
+    if fmax + batch >= 2**31:
         raise InputError("heights would overflow int32: lower z_c, size or batch")
     params = {
         "base": name, "shape": [L, M], "z": zcode, "species": 2 if binary else 1, "mix": float(mix) if binary else None,
@@ -170,7 +176,8 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     dirs = _dirs(M, neighbours).astype(np.uint64)
     offs = dirs[sel_dir]
     sink = pad(mask).ravel()
-    sites = np.flatnonzero(~sink.astype(bool)).astype(np.int64)
+    # int32 site indices while they fit (4 bytes a base site, not 8).
+    sites = np.flatnonzero(sink == 0).astype(np.int32 if len(sink) < 2**31 else np.int64)
     ckpt = Path(checkpoint) if checkpoint is not None else None
     seconds, reason = 0.0, None
     if ckpt is not None and ckpt.exists():
@@ -220,22 +227,28 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
             t_ckpt = now
         if progress is not None:
             progress(dropped, max_grains, reason)
-    return _finish(mask, st, params, final, reason, seconds, binary, zo, neighbours)
+    del sites  # not needed by the final checks, which need room
+    return _finish(mask, sink, st, params, final, reason, seconds, binary, zo, neighbours)
 
 
-def _finish(mask, st, params, series, reason, seconds, binary, zo, neighbours):
+def _finish(mask, sink, st, params, series, reason, seconds, binary, zo, neighbours):
     L, M = mask.shape
     h = st.h.reshape(L + 2, M + 2)
-    height = h[1:-1, 1:-1].copy()
     c = st.cnt
     # Exact integer conservation and the slope invariant: a violation is a bug, not bad input.
-    if int(height.sum(dtype=np.int64)) != int(c[K.DROPPED] - c[K.LOST]) or int(st.outflow.sum()) != int(c[K.LOST]):
+    # (One bool temporary at a time: these run at the memory peak of a large run.)
+    if int(h.sum(dtype=np.int64)) != int(c[K.DROPPED] - c[K.LOST]) or int(st.outflow.sum()) != int(c[K.LOST]):
         raise RuntimeError("grain conservation violated")
-    if np.any(h[~np.pad(mask, 1)] != 0) or np.any(height > full_pile(mask, int(zo.max()), neighbours)):
+    off = h != 0
+    off &= sink.reshape(L + 2, M + 2).view(bool)
+    if off.any() or np.any(h > full_pile_padded(mask, int(zo.max()), neighbours)):
         raise RuntimeError("slope invariant violated")
+    del off
+    height = h[1:-1, 1:-1].copy()
+    st.h = None
     ser = np.array(series, np.int64).reshape(-1, 5)
     res = LatticeResult(
-        height=height, mask=mask.copy(), outflow=st.outflow.reshape(L + 2, M + 2).copy(), params=params,
+        height=height, mask=mask.copy(), outflow=st.outflow.reshape(L + 2, M + 2), params=params,
         grains_dropped=int(c[K.DROPPED]), grains_lost=int(c[K.LOST]), moves=int(c[K.MOVES]),
         first_contact=int(c[K.FIRST]) if c[K.FIRST] >= 0 else None, stop_reason=reason, seconds=seconds,
         series={k: ser[:, n] for n, k in enumerate(("grains", "volume", "footprint", "lost", "moves"))},

@@ -25,7 +25,8 @@ class State:
         L, M = mask.shape
         n = (L + 2) * (M + 2)
         self.h = np.zeros(n, np.int32)
-        self.top = np.zeros(n, np.uint8)
+        # Species arrays are read by the kernel only in binary runs: one element otherwise.
+        self.top = np.zeros(n if zmat is not None else 1, np.uint8)
         self.outflow = np.zeros(n, np.int64)
         self.cnt = np.zeros(K.N_COUNTERS, np.int64)
         self.cnt[K.FIRST] = -1
@@ -44,7 +45,7 @@ class State:
             self.start = np.concatenate([[0], np.cumsum(capp.ravel())]).astype(np.int64)
             self.stack = np.zeros(max(1, int(self.start[-1])), np.uint8)
         else:
-            self.start = np.zeros(n + 1, np.int64)
+            self.start = np.zeros(1, np.int64)
             self.stack = np.zeros(1, np.uint8)
 
 

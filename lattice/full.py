@@ -9,7 +9,7 @@ import numpy as np
 from lattice import _kernels
 from meshes.errors import InputError
 
-__all__ = ["check_zc", "diagonal_threshold", "full_pile", "pad"]
+__all__ = ["check_zc", "diagonal_threshold", "full_pile", "full_pile_padded", "pad"]
 
 
 def check_zc(z_c, what: str = "z_c") -> int:
@@ -73,14 +73,20 @@ def full_pile(mask: np.ndarray, z_c: int, neighbours: int = 4) -> np.ndarray:
     ndarray of int32, shape (L, M)
         Zero off the base.
     """
+    return np.ascontiguousarray(full_pile_padded(mask, z_c, neighbours)[1:-1, 1:-1])
+
+
+def full_pile_padded(mask: np.ndarray, z_c: int, neighbours: int = 4) -> np.ndarray:
+    """:func:`full_pile` on the padded (L+2, M+2) grid (0 on the sink ring), without the copy."""
     m = _check_mask(mask)
     z = check_zc(z_c)
     if neighbours not in (4, 8):
         raise InputError(f"neighbours must be 4 or 8, got {neighbours!r}")
     b = diagonal_threshold(z) if neighbours == 8 else 2 * z
-    out = np.empty((m.shape[0] + 2, m.shape[1] + 2), np.int64)
-    _kernels.chamfer(pad(m), z, b, out)
-    res = out[1:-1, 1:-1]
-    if res.max(initial=0) > np.iinfo(np.int32).max:
+    # int32 heights (4 bytes a site, not 8): the kernel sums in int64 and caps at ``big``.
+    big = np.iinfo(np.int32).max
+    out = np.empty((m.shape[0] + 2, m.shape[1] + 2), np.int32)
+    _kernels.chamfer(pad(m), z, b, big, out)
+    if out.max(initial=0) >= big:
         raise InputError(f"full pile overflows int32 heights (z_c={z}, lattice {m.shape})")
-    return res.astype(np.int32)
+    return out

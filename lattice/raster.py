@@ -7,13 +7,10 @@ import math
 import numpy as np
 
 from lattice import _kernels
+from lattice.memory import check_memory
 from meshes.errors import InputError
 
 __all__ = ["rasterise"]
-
-#: The largest lattice size: 2**28 sites, a few GB of heights and outflow; beyond it numpy would
-#: try (and the kernel fail) to allocate, so it is refused up front.
-MAX_SIZE = 16384
 
 #: Scaled integer coordinates must stay below this so every product of the scanline is exact in int64.
 _INT_LIMIT = 1 << 30
@@ -55,8 +52,7 @@ def rasterise(base, size: int, *, check: bool = True) -> np.ndarray:
     """
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
         raise InputError(f"lattice size must be a positive integer, got {size!r}")
-    if size > MAX_SIZE:
-        raise InputError(f"lattice size {int(size):,} is more than the limit of {MAX_SIZE:,} sites per side")
+    check_memory(size, "raster")  # the lattice jobs check their own, larger, need first
     L = int(size)
     out = np.zeros((L, L), np.uint8)
     edge = np.zeros((L, L), np.uint8)
@@ -79,7 +75,10 @@ def rasterise(base, size: int, *, check: bool = True) -> np.ndarray:
     if not exact:
         a, b = _segments([np.asarray(r, dtype=np.float64) for r in base.rings])
         _kernels.raster_rows_float(a[:, 0], a[:, 1], b[:, 0], b[:, 1], L, out, edge)
-    mask = (out == 1) & (edge == 0)
+    # In place (out holds 0/1): the scanline buffers are then the only full-size temporaries.
+    mask = out.view(bool)
+    mask &= edge == 0
+    del edge
     if check:
         _check_connected(base, mask, L)
     return mask

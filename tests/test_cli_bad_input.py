@@ -114,8 +114,8 @@ CASES = [
     ("reproduce --bogus", ["unrecognized", "--bogus"]),
     # found by hand (README/UX review): refused up front, before any progress line or output
     ("lattice run square --size 8 --zc 2 --source point:nan,0.5 --out o", ["point:nan,0.5", "finite"]),
-    ("lattice run square --size 100000 --zc 2 --out o", ["100,000", "limit"]),
-    ("sweep hugesize.toml --out o", ["lattice[0].size", "limit"]),
+    ("lattice run square --size 100000 --zc 2 --out o", ["100,000", "GB available"]),
+    ("sweep hugesize.toml --out o", ["lattice[0].size", "GB available"]),
     ("sweep nanpoint.toml --out o", ["lattice[0].source", "finite"]),
     ("sweep h0.toml --out o", ["continuum[0].h0", "exceeds"]),
     ("lattice run square --size 8 --zc 2 --mix 0.5 --out o", ["--mix", "--species 2"]),

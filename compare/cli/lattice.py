@@ -9,6 +9,8 @@ from compare.cli._args import fraction, nonneg_int, output_dir, positive_float, 
 
 __all__ = ["register", "run"]
 
+#: Sites drawn along a side of top.png at most (its axes are about 540 pixels wide).
+_PLOT_SITES = 640
 
 
 def _common(p):
@@ -82,6 +84,11 @@ def _plot(path, height, mask, top_species, title):
 
     fig, ax = plt.subplots(figsize=(6, 6), dpi=120)
     ext = (0, mask.shape[0] / max(mask.shape), 0, mask.shape[1] / max(mask.shape))
+    # The axes are about 540 pixels wide: every k-th site (views, no copy) draws the same picture as
+    # all of them, without matplotlib's float64 copies of a full-size field.
+    k = max(1, -(-max(mask.shape) // _PLOT_SITES))
+    height, mask = height[::k, ::k], mask[::k, ::k]
+    top_species = None if top_species is None else top_species[::k, ::k]
     if top_species is None:
         im = ax.imshow(np.ma.masked_where(~mask, height).T, origin="lower", extent=ext, cmap="viridis",
                        interpolation="nearest")
@@ -107,6 +114,7 @@ def run(args) -> int:
 
     import lattice
     from compare.cli._io import atomic_dir, write_json
+    from lattice.memory import check_memory
     from meshes import parse_base
     from meshes.errors import InputError
 
@@ -121,6 +129,9 @@ def run(args) -> int:
         args.z = "5,4,3,3" if args.z is None else args.z
         args.mix = 0.5 if args.mix is None else args.mix
     base = parse_base(args.spec)
+    # Before any work: the job's peak memory against what the machine has (a binary run checks
+    # again with its species stack once the largest pile is known).
+    check_memory(args.size, "full" if args.lattice_command == "full" else "binary" if args.species == 2 else "run")
     mask = lattice.rasterise(base, args.size)
     if args.lattice_command == "full":
         h = lattice.full_pile(mask, args.zc, args.neighbours)

@@ -53,11 +53,13 @@ def _mesh_h0(value, where):
 
 
 def _lattice_size(value, where):
-    from lattice.raster import MAX_SIZE
+    from lattice.memory import check_memory
 
     L = positive_int(value, where)
-    if L > MAX_SIZE:
-        raise InputError(f"{where}: lattice size {L:,} is more than the limit of {MAX_SIZE:,} sites per side")
+    try:
+        check_memory(L, "run")
+    except InputError as e:
+        raise InputError(f"{where}: {e}") from None
     return L
 
 
