@@ -34,7 +34,7 @@ _MAX_CELLS_PER_SIDE = 4096
 _LIST_MAX_LEVELS = 10
 _LIST_ITEMS = 2**19
 _LIST_LONG = 6
-_LIST_HARD = 2**23  # entries, whatever the lists' length (the build's buffer is 8 bytes each)
+_LIST_HARD = 2**21  # entries, whatever the lists' length (bounds the build: ~0.1 s)
 _LIST_MARGIN = 1 / 16
 _LIST_MIN_POINTS = 20_000
 _LIST_PARALLEL_FROM = 64
@@ -129,7 +129,8 @@ class SegmentIndex:
         code = _norm_code(norm)
         out = np.empty(len(pts))
         arg = np.empty(len(pts), dtype=np.int64)
-        if code in self._lists or len(pts) >= _LIST_MIN_POINTS:
+        # The build costs about as much as the ring search of 16 points per segment.
+        if code in self._lists or len(pts) >= max(_LIST_MIN_POINTS, 16 * len(self.segs)):
             _kernels.query_lists(code, pts, *self._bucket(), *self.candidates(code), out, arg)
         elif len(pts):
             _kernels.query(code, pts, *self._bucket(), out, arg)
