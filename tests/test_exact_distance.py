@@ -85,6 +85,8 @@ def test_candidate_lists_equal_brute_force(rng, norm, make):
     d0, arg0 = _brute(base, pts, norm)
     assert_array_equal(d, d0)
     assert_array_equal(arg, arg0)
+    some = rng.choice(len(pts) - 5, 300, replace=False)  # and the naive twin (no shared code)
+    assert_allclose(d[some], nc.distance(base, pts[some], norm), rtol=0, atol=ROUNDOFF)
 
 
 @pytest.mark.parametrize("make", [lambda: nc.minkowski(2), nc.lshape, nc.square_with_hole, lambda: nc.regular_polygon(11)])
