@@ -55,6 +55,10 @@ def _extent(shape, size):
     return (0, shape[0] / size, 0, shape[1] / size)
 
 
+#: Sites drawn along a side of a top view at most (the rest is finer than the picture's pixels).
+PLOT_SITES = 640
+
+
 def plot_top(path, base, height, mask, top_species=None, title: str = "") -> None:
     """Top view of a lattice pile: heights (a colour bar), or the top species (a legend), with the perimeter.
 
@@ -66,9 +70,14 @@ def plot_top(path, base, height, mask, top_species=None, title: str = "") -> Non
 
     mask = np.asarray(mask, bool)
     size = max(mask.shape)
+    ext = _extent(mask.shape, size)
+    # The axes are about 540 pixels wide: every k-th site (views, no copy) draws the same picture
+    # as all of them, without matplotlib's float64 copies of a full-size field (memory per site).
+    k = max(1, -(-size // PLOT_SITES))
+    height, mask = np.asarray(height)[::k, ::k], mask[::k, ::k]
+    top_species = None if top_species is None else np.asarray(top_species)[::k, ::k]
     fig = _figure((6.4, 5.6))
     ax = fig.add_subplot()
-    ext = _extent(mask.shape, size)
     if top_species is None:
         ax.set_facecolor(TOP_COLOURS[0][1])
         im = ax.imshow(np.ma.masked_where(~mask, height).T, origin="lower", extent=ext, cmap="viridis",

@@ -9,6 +9,7 @@ from compare.cli._args import add_out_dir, fraction, nonneg_int, positive_float,
 
 __all__ = ["register", "run"]
 
+#: Sites drawn along a side of top.png at most (its axes are about 540 pixels wide).
 
 
 def _common(p):
@@ -101,6 +102,7 @@ def run(args) -> int:
     from compare.views import plot_top
     from lattice.vtk import fields_of, write_vti
     from compare.pile3d import write_pile3d
+    from lattice.memory import check_memory
     from meshes import parse_base
     from meshes.errors import InputError
 
@@ -116,6 +118,9 @@ def run(args) -> int:
         args.mix = 0.5 if args.mix is None else args.mix
     t_command = time.perf_counter()
     base = parse_base(args.spec)
+    # Before any work: the job's peak memory against what the machine has (a binary run checks
+    # again with its species stack once the largest pile is known).
+    check_memory(args.size, "full" if args.lattice_command == "full" else "binary" if args.species == 2 else "run")
     mask = lattice.rasterise(base, args.size)
     if args.lattice_command == "full":
         h = lattice.full_pile(mask, args.zc, args.neighbours)
