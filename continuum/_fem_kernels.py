@@ -93,3 +93,207 @@ def hopf_lax_sweeps(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm,
         if last <= tol:
             return sweep + 1, last
     return max_sweeps, last
+
+
+@njit
+def node_element_csr(tri, n_nodes):
+    """CSR node -> (element, local index) of a (3, n_elements) connectivity, by counting."""
+    ne = tri.shape[1]
+    ptr = np.zeros(n_nodes + 1, dtype=np.int64)
+    for r in range(3):
+        for e in range(ne):
+            ptr[tri[r, e] + 1] += 1
+    for i in range(n_nodes):
+        ptr[i + 1] += ptr[i]
+    fill = ptr[:-1].copy()
+    elem = np.empty(3 * ne, dtype=np.int64)
+    local = np.empty(3 * ne, dtype=np.int64)
+    for e in range(ne):
+        for r in range(3):
+            i = tri[r, e]
+            elem[fill[i]] = e
+            local[fill[i]] = r
+            fill[i] += 1
+    return ptr, elem, local
+
+
+@njit
+def _heap_push(hv, hi, size, v, i):
+    k = size
+    hv[k] = v
+    hi[k] = i
+    while k > 0:
+        parent = (k - 1) // 2
+        if hv[parent] <= hv[k]:
+            break
+        hv[parent], hv[k] = hv[k], hv[parent]
+        hi[parent], hi[k] = hi[k], hi[parent]
+        k = parent
+    return size + 1
+
+
+@njit
+def _heap_pop(hv, hi, size):
+    v, i = hv[0], hi[0]
+    size -= 1
+    hv[0], hi[0] = hv[size], hi[size]
+    k = 0
+    while True:
+        c = 2 * k + 1
+        if c >= size:
+            break
+        if c + 1 < size and hv[c + 1] < hv[c]:
+            c += 1
+        if hv[k] <= hv[c]:
+            break
+        hv[k], hv[c] = hv[c], hv[k]
+        hi[k], hi[c] = hi[c], hi[k]
+        k = c
+    return v, i, size
+
+
+@njit
+def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
+    """Fast-marching pass: accept nodes in increasing height, update from accepted nodes only.
+
+    ``h`` comes in as 0 on ``fixed`` nodes (anything elsewhere) and goes out as the heights
+    of the pass. Each accepted height is the minimum of Hopf-Lax candidates whose other
+    nodes were accepted before it, so it is at least the full update: the result is a
+    supersolution of the scheme, an upper bound of its solution. Returns the acceptance
+    order (nodes never reached, if any, are left at inf and not listed).
+    """
+    n = h.shape[0]
+    state = np.zeros(n, dtype=np.int8)  # 0 far, 1 trial, 2 accepted
+    cap = 6 * tri.shape[1] + n + 1
+    hv = np.empty(cap)
+    hi = np.empty(cap, dtype=np.int64)
+    size = 0
+    for i in range(n):
+        if fixed[i]:
+            h[i] = 0.0
+            size = _heap_push(hv, hi, size, 0.0, i)
+        else:
+            h[i] = np.inf
+    order = np.empty(n, dtype=np.int64)
+    n_acc = 0
+    while size > 0:
+        v, i, size = _heap_pop(hv, hi, size)
+        if state[i] == 2 or v > h[i]:
+            continue
+        state[i] = 2
+        order[n_acc] = i
+        n_acc += 1
+        xi = p[0, i]
+        yi = p[1, i]
+        for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
+            e = n2e_elem[s]
+            m = n2e_local[s]
+            for q in range(1, 3):
+                a = tri[(m + q) % 3, e]
+                if state[a] == 2:
+                    continue
+                b = tri[(m + 3 - q) % 3, e]  # the third node of e
+                xa = p[0, a]
+                ya = p[1, a]
+                if state[b] == 2:
+                    c = edge_min(h[i], h[b], xi - xa, yi - ya, p[0, b] - xi, p[1, b] - yi, norm)
+                elif norm == NORM_L2:
+                    c = h[i] + np.hypot(xi - xa, yi - ya)
+                else:
+                    c = h[i] + abs(xi - xa) + abs(yi - ya)
+                if c < h[a]:
+                    h[a] = c
+                    state[a] = 1
+                    size = _heap_push(hv, hi, size, c, a)
+    return order[:n_acc]
+
+
+@njit
+def sweep_in_order(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm, tol, max_sweeps):
+    """Forward Gauss-Seidel sweeps ``h_i <- min(h_i, update)`` over ``order`` until no drop exceeds ``tol``."""
+    last = np.inf
+    for sweep in range(max_sweeps):
+        last = 0.0
+        for q in range(order.shape[0]):
+            i = order[q]
+            if fixed[i]:
+                continue
+            new = h[i]
+            xi = p[0, i]
+            yi = p[1, i]
+            for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
+                e = n2e_elem[s]
+                m = n2e_local[s]
+                j = tri[(m + 1) % 3, e]
+                k = tri[(m + 2) % 3, e]
+                v = edge_min(h[j], h[k], p[0, j] - xi, p[1, j] - yi,
+                             p[0, k] - p[0, j], p[1, k] - p[1, j], norm)
+                if v < new:
+                    new = v
+            if h[i] - new > last:
+                last = h[i] - new
+            h[i] = new
+        if last <= tol:
+            return sweep + 1, last
+    return max_sweeps, last
+
+
+@njit
+def _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm):
+    new = h[i]
+    xi = p[0, i]
+    yi = p[1, i]
+    for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
+        e = n2e_elem[s]
+        m = n2e_local[s]
+        j = tri[(m + 1) % 3, e]
+        k = tri[(m + 2) % 3, e]
+        v = edge_min(h[j], h[k], p[0, j] - xi, p[1, j] - yi, p[0, k] - p[0, j], p[1, k] - p[1, j], norm)
+        if v < new:
+            new = v
+    return new
+
+
+@njit
+def correct_descending(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm, tol):
+    """Lower a supersolution ``h`` to the scheme's fixed point, re-checking only what changed.
+
+    One Gauss-Seidel sweep over ``order``; every node that drops by more than ``tol`` goes on a
+    heap (lowest first), and popping it re-evaluates its neighbours, which go on the heap in
+    turn when they drop. Values only decrease, and a node's update can only change when a
+    neighbour's value does, so an empty heap means no node drops by more than ``tol``.
+    Returns the number of node updates evaluated after the first sweep.
+    """
+    n = h.shape[0]
+    cap = 6 * tri.shape[1] + n + 1
+    hv = np.empty(cap)
+    hi = np.empty(cap, dtype=np.int64)
+    size = 0
+    for q in range(order.shape[0]):
+        i = order[q]
+        if fixed[i]:
+            continue
+        new = _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm)
+        if h[i] - new > tol:
+            h[i] = new
+            size = _heap_push(hv, hi, size, new, i)
+    work = 0
+    while size > 0:
+        v, i, size = _heap_pop(hv, hi, size)
+        if v > h[i]:
+            continue
+        for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
+            e = n2e_elem[s]
+            m = n2e_local[s]
+            for q in range(1, 3):
+                a = tri[(m + q) % 3, e]
+                if fixed[a]:
+                    continue
+                work += 1
+                new = _full_update(a, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm)
+                if h[a] - new > tol:
+                    h[a] = new
+                    if size >= cap:  # pragma: no cover - each push follows a drop > tol
+                        return -1
+                    size = _heap_push(hv, hi, size, new, a)
+    return work

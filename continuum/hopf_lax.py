@@ -29,7 +29,7 @@ from continuum.errors import SolverError
 from continuum.p1 import P1Mesh, check_norm, node_elements
 from meshes.errors import InputError
 
-__all__ = ["graph_distance", "hopf_lax"]
+__all__ = ["graph_distance", "hopf_lax", "hopf_lax_ordered"]
 
 
 def graph_distance(p1: P1Mesh, norm: str = "l2") -> np.ndarray:
@@ -111,3 +111,49 @@ def hopf_lax(p1: P1Mesh, norm: str = "l2", k: float = 1.0, rtol: float = 1e-13,
         raise SolverError(f"Hopf-Lax sweeps did not converge in {sweeps} sweeps on {p1.n_nodes} nodes "
                           f"(last drop {last:.3g} > tolerance {rtol * diam:.3g})")
     return k * h, {"solver": "hopf-lax", "sweeps": int(sweeps), "last_drop": float(last * k)}
+
+
+def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: str = "l2",
+                     rtol: float = 1e-13) -> tuple[np.ndarray, dict]:
+    """The same scheme (k = 1) from a fast-marching upper bound, on bare arrays (no mesh checks).
+
+    One ordered pass (:func:`continuum._fem_kernels.ordered_upper`: nodes accepted in
+    increasing height, each updated from accepted neighbours only) gives a supersolution, hence
+    an upper bound of the scheme's solution, and an order; one Gauss-Seidel sweep in that
+    order and a heap of the nodes that dropped, whose neighbours are re-evaluated until none
+    drops by more than the tolerance (:func:`continuum._fem_kernels.correct_descending`),
+    lower it to the solution. On acute elements the pass is already the solution (the update
+    is causal there); obtuse ones (Gmsh's, red-green refinement's right angles) leave a few
+    corrections, re-evaluated locally instead of by whole sweeps.
+
+    Parameters
+    ----------
+    p : ndarray, shape (2, n_nodes)
+    tri : ndarray of int64, shape (3, n_elements)
+    fixed : ndarray of bool, shape (n_nodes,)
+        Boundary nodes (height 0).
+    norm : {"l2", "l1"}
+    rtol : float
+        Stop when no node would drop by more than ``rtol`` times the mesh diameter.
+
+    Returns
+    -------
+    h : ndarray
+    info : dict
+        ``corrections``: node updates evaluated after the checking sweep.
+    """
+    code = K.NORM_L1 if norm == "l1" else K.NORM_L2
+    p = np.ascontiguousarray(p, dtype=float)
+    tri = np.ascontiguousarray(tri, dtype=np.int64)
+    fixed = np.ascontiguousarray(fixed, dtype=np.bool_)
+    n = p.shape[1]
+    ptr, elem, local = K.node_element_csr(tri, n)
+    h = np.zeros(n)
+    order = K.ordered_upper(h, tri, p, ptr, elem, local, fixed, code)
+    if order.size < n:
+        raise InputError(f"{n - order.size} mesh nodes are not connected to the boundary")
+    tol = rtol * float(np.ptp(p, axis=1).max())
+    work = K.correct_descending(h, tri, p, ptr, elem, local, order, fixed, code, tol)
+    if work < 0 or not np.all(np.isfinite(h)):
+        raise SolverError(f"Hopf-Lax correction overflowed its heap or left non-finite heights on {n} nodes")
+    return h, {"solver": "hopf-lax", "start": "ordered", "corrections": int(work)}

@@ -1,0 +1,217 @@
+r"""The Hopf-Lax pile to a requested L-infinity accuracy: two-level estimate, local refinement.
+
+Start from a coarse Gmsh mesh :math:`M_0` and repeat:
+
+1. solve the scheme on :math:`M_j` (:math:`u_M`) and on its uniform refinement :math:`F_j`
+   (:math:`u_F`, every element split in four; scikit-fem ``refined()``);
+2. estimate the error of :math:`u_M` by the two-level difference at its sample points
+   (nodes, edge midpoints and centroids, where ``fem_errors`` measures the true error),
+
+   .. math::
+
+       \eta = C \max_{x} |u_M(x) - u_F(x)|, \qquad C = 2;
+
+   safeguarded by the slope deficit of :math:`u_M` (below);
+3. stop if :math:`\eta \le T`, returning :math:`u_M` with ``estimate`` :math:`\eta`;
+4. otherwise refine the marked elements of :math:`M_j` (red-green-blue, no re-meshing) into
+   :math:`M_{j+1}`.
+
+*Why C = 2.* The scheme converges with order p in h, so :math:`e_F \approx 2^{-p} e_M` and
+:math:`e_M \le |u_M - u_F| + e_F` gives :math:`e_M \lesssim |u_M - u_F| / (1 - 2^{-p})`:
+2 for p = 1 (l2: ridges, where the error is the O(h) kink of the interpolant, and the cones of
+reflex corners), 2.4 for p = 0.75. The lower side, :math:`e_M \ge |u_M - u_F| - e_F`, gives
+:math:`e_M \ge |u_M - u_F| / (1 + 2^{-p})`, so :math:`\eta / e_M \le 2 (1 + 2^{-p}) = 3`
+for p = 1. The l1 pile converges with order ~0.6 on plain meshes (its valleys are
+characteristics that carry the error, see docs/continuum.md); here the l1 valleys and axis
+crests (:mod:`continuum.valley_lines`, computed from the polygon) are mesh edges, which
+brings it back to order ~0.9. Measured :math:`\eta / e_M`: tests/test_tolerance.py.
+
+*Safeguard.* Where the pile's structure sits inside an element whose edges all lie on single
+planes of :math:`d` (e.g. the apex of the l1 pyramid at the tip of an arm, inside the middle
+child of a triangle spanning the tip), :math:`u_M` and :math:`u_F` agree on the whole element
+and the difference sees nothing. The slope does: :math:`|\nabla d| = 1` almost everywhere, and
+the interpolant of a kinked :math:`d` has a shorter gradient (an average of unit vectors), so
+each element also contributes :math:`\rho_T = \tfrac12 h_T (1 - |\nabla u_T|)_+`, which is below
+the kink error :math:`\sim h_T [\nabla d] / 4` at ordinary ridges.
+
+*Marking.* Where the error comes from, not where it shows: the cone error of a reflex corner
+is made all along its rays and carried outwards, so refining where it shows would refine the
+far end of every ray for nothing. The local injection of element T is the largest second
+difference of :math:`u_F` along its edges, :math:`g_T = \max_E |u_F(m_E) - \bar u_F(E)|`
+(the interpolation error of the pile along the edge: :math:`\sim h\,[\nabla d]/4` across a
+ridge, :math:`\sim h^2/(8 r)` at distance r from a corner). Kinks are not carried (the
+characteristics end at ridges), so T is marked where :math:`g_T > T/4`; smooth elements
+(gradient jump < 1/2 to every neighbour) carry their injection along a ray of length at most
+:math:`L = \max u`, so they are also marked where :math:`g_T / h_T > T / (4 L)`. If the
+estimate is still above T and nothing is marked, both thresholds are halved.
+
+*Warm start.* The previous level's solution is not used as the initial guess: interpolated
+onto the refined mesh it lies *below* the new solution across every ridge (the coarse chord
+under a concave kink), and the monotone Gauss-Seidel iteration ``h <- min(h, update)`` only
+descends, so from there it would stop at a wrong fixed point. Each level starts instead from
+one ordered, fast-marching pass (:func:`continuum.hopf_lax.hopf_lax_ordered`), an upper bound
+by construction, lowered to the solution by local corrections.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from continuum.errors import SolverError
+from continuum.hopf_lax import hopf_lax_ordered
+from continuum.p1 import check_norm
+from meshes.errors import InputError
+
+__all__ = ["ESTIMATE_FACTOR", "solve_to_tolerance", "two_level"]
+
+#: :math:`C` of the two-level estimate (module docstring).
+ESTIMATE_FACTOR = 2.0
+#: The smallest tolerance accepted, relative to the base's size 1 (below it the node count
+#: explodes: every halving of T doubles the nodes along the ridges).
+MIN_TOL = 1e-5
+
+
+def _boundary_nodes(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Boundary node mask and boundary facet mask of a skfem mesh."""
+    bf = np.asarray(mesh.f2t)[1] < 0
+    nodes = np.zeros(mesh.p.shape[1], dtype=bool)
+    nodes[mesh.facets[:, bf].ravel()] = True
+    return nodes, bf
+
+
+def _gradients_and_sizes(mesh, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """P1 element gradients (gx, gy) of ``u`` and the longest edge of each element."""
+    p, f, t2f = mesh.p, mesh.facets, np.asarray(mesh.t2f)
+    h_t = np.hypot(*(p[:, f[0]] - p[:, f[1]]))[t2f].max(axis=0)
+    x, y, uu = p[0, mesh.t], p[1, mesh.t], u[mesh.t]
+    det = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
+    gx = ((uu[1] - uu[0]) * (y[2] - y[0]) - (uu[2] - uu[0]) * (y[1] - y[0])) / det
+    gy = ((x[1] - x[0]) * (uu[2] - uu[0]) - (x[2] - x[0]) * (uu[1] - uu[0])) / det
+    return gx, gy, h_t
+
+
+def two_level(mesh, norm: str) -> dict:
+    """Solve on ``mesh`` and its uniform refinement; per-element estimate and injection.
+
+    Returns a dict with ``u`` (on ``mesh``), ``eta`` (per element: the largest
+    :math:`|u_M - u_F|` at its nodes, edge midpoints and centroid, times
+    :data:`ESTIMATE_FACTOR`), ``g`` (per element: the largest second difference of
+    :math:`u_F` along its edges), ``fine_nodes``, ``corrections``.
+    """
+    fixed, bfac = _boundary_nodes(mesh)
+    u, info = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm)
+    fine = mesh.refined()
+    fixed_f = np.concatenate([fixed, bfac])  # new node n + f is the midpoint of facet f
+    uf, info_f = hopf_lax_ordered(fine.p, fine.t, fixed_f, norm)
+    n = u.size
+    f = mesh.facets
+    mid_f = uf[n:]
+    t2f = np.asarray(mesh.t2f)
+    d_node = np.abs(u - uf[:n])
+    d_mid = np.abs(0.5 * (u[f[0]] + u[f[1]]) - mid_f)
+    # The centroid lies in the middle child, whose nodes are the three edge midpoints.
+    d_cen = np.abs(u[mesh.t].mean(axis=0) - mid_f[t2f].mean(axis=0))
+    eta = np.maximum(np.maximum(d_node[mesh.t].max(axis=0), d_mid[t2f].max(axis=0)), d_cen)
+    g_f = np.abs(mid_f - 0.5 * (uf[f[0]] + uf[f[1]]))
+    gx, gy, h_t = _gradients_and_sizes(mesh, u)
+    slope = np.maximum(np.abs(gx), np.abs(gy)) if norm == "l1" else np.hypot(gx, gy)
+    rho = 0.5 * h_t * np.maximum(0.0, 1.0 - slope)
+    return {"u": u, "eta": np.maximum(ESTIMATE_FACTOR * eta, rho), "g": g_f[t2f].max(axis=0), "rho": rho,
+            "gx": gx, "gy": gy, "h_t": h_t, "fine_nodes": int(uf.size),
+            "corrections": (info["corrections"], info_f["corrections"])}
+
+
+def _marked(mesh, lev: dict, tol: float) -> np.ndarray:
+    u, g, gx, gy, h_t = lev["u"], lev["g"], lev["gx"], lev["gy"], lev["h_t"]
+    f, t2f = mesh.facets, np.asarray(mesh.t2f)
+    f2t = np.asarray(mesh.f2t)
+    inner = f2t[1] >= 0
+    jf = np.zeros(f.shape[1])
+    a, b = f2t[0, inner], f2t[1, inner]
+    jf[inner] = np.hypot(gx[a] - gx[b], gy[a] - gy[b])
+    smooth = jf[t2f].max(axis=0) < 0.5
+    L = max(float(u.max()), 1e-300)
+    a = 0.25
+    while True:
+        marked = np.flatnonzero((g > a * tol) | (smooth & (g > a * tol * h_t / L)) | (lev["rho"] > 2 * a * tol))
+        if marked.size or a < 1e-6:
+            return marked
+        a /= 2
+
+
+def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: float | None = None,
+                       max_nodes: int = 1_000_000, cache: bool = True, progress=None):
+    r"""The Hopf-Lax pile on ``base`` with estimated L-infinity error :math:`\le` ``tol``.
+
+    Parameters
+    ----------
+    base : meshes.Base
+    tol : float
+        Target L-infinity error of the pile divided by k (the estimate is of :math:`h/k - d`).
+    norm : {"l2", "l1"}
+    k : float
+    h0 : float, optional
+        Size of the first Gmsh mesh; default 0.05 (the refinement does the rest).
+    max_nodes : int
+        Refuse (SolverError) to build a level whose uniform refinement would exceed this.
+    cache : bool
+        Passed to :func:`meshes.mesh` (``False``: mesh from scratch, as the benchmark does).
+    progress : callable, optional
+        Called with one line per level.
+
+    Returns
+    -------
+    FemSolution
+        ``method="hopf-lax"``; ``seconds`` is the whole wall time (meshing, every level, every
+        solve); ``info`` holds ``estimate`` (of the L-infinity error, in units of k), ``tol``,
+        ``levels`` (per level: nodes, fine nodes, estimate, seconds so far), ``seconds_mesh``.
+
+    Raises
+    ------
+    InputError
+        Bad tol, norm or k.
+    SolverError
+        ``max_nodes`` reached before the estimate fell below ``tol``.
+    """
+    import meshes
+    from continuum.p1 import P1Mesh
+    from continuum.solve import FemSolution
+
+    check_norm(norm)
+    tol, k = float(tol), float(k)
+    if not (np.isfinite(tol) and MIN_TOL <= tol < 1):
+        raise InputError(f"tolerance must be in [{MIN_TOL:g}, 1), got {tol:g}")
+    if not (np.isfinite(k) and k > 0):
+        raise InputError(f"slope k must be finite and > 0, got {k}")
+    t0 = time.perf_counter()
+    lines = None
+    if norm == "l1":
+        from continuum.valley_lines import axis_crests, l1_valleys
+
+        lines = [v.points for v in l1_valleys(base)] + axis_crests(base)
+    mesh = meshes.mesh(base, 0.05 if h0 is None else h0, embed=lines or None, cache=cache)
+    t_mesh = time.perf_counter() - t0
+    levels = []
+    while True:
+        if 4 * mesh.p.shape[1] > max_nodes:
+            best = levels[-1]["estimate"] if levels else float("nan")
+            raise SolverError(f"tolerance {tol:g} not reached within {max_nodes:,} nodes "
+                              f"(estimate {best:.3g} at {mesh.p.shape[1]:,} nodes)")
+        lev = two_level(mesh, norm)
+        est = float(lev["eta"].max())
+        levels.append({"nodes": int(mesh.p.shape[1]), "fine_nodes": lev["fine_nodes"], "estimate": est,
+                       "corrections": list(lev["corrections"]), "seconds": time.perf_counter() - t0})
+        if progress is not None:
+            progress(f"level {len(levels) - 1}: {mesh.p.shape[1]} nodes, estimate {est:.3g} (target {tol:g})")
+        if est <= tol:
+            break
+        mesh = mesh.refined(_marked(mesh, lev, tol))
+    seconds = time.perf_counter() - t0
+    p1 = P1Mesh.from_mesh(mesh)
+    h = k * lev["u"]
+    info = {"solver": "hopf-lax", "start": "ordered", "estimate": est, "tol": tol, "levels": levels,
+            "seconds_mesh": t_mesh}
+    return FemSolution(mesh=mesh, h=h, grad=p1.element_gradients(h), norm=norm, k=k, method="hopf-lax",
+                       seconds=seconds, info=info, geometry=p1)
