@@ -156,11 +156,12 @@ def _heap_pop(hv, hi, size):
 def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
     """Fast-marching pass: accept nodes in increasing height, update from accepted nodes only.
 
-    ``h`` comes in as 0 on ``fixed`` nodes (anything elsewhere) and goes out as the heights
-    of the pass. Each accepted height is the minimum of Hopf-Lax candidates whose other
-    nodes were accepted before it, so it is at least the full update: the result is a
-    supersolution of the scheme, an upper bound of its solution. Returns the acceptance
-    order (nodes never reached, if any, are left at inf and not listed).
+    ``h`` comes in as the heights of direct sources (inf where there is none; fixed nodes are
+    set to 0) and goes out as the heights of the pass. Each accepted height is the minimum of
+    its source and of Hopf-Lax candidates whose other nodes were accepted before it, so it is
+    at least the full update: the result is a supersolution of the scheme, an upper bound of
+    its solution. Returns the acceptance order (nodes never reached are left at inf and not
+    listed).
     """
     n = h.shape[0]
     state = np.zeros(n, dtype=np.int8)  # 0 far, 1 trial, 2 accepted
@@ -171,9 +172,9 @@ def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
     for i in range(n):
         if fixed[i]:
             h[i] = 0.0
-            size = _heap_push(hv, hi, size, 0.0, i)
-        else:
-            h[i] = np.inf
+        if h[i] < np.inf:
+            state[i] = 1
+            size = _heap_push(hv, hi, size, h[i], i)
     order = np.empty(n, dtype=np.int64)
     n_acc = 0
     while size > 0:

@@ -114,7 +114,7 @@ def hopf_lax(p1: P1Mesh, norm: str = "l2", k: float = 1.0, rtol: float = 1e-13,
 
 
 def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: str = "l2",
-                     rtol: float = 1e-13) -> tuple[np.ndarray, dict]:
+                     rtol: float = 1e-13, sources: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
     """The same scheme (k = 1) from a fast-marching upper bound, on bare arrays (no mesh checks).
 
     One ordered pass (:func:`continuum._fem_kernels.ordered_upper`: nodes accepted in
@@ -135,6 +135,12 @@ def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: st
     norm : {"l2", "l1"}
     rtol : float
         Stop when no node would drop by more than ``rtol`` times the mesh diameter.
+    sources : ndarray, shape (m, 2), optional
+        Boundary points whose distance (in the dual metric) every node may take directly:
+        :math:`h_i = \min(\text{update}_i, \min_c \|x_i - c\|)`. Any boundary point c gives
+        :math:`d(x) \le \|x - c\|`, so this never goes below the exact pile; given the reflex
+        corners it makes the scheme exact in their cones, where :math:`d = \|x - c\|` and the
+        plain scheme overestimates (the chord above the cone) and carries that outwards.
 
     Returns
     -------
@@ -148,7 +154,11 @@ def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: st
     fixed = np.ascontiguousarray(fixed, dtype=np.bool_)
     n = p.shape[1]
     ptr, elem, local = K.node_element_csr(tri, n)
-    h = np.zeros(n)
+    h = np.full(n, np.inf)
+    if sources is not None and len(sources):
+        from scipy.spatial import cKDTree
+
+        h = cKDTree(np.asarray(sources, dtype=float)).query(p.T, p=1 if norm == "l1" else 2)[0]
     order = K.ordered_upper(h, tri, p, ptr, elem, local, fixed, code)
     if order.size < n:
         raise InputError(f"{n - order.size} mesh nodes are not connected to the boundary")

@@ -1,4 +1,8 @@
-"""One entry point to every finite-element route: ``solve(mesh, norm, k, method) -> FemSolution``."""
+"""One entry point to every finite-element route: ``solve(mesh, norm, k, method) -> FemSolution``.
+
+``solve(base, norm, k, tol=T)`` meshes and refines by itself until the estimated L-infinity
+error is below T (:mod:`continuum.tolerance`).
+"""
 
 from __future__ import annotations
 
@@ -66,20 +70,27 @@ class FemSolution:
         return np.abs(g).max(axis=1) if self.norm == "l1" else np.hypot(g[:, 0], g[:, 1])
 
 
-def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", **options) -> FemSolution:
+def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", tol: float | None = None,
+          **options) -> FemSolution:
     r"""The critical-slope pile :math:`\|\nabla h\| = k`, :math:`h = 0` on the boundary, on a P1 mesh.
 
     Parameters
     ----------
-    mesh : skfem.MeshTri or P1Mesh
+    mesh : skfem.MeshTri or P1Mesh, or meshes.Base with ``tol``
         Boundary nodes are those of facets with a single element.
     norm : {"l2", "l1"}
         ``l2``: :math:`|\nabla h|_2 \le k`; ``l1``: :math:`\max(|h_x|, |h_y|) \le k`.
     k : float
         The slope bound :math:`\tan\theta`, finite and > 0.
     method : {"hopf-lax", "lp", "viscosity", "heat"}
+    tol : float, optional
+        Target L-infinity error divided by k: ``mesh`` must then be a base, which is meshed
+        coarsely and refined where the two-level estimate says
+        (:func:`continuum.tolerance.solve_to_tolerance`, hopf-lax only); ``info["estimate"]``
+        is the estimated error (times k gives heights) and ``seconds`` the whole wall time.
     **options
-        Passed to the route (``rtol``, ``max_sweeps``, ``c_eps``, ...).
+        Passed to the route (``rtol``, ``max_sweeps``, ``c_eps``, ...; with ``tol``: ``h0``,
+        ``max_nodes``, ``cache``, ``progress``).
 
     Returns
     -------
@@ -95,6 +106,16 @@ def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", **op
     check_norm(norm)
     if method not in METHODS:
         raise InputError(f"method {method!r} is not one of {', '.join(METHODS)}")
+    from meshes.base import Base
+
+    if tol is not None or isinstance(mesh, Base):
+        if tol is None or not isinstance(mesh, Base):
+            raise InputError("solve to a tolerance takes a base and tol= together (a mesh takes no tol)")
+        if method != "hopf-lax":
+            raise InputError(f"solve to a tolerance uses hopf-lax, not {method!r}")
+        from continuum.tolerance import solve_to_tolerance
+
+        return solve_to_tolerance(mesh, tol, norm, k, **options)
     k = float(k)
     if not (np.isfinite(k) and k > 0):
         raise InputError(f"slope k must be finite and > 0, got {k}")

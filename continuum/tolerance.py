@@ -34,16 +34,21 @@ the interpolant of a kinked :math:`d` has a shorter gradient (an average of unit
 each element also contributes :math:`\rho_T = \tfrac12 h_T (1 - |\nabla u_T|)_+`, which is below
 the kink error :math:`\sim h_T [\nabla d] / 4` at ordinary ridges.
 
-*Marking.* Where the error comes from, not where it shows: the cone error of a reflex corner
-is made all along its rays and carried outwards, so refining where it shows would refine the
-far end of every ray for nothing. The local injection of element T is the largest second
-difference of :math:`u_F` along its edges, :math:`g_T = \max_E |u_F(m_E) - \bar u_F(E)|`
-(the interpolation error of the pile along the edge: :math:`\sim h\,[\nabla d]/4` across a
-ridge, :math:`\sim h^2/(8 r)` at distance r from a corner). Kinks are not carried (the
-characteristics end at ridges), so T is marked where :math:`g_T > T/4`; smooth elements
-(gradient jump < 1/2 to every neighbour) carry their injection along a ray of length at most
-:math:`L = \max u`, so they are also marked where :math:`g_T / h_T > T / (4 L)`. If the
-estimate is still above T and nothing is marked, both thresholds are halved.
+*Reflex corners as sources.* In the cone of a reflex corner c the pile is
+:math:`\|x - c\|`; the plain scheme overestimates it on every element (the chord above a
+convex cone, :math:`\sim h^2/(8r)` at distance r) and carries that outwards along the rays,
+so its error there is :math:`\approx (h/8)\ln(R/h)` and a tolerance of 4e-4 on lshape needs
+~1e6 nodes. Every node may therefore also take its distance to the nearest reflex corner
+directly (``sources`` of :func:`continuum.hopf_lax.hopf_lax_ordered`). This never goes below
+the exact pile (:math:`d(x) \le \|x - c\|` for every boundary point c) and is exact in the
+cones; what is left is the O(h) kink at the ridges, which is not carried (characteristics
+end there).
+
+*Marking.* Element T is refined where its injection, the largest second difference of
+:math:`u_F` along its edges :math:`g_T = \max_E |u_F(m_E) - \bar u_F(E)|` (the interpolation
+error of the pile along the edge, :math:`\sim h\,[\nabla d]/4` across a ridge), exceeds
+T/4, where :math:`\rho_T > T/2`, or where its own estimate exceeds T. If the estimate is
+still above T and nothing is marked, the thresholds are halved.
 
 *Warm start.* The previous level's solution is not used as the initial guess: interpolated
 onto the refined mesh it lies *below* the new solution across every ridge (the coarse chord
@@ -55,6 +60,7 @@ by construction, lowered to the solution by local corrections.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -92,7 +98,7 @@ def _gradients_and_sizes(mesh, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     return gx, gy, h_t
 
 
-def two_level(mesh, norm: str) -> dict:
+def two_level(mesh, norm: str, sources=None) -> dict:
     """Solve on ``mesh`` and its uniform refinement; per-element estimate and injection.
 
     Returns a dict with ``u`` (on ``mesh``), ``eta`` (per element: the largest
@@ -101,10 +107,10 @@ def two_level(mesh, norm: str) -> dict:
     :math:`u_F` along its edges), ``fine_nodes``, ``corrections``.
     """
     fixed, bfac = _boundary_nodes(mesh)
-    u, info = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm)
+    u, info = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm, sources=sources)
     fine = mesh.refined()
     fixed_f = np.concatenate([fixed, bfac])  # new node n + f is the midpoint of facet f
-    uf, info_f = hopf_lax_ordered(fine.p, fine.t, fixed_f, norm)
+    uf, info_f = hopf_lax_ordered(fine.p, fine.t, fixed_f, norm, sources=sources)
     n = u.size
     f = mesh.facets
     mid_f = uf[n:]
@@ -119,23 +125,15 @@ def two_level(mesh, norm: str) -> dict:
     slope = np.maximum(np.abs(gx), np.abs(gy)) if norm == "l1" else np.hypot(gx, gy)
     rho = 0.5 * h_t * np.maximum(0.0, 1.0 - slope)
     return {"u": u, "eta": np.maximum(ESTIMATE_FACTOR * eta, rho), "g": g_f[t2f].max(axis=0), "rho": rho,
-            "gx": gx, "gy": gy, "h_t": h_t, "fine_nodes": int(uf.size),
+            "fine_nodes": int(uf.size),
             "corrections": (info["corrections"], info_f["corrections"])}
 
 
-def _marked(mesh, lev: dict, tol: float) -> np.ndarray:
-    u, g, gx, gy, h_t = lev["u"], lev["g"], lev["gx"], lev["gy"], lev["h_t"]
-    f, t2f = mesh.facets, np.asarray(mesh.t2f)
-    f2t = np.asarray(mesh.f2t)
-    inner = f2t[1] >= 0
-    jf = np.zeros(f.shape[1])
-    a, b = f2t[0, inner], f2t[1, inner]
-    jf[inner] = np.hypot(gx[a] - gx[b], gy[a] - gy[b])
-    smooth = jf[t2f].max(axis=0) < 0.5
-    L = max(float(u.max()), 1e-300)
+def _marked(lev: dict, tol: float) -> np.ndarray:
+    """Elements to refine: injection ``g``, slope deficit ``rho`` or estimate ``eta`` too large."""
     a = 0.25
     while True:
-        marked = np.flatnonzero((g > a * tol) | (smooth & (g > a * tol * h_t / L)) | (lev["rho"] > 2 * a * tol))
+        marked = np.flatnonzero((lev["g"] > a * tol) | (lev["rho"] > 2 * a * tol) | (lev["eta"] > 4 * a * tol))
         if marked.size or a < 1e-6:
             return marked
         a /= 2
@@ -192,14 +190,18 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
 
         lines = [v.points for v in l1_valleys(base)] + axis_crests(base)
     mesh = meshes.mesh(base, 0.05 if h0 is None else h0, embed=lines or None, cache=cache)
+    # Named boundaries do not survive adaptive refinement (scikit-fem warns): the boundary is
+    # recomputed from the facets at every level anyway.
+    mesh = dataclasses.replace(mesh, _boundaries=None)
     t_mesh = time.perf_counter() - t0
+    sources = np.asarray(base.reflex_vertices, dtype=float).reshape(-1, 2)
     levels = []
     while True:
         if 4 * mesh.p.shape[1] > max_nodes:
             best = levels[-1]["estimate"] if levels else float("nan")
             raise SolverError(f"tolerance {tol:g} not reached within {max_nodes:,} nodes "
                               f"(estimate {best:.3g} at {mesh.p.shape[1]:,} nodes)")
-        lev = two_level(mesh, norm)
+        lev = two_level(mesh, norm, sources)
         est = float(lev["eta"].max())
         levels.append({"nodes": int(mesh.p.shape[1]), "fine_nodes": lev["fine_nodes"], "estimate": est,
                        "corrections": list(lev["corrections"]), "seconds": time.perf_counter() - t0})
@@ -207,7 +209,7 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
             progress(f"level {len(levels) - 1}: {mesh.p.shape[1]} nodes, estimate {est:.3g} (target {tol:g})")
         if est <= tol:
             break
-        mesh = mesh.refined(_marked(mesh, lev, tol))
+        mesh = mesh.refined(_marked(lev, tol))
     seconds = time.perf_counter() - t0
     p1 = P1Mesh.from_mesh(mesh)
     h = k * lev["u"]
