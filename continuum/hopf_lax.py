@@ -115,7 +115,7 @@ def hopf_lax(p1: P1Mesh, norm: str = "l2", k: float = 1.0, rtol: float = 1e-13,
 
 def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: str = "l2",
                      rtol: float = 1e-13, sources: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
-    """The same scheme (k = 1) from a fast-marching upper bound, on bare arrays (no mesh checks).
+    r"""The same scheme (k = 1) from a fast-marching upper bound, on bare arrays (no mesh checks).
 
     One ordered pass (:func:`continuum._fem_kernels.ordered_upper`: nodes accepted in
     increasing height, each updated from accepted neighbours only) gives a supersolution, hence

@@ -1,0 +1,215 @@
+"""The tolerance-driven FEM: the true error is below T and within a factor 3 of the estimate.
+
+``continuum.solve(base, tol=T)`` returns the pile on an adaptively refined mesh with
+``info["estimate"]``; the true L-infinity error (``fem_errors``, against the exact distance)
+is only used here, to check it. The claim tested: true <= T, and 1/3 <= estimate / true <= 3
+(ESTIMATE_RATIO), on the hard cases of tests/test_hard_cases.py and on bases of every family,
+for T in {1e-2, 1e-3, 4e-4}. The default suite runs a fast subset; the full table is ``slow``.
+"""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+import meshes
+from compare.cli import main
+from continuum import _fem_kernels as K
+from continuum.exact_distance import exact_distance
+from continuum.fem_error import fem_errors
+from continuum.hopf_lax import hopf_lax_ordered
+from continuum.p1 import P1Mesh
+from continuum.solve import solve
+from meshes.errors import InputError
+from test_hard_cases import dumbbell
+from tolerances import ROUNDOFF
+
+#: The issue's claim: the estimate is within a factor 3 of the true error, either way.
+ESTIMATE_RATIO = 3.0
+
+
+def _slit():
+    w = 5e-7
+    return meshes.make_base(np.array([[0, 0], [1, 0], [1, 1], [0.5 + w, 1], [0.5 + w, 0.3], [0.5 - w, 0.3],
+                                      [0.5 - w, 1], [0, 1]]), name="slit")
+
+
+def _frame():
+    return meshes.make_base(np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]),
+                            [np.array([[0.3, 0.3], [0.7, 0.3], [0.7, 0.7], [0.3, 0.7]])], name="frame")
+
+
+def _star():
+    ang = np.arange(16) * np.pi / 8
+    r = np.where(np.arange(16) % 2 == 0, 1.0, 0.5)
+    return meshes.make_base(np.column_stack([r * np.cos(ang), r * np.sin(ang)]), name="star")
+
+
+HARD = {"dumbbell": dumbbell, "slit": _slit, "frame": _frame, "star": _star}
+FAMILIES = ("square", "disk:64", "convex:9:3", "lshape", "vicsek:2", "vicsek:3", "minkowski:2", "koch:2")
+
+
+def base_of(name):
+    return HARD[name]() if name in HARD else meshes.parse_base(name)
+
+
+def check(name, norm, tol):
+    """Solve ``name`` to ``tol``; assert the claim; return the table row."""
+    base = base_of(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sol = solve(base, norm, tol=tol)
+    true = fem_errors(sol, base)["linf"]
+    est = sol.info["estimate"]
+    row = {"base": name, "norm": norm, "tol": tol, "estimate": est, "linf": true, "nodes": sol.dofs,
+           "seconds": sol.seconds}
+    assert true <= tol, row
+    assert 1 / ESTIMATE_RATIO <= est / true <= ESTIMATE_RATIO, row
+    return row
+
+
+@pytest.mark.parametrize("name,norm,tol", [("square", "l2", 1e-3), ("lshape", "l2", 1e-3), ("lshape", "l1", 1e-2),
+                                           ("vicsek:2", "l2", 1e-2), ("frame", "l2", 1e-2), ("star", "l1", 1e-2),
+                                           ("vicsek:3", "l1", 1e-2), ("dumbbell", "l2", 1e-2)])
+def test_true_error_below_tolerance_and_estimate_within_3(name, norm, tol):
+    check(name, norm, tol)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tol", [1e-2, 1e-3, 4e-4])
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+@pytest.mark.parametrize("name", list(HARD) + list(FAMILIES))
+def test_reliability_table(name, norm, tol):
+    check(name, norm, tol)
+
+
+def test_k_scales_heights_and_estimate():
+    base = meshes.parse_base("lshape")
+    a = solve(base, "l2", 1.0, tol=1e-2)
+    b = solve(base, "l2", 3.0, tol=1e-2)
+    np.testing.assert_allclose(b.h, 3.0 * a.h, rtol=0, atol=ROUNDOFF)
+    assert b.info["estimate"] == a.info["estimate"]  # the estimate is of h / k
+    assert b.seconds > 0 and b.info["levels"][-1]["estimate"] == b.info["estimate"]
+
+
+def test_bad_tolerance_and_mixed_arguments():
+    base = meshes.parse_base("square")
+    for tol in (0.0, -1e-3, 1.5, float("nan")):
+        with pytest.raises(InputError, match="tolerance"):
+            solve(base, tol=tol)
+    with pytest.raises(InputError, match="takes a base and tol"):
+        solve(base)
+    with pytest.raises(InputError, match="hopf-lax"):
+        solve(base, method="lp", tol=1e-2)
+
+
+def test_max_nodes_stops_with_the_estimate():
+    from continuum.errors import SolverError
+
+    with pytest.raises(SolverError, match="not reached within 5,000 nodes"):
+        solve(meshes.parse_base("lshape"), tol=1e-4, max_nodes=5_000)
+
+
+# --- the ordered solver ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+def test_ordered_solver_reaches_the_sweeps_fixed_point(rng, norm):
+    # A jittered tensor mesh (obtuse elements, so the ordered pass alone is not the fixed
+    # point) and a Gmsh mesh refined red-green: the same fixed point as value-ordered sweeps.
+    import skfem
+
+    x = np.linspace(0, 1, 17)
+    m = skfem.MeshTri.init_tensor(x, x)
+    p = m.p.copy()
+    inner = (p[0] > 0) & (p[0] < 1) & (p[1] > 0) & (p[1] < 1)
+    p[:, inner] += rng.uniform(-0.015, 0.015, size=(2, int(inner.sum())))
+    g = meshes.mesh(meshes.parse_base("lshape"), 0.1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        g = g.refined(np.arange(0, g.t.shape[1], 3))
+    for mesh in (skfem.MeshTri(p, m.t), g):
+        ref = solve(mesh, norm, method="hopf-lax")
+        u, info = hopf_lax_ordered(mesh.p, mesh.t, ref.p1.boundary, norm)
+        # Both stop when no node drops by more than 1e-13: the fixed point to that tolerance.
+        np.testing.assert_allclose(u, ref.h, rtol=0, atol=1e-12)
+    assert info["corrections"] > 0  # the obtuse elements did need the corrections
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+def test_ordered_pass_is_an_upper_bound(norm):
+    # The pass alone is a supersolution: above the fixed point at every node (strictly at
+    # some: red-green refinement leaves right angles, where the update is not causal).
+    mesh = meshes.mesh(meshes.parse_base("lshape"), 0.1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mesh = mesh.refined(np.arange(0, mesh.t.shape[1], 3))
+    fixed = P1Mesh.from_mesh(mesh).boundary
+    n = mesh.p.shape[1]
+    tri = np.ascontiguousarray(mesh.t, dtype=np.int64)
+    ptr, elem, local = K.node_element_csr(tri, n)
+    ref_ptr, ref_elem, ref_local = P1Mesh.from_mesh(mesh).node_elements
+    # The CSR by counting lists the same (element, local) pairs per node as the argsort one.
+    assert np.array_equal(ptr, ref_ptr)
+    for i in range(0, n, 7):
+        a = sorted(zip(elem[ptr[i]:ptr[i + 1]], local[ptr[i]:ptr[i + 1]]))
+        assert a == sorted(zip(ref_elem[ptr[i]:ptr[i + 1]], ref_local[ptr[i]:ptr[i + 1]]))
+    h = np.full(n, np.inf)
+    K.ordered_upper(h, tri, np.ascontiguousarray(mesh.p), ptr, elem, local, fixed, K.NORM_L1 if norm == "l1" else 0)
+    u, _ = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm)
+    assert np.all(h >= u - ROUNDOFF) and (h > u + 1e-9).any()
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+def test_corner_sources_remove_the_cone_overestimate(norm):
+    # Without sources the scheme lies above k d in the reflex corner's cone (0.22 h on lshape at
+    # h = 0.05, l2); with the corner as a source it can only go down, and the cone is exact.
+    base = meshes.parse_base("lshape")
+    mesh = meshes.mesh(base, 0.05)
+    fixed = P1Mesh.from_mesh(mesh).boundary
+    plain, _ = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm)
+    src, _ = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm, sources=base.reflex_vertices)
+    d = exact_distance(base, mesh.p.T, norm)
+    assert np.all(src <= plain + ROUNDOFF)
+    x, y = mesh.p
+    c = np.hypot(x - 0.5, y - 0.5) if norm == "l2" else np.abs(x - 0.5) + np.abs(y - 0.5)
+    cone = (x <= 0.5) & (y <= 0.5) & (c <= d + ROUNDOFF)  # the corner (0.5, 0.5) is a nearest point
+    assert (plain - d)[cone].max() > (0.2 * 0.05 if norm == "l2" else 0.3 * 0.05)
+    # Nothing above k d is left in the cone; in l2 the cone is exact. (In l1 the corner is one
+    # of several nearest points on much of it, and the crests there still pull nodes below.)
+    assert (src - d)[cone].max() <= ROUNDOFF
+    if norm == "l2":
+        np.testing.assert_allclose(src[cone], d[cone], rtol=0, atol=ROUNDOFF)
+
+
+# --- the CLI -----------------------------------------------------------------------------
+
+
+def test_cli_tol_writes_estimate_true_error_nodes_seconds(tmp_path):
+    out = tmp_path / "o"
+    assert main(["continuum", "solve", "lshape", "--tol", "1e-2", "--k", "2", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["tol"] == 1e-2 and m["h"] is None
+    # estimate and linf are both in height units (k = 2); the claim holds for them too.
+    assert m["linf"] <= 2 * 1e-2 and 1 / ESTIMATE_RATIO <= m["estimate"] / m["linf"] <= ESTIMATE_RATIO
+    assert m["dofs"] > 0 and m["seconds"] >= m["seconds_mesh"] > 0 and m["solver"]["levels"]
+
+
+@pytest.mark.parametrize("argv,msg", [
+    (["--tol", "0"], "expected a tolerance"),
+    (["--tol", "abc"], "expected a tolerance"),
+    (["--tol", "1e-2", "--h", "0.1"], "not allowed with"),
+    (["--tol", "1e-2", "--method", "lp"], "takes no --method"),
+    (["--tol", "1e-2", "--adapt", "2"], "takes no --method"),
+    ([], "one of the arguments --h --tol is required"),
+])
+def test_cli_tol_bad_input_exit_2_one_line(tmp_path, capsys, argv, msg):
+    out = tmp_path / "o"
+    try:
+        rc = main(["continuum", "solve", "lshape", *argv, "--out", str(out)])
+    except SystemExit as exc:
+        rc = exc.code
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and msg in err[0], err
+    assert not out.exists()
