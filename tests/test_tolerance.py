@@ -213,3 +213,30 @@ def test_cli_tol_bad_input_exit_2_one_line(tmp_path, capsys, argv, msg):
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and msg in err[0], err
     assert not out.exists()
+
+
+# --- where the plain Hopf-Lax solution lies relative to k d -------------------------------
+
+#: Measured max (HL - d) / h, l2, plain scheme: lshape 0.225 (h = 0.05), 0.31 (h = 0.02); frame
+#: 0.24, vicsek:2 0.21 (h = 0.02). Bound: the largest x 1.2.
+HL_ABOVE_OVER_H = 0.37
+
+
+@pytest.mark.parametrize("name,h", [("lshape", 0.05), ("lshape", 0.02), ("frame", 0.025), ("vicsek:2", 0.02)])
+def test_hopf_lax_lies_above_kd_only_in_reflex_corner_cones(name, h):
+    # The docs once said the Hopf-Lax pile lies below k d. It does not: in the cone of a reflex
+    # corner c (where c is a nearest boundary point, d = |x - c|) the chord above the convex cone
+    # is carried along the rays, and the pile lies above k d there. More than 2h away from
+    # every such cone it lies below k d to round-off (l2).
+    base = base_of(name)
+    mesh = meshes.mesh(base, h)
+    sol = solve(mesh, "l2")
+    d = exact_distance(base, mesh.p.T, "l2")
+    e = sol.h - d
+    rv = np.asarray(base.reflex_vertices, dtype=float)
+    dc = np.hypot(mesh.p[0][:, None] - rv[:, 0], mesh.p[1][:, None] - rv[:, 1]).min(axis=1)
+    in_cone = dc <= d + ROUNDOFF
+    assert e.max() > 0.1 * h and in_cone[np.argmax(e)]
+    assert e.max() <= HL_ABOVE_OVER_H * h
+    far = dc > d + 2 * h
+    assert far.sum() > 0.3 * far.size and e[far].max() <= ROUNDOFF
