@@ -1,6 +1,7 @@
 """Speed against error: the FEM routes beside scikit-fmm (fast marching, orders 1 and 2) on one base.
 
     python benchmarks/bench_continuum.py [SPEC] [--norm l2] [--levels 5] [--h0 0.05] [--out DIR]
+    python benchmarks/bench_continuum.py vicsek:3 --tol 4e-4 [--norm l1] [--grid 1024]
 
 Every error is the L-infinity error of the distance against ``continuum.exact_distance``,
 measured at the method's own sample points inside the base: nodes, edge midpoints and
@@ -9,6 +10,12 @@ as its level-set function (its best case: only the re-marching error remains) on
 with N = 1 / h of the FEM level, so both columns share the same h. scikit-fmm is optional:
 without it (it is not a project dependency) its curve is skipped with a message.
 Timings: medians of ``--repeat`` runs; meshing is excluded, as for the grid the set-up.
+
+``--tol T`` times instead, in one run, ``continuum.solve(base, tol=T)`` (the whole wall time:
+Gmsh from scratch, every level, every solve; JIT compilation excluded by a warm-up solve)
+against scikit-fmm order 2 on a ``--grid`` N x N grid given the exact signed distance, and
+prints both errors and the time ratio. It also fits the cost growth time ~ nodes^p over
+the levels of the tolerance run.
 """
 
 from __future__ import annotations
@@ -53,6 +60,59 @@ def _fmm_rows(base, hs, repeat):
     return rows
 
 
+def _tol_run(args) -> int:
+    import warnings
+
+    import meshes
+    from continuum.fem_error import fem_errors
+    from continuum.solve import solve
+
+    warnings.filterwarnings("ignore", message="Named boundaries")
+    base = meshes.parse_base(args.spec)
+    solve(base, args.norm, tol=1e-2, cache=False)  # JIT warm-up (numba caches, scikit-fem imports)
+    runs = [solve(base, args.norm, tol=args.tol, cache=False) for _ in range(args.repeat)]
+    sol = sorted(runs, key=lambda s: s.seconds)[len(runs) // 2]
+    err = fem_errors(sol, base)["linf"]
+    print(f"tolerance FEM {args.spec} {args.norm} T={args.tol:g}: estimate {sol.info['estimate']:.3e}, "
+          f"true {err:.3e}, {sol.dofs} nodes, {sol.seconds:.3f} s (mesh {sol.info['seconds_mesh']:.3f} s, "
+          f"{len(sol.info['levels'])} levels)")
+    lv = sol.info["levels"]
+    # Cost of each level alone (two solves, the refinement), against its fine nodes.
+    dt = np.diff([sol.info["seconds_mesh"]] + [x["seconds"] for x in lv])
+    nodes = np.array([x["fine_nodes"] for x in lv], dtype=float)
+    keep = nodes >= 1e4
+    if keep.sum() >= 2:
+        p = np.polyfit(np.log(nodes[keep]), np.log(dt[keep]), 1)[0]
+        print(f"cost growth: level time ~ fine nodes^{p:.2f} over {int(keep.sum())} levels with >= 1e4 fine nodes")
+    if args.norm != "l2":
+        print("scikit-fmm computes Euclidean distances only: no grid comparison for l1")
+        return 0
+    try:
+        import skfmm
+    except ImportError:
+        print("scikit-fmm is not installed (pip install '.[bench]'): no grid comparison")
+        return 0
+    from continuum.exact_distance import exact_distance
+
+    n = args.grid
+    c = (np.arange(-2, n + 2) + 0.5) / n
+    x, y = np.meshgrid(c, c, indexing="ij")
+    pts = np.column_stack([x.ravel(), y.ravel()])
+    inside = base.contains(pts).reshape(len(c), len(c))
+    d = exact_distance(base, pts, "l2").reshape(inside.shape)
+    phi = np.where(inside, d, -d)
+    times = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        out = skfmm.distance(phi, dx=1.0 / n, order=2)
+        times.append(time.perf_counter() - t0)
+    t_fmm = statistics.median(times)
+    e_fmm = float(np.abs(out[inside] - d[inside]).max())
+    print(f"scikit-fmm order 2, {n}^2: error {e_fmm:.3e} in {t_fmm:.3f} s; tolerance FEM / fmm time "
+          f"{sol.seconds / t_fmm:.2f} (same run; the machine may be shared)")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("spec", nargs="?", default="vicsek:3")
@@ -63,7 +123,11 @@ def main(argv=None) -> int:
     ap.add_argument("--lp-max-dofs", type=int, default=40_000, help="skip lp above this (its cost is superlinear)")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", default=None, help="folder for bench_continuum.md / .png (default: print only)")
+    ap.add_argument("--tol", type=float, default=None, help="time the tolerance-driven FEM against scikit-fmm")
+    ap.add_argument("--grid", type=int, default=1024, help="scikit-fmm grid N for --tol (default 1024)")
     args = ap.parse_args(argv)
+    if args.tol is not None:
+        return _tol_run(args)
 
     import meshes
     from continuum.convergence import fitted_orders, plot_error_vs_time
