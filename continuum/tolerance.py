@@ -9,7 +9,7 @@ Start from a coarse Gmsh mesh :math:`M_0` and repeat:
 
    .. math::
 
-       \eta = C \max_{x} |u_M(x) - u_F(x)|, \qquad C = 2;
+       \eta = C \max_{x} |u_M(x) - u_F(x)|, \qquad C = 2 \ (l2), \ 2.5 \ (l1);
 
    safeguarded by the slope deficit of :math:`u_M` (below);
 3. stop if :math:`\eta \le T`, returning :math:`u_M` with ``estimate`` :math:`\eta`;
@@ -24,7 +24,8 @@ reflex corners), 2.4 for p = 0.75. The lower side, :math:`e_M \ge |u_M - u_F| - 
 for p = 1. The l1 pile converges with order ~0.6 on plain meshes (its valleys are
 characteristics that carry the error, see docs/continuum.md); here the l1 valleys and axis
 crests (:mod:`continuum.valley_lines`, computed from the polygon) are mesh edges, which
-brings it back to order ~0.9. Measured :math:`\eta / e_M`: tests/test_tolerance.py.
+brings it back to order ~0.9, and C = 2.5 (p = 0.75) for l1. Measured :math:`\eta / e_M`:
+tests/test_tolerance.py.
 
 *Safeguard.* Where the pile's structure sits inside an element whose edges all lie on single
 planes of :math:`d` (e.g. the apex of the l1 pyramid at the tip of an arm, inside the middle
@@ -72,8 +73,10 @@ from meshes.errors import InputError
 
 __all__ = ["ESTIMATE_FACTOR", "solve_to_tolerance", "two_level"]
 
-#: :math:`C` of the two-level estimate (module docstring).
-ESTIMATE_FACTOR = 2.0
+#: :math:`C = 1/(1 - 2^{-p})` of the two-level estimate per norm (module docstring): p = 1 for
+#: l2; p = 0.75 for l1, whose order stays below 1 even with its kinks embedded (measured
+#: 0.84-0.97; with C = 2 the dumbbell's l1 estimate fell to 0.78 x the true error at T = 4e-4).
+ESTIMATE_FACTOR = {"l2": 2.0, "l1": 2.5}
 #: The smallest tolerance accepted, relative to the base's size 1 (below it the node count
 #: explodes: every halving of T doubles the nodes along the ridges).
 MIN_TOL = 1e-5
@@ -103,8 +106,9 @@ def two_level(mesh, norm: str, sources=None) -> dict:
 
     Returns a dict with ``u`` (on ``mesh``), ``eta`` (per element: the largest
     :math:`|u_M - u_F|` at its nodes, edge midpoints and centroid, times
-    :data:`ESTIMATE_FACTOR`), ``g`` (per element: the largest second difference of
-    :math:`u_F` along its edges), ``fine_nodes``, ``corrections``.
+    :data:`ESTIMATE_FACTOR`, or the slope deficit ``rho`` if larger), ``g`` (per element:
+    the largest second difference of :math:`u_F` along its edges), ``fine_nodes``,
+    ``corrections``.
     """
     fixed, bfac = _boundary_nodes(mesh)
     u, info = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm, sources=sources)
@@ -124,7 +128,7 @@ def two_level(mesh, norm: str, sources=None) -> dict:
     gx, gy, h_t = _gradients_and_sizes(mesh, u)
     slope = np.maximum(np.abs(gx), np.abs(gy)) if norm == "l1" else np.hypot(gx, gy)
     rho = 0.5 * h_t * np.maximum(0.0, 1.0 - slope)
-    return {"u": u, "eta": np.maximum(ESTIMATE_FACTOR * eta, rho), "g": g_f[t2f].max(axis=0), "rho": rho,
+    return {"u": u, "eta": np.maximum(ESTIMATE_FACTOR[norm] * eta, rho), "g": g_f[t2f].max(axis=0), "rho": rho,
             "fine_nodes": int(uf.size),
             "corrections": (info["corrections"], info_f["corrections"])}
 
