@@ -1,4 +1,8 @@
-"""One entry point to every finite-element route: ``solve(mesh, norm, k, method) -> FemSolution``."""
+"""One entry point to every finite-element route: ``solve(mesh, norm, k, method) -> FemSolution``.
+
+``solve(base, norm, k, tol=T)`` meshes and refines by itself until the estimated L-infinity
+error is below T (:mod:`continuum.tolerance`).
+"""
 
 from __future__ import annotations
 
@@ -68,15 +72,15 @@ class FemSolution:
         return np.abs(g).max(axis=1) if self.norm == "l1" else np.hypot(g[:, 0], g[:, 1])
 
 
-def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", *, h: float | None = None,
-          **options) -> FemSolution:
+def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", tol: float | None = None, *,
+          h: float | None = None, **options) -> FemSolution:
     r"""The critical-slope pile :math:`\|\nabla h\| = k`, :math:`h = 0` on the boundary, on a P1 mesh.
 
     Parameters
     ----------
     mesh : skfem.MeshTri, meshio.Mesh, P1Mesh, or a base (meshes.Base, spec str, shapely.Polygon)
         Boundary nodes are those of facets with a single element. A base is meshed first by
-        :func:`meshes.mesh` at edge length ``h`` (given, then, and only then).
+        :func:`meshes.mesh` at edge length ``h``, or, with ``tol``, coarsely and then refined.
     norm : {"l2", "l1"}
         ``l2``: :math:`|\nabla h|_2 \le k`; ``l1``: :math:`\max(|h_x|, |h_y|) \le k`.
     k : float
@@ -84,8 +88,14 @@ def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", *, h
     method : {"hopf-lax", "lp", "viscosity", "heat"}
     h : float, optional
         Target mesh edge length when ``mesh`` is a base.
+    tol : float, optional
+        Target L-infinity error divided by k: ``mesh`` must then be a base, which is meshed
+        coarsely and refined where the two-level estimate says
+        (:func:`continuum.tolerance.solve_to_tolerance`, hopf-lax only); ``info["estimate"]``
+        is the estimated error (times k gives heights) and ``seconds`` the whole wall time.
     **options
-        Passed to the route (``rtol``, ``max_sweeps``, ``c_eps``, ...).
+        Passed to the route (``rtol``, ``max_sweeps``, ``c_eps``, ...; with ``tol``: ``h0``,
+        ``max_nodes``, ``cache``, ``progress``).
 
     Returns
     -------
@@ -101,6 +111,16 @@ def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", *, h
     check_norm(norm)
     if method not in METHODS:
         raise InputError(f"method {method!r} is not one of {', '.join(METHODS)}")
+    if tol is not None:
+        if h is not None:
+            raise InputError("tol= chooses the mesh itself: give h= or tol=, not both")
+        if method != "hopf-lax":
+            raise InputError(f"solve to a tolerance uses hopf-lax, not {method!r}")
+        from continuum.tolerance import solve_to_tolerance
+        from meshes.coerce import as_base
+
+        # a base, a spec or a polygon; a mesh takes no tol (as_base refuses it)
+        return solve_to_tolerance(as_base(mesh), tol, norm, k, **options)
     k = float(k)
     if not (np.isfinite(k) and k > 0):
         raise InputError(f"slope k must be finite and > 0, got {k}")

@@ -1,13 +1,19 @@
-"""``sandpile continuum solve SPEC --h H ...``: one FEM pile, its errors and ridges, written to DIR."""
+"""``sandpile continuum solve SPEC --h H | --tol T ...``: one FEM pile, its errors and ridges, written to DIR."""
 
 from __future__ import annotations
 
 import sys
 
-from compare.cli._args import add_out_dir, angle_deg, check_mesh_options, nonneg_int, positive_float
+from compare.cli._args import _parsed, add_out_dir, angle_deg, check_mesh_options, nonneg_int, positive_float
 
 __all__ = ["register", "run"]
 
+
+def tolerance(s: str) -> float:
+    """An L-infinity tolerance in [MIN_TOL, 1) (``continuum.tolerance.MIN_TOL``)."""
+    from continuum.tolerance import MIN_TOL
+
+    return _parsed(s, float, lambda v: MIN_TOL <= v < 1, f"a tolerance in [{MIN_TOL:g}, 1)")
 
 
 def add_fem_options(p) -> None:
@@ -26,8 +32,12 @@ def register(subparsers) -> None:
                               description="Mesh the base, solve the critical-slope pile, extract ridges, and "
                               "measure errors against the exact distance.")
     add_fem_options(p)
-    p.add_argument("--h", type=positive_float, required=True, metavar="H",
-                   help="target mesh edge length in base units (the longer side is 1)")
+    size = p.add_mutually_exclusive_group(required=True)
+    size.add_argument("--h", type=positive_float, metavar="H",
+                      help="target mesh edge length in base units (the longer side is 1)")
+    size.add_argument("--tol", type=tolerance, metavar="T",
+                      help="target L-infinity error of h/k: mesh coarsely, refine where the two-level estimate "
+                      "says, stop when the estimate is below T (hopf-lax only)")
     p.add_argument("--k", type=positive_float, default=1.0, metavar="K", help="slope k = tan(theta) (default 1)")
     p.add_argument("--method", choices=("heat", "hopf-lax", "lp", "viscosity"), default="hopf-lax", metavar="METHOD",
                    help="hopf-lax (default, fastest) | lp (exact maximal pile) | viscosity | heat (l2 only)")
@@ -78,47 +88,64 @@ def run(args) -> int:
 
     if args.method == "heat" and args.norm != "l2":  # refused before meshing, like every other bad option
         raise meshes.InputError("the heat method computes the Euclidean distance only: use norm l2")
+    if args.tol is not None and (args.method != "hopf-lax" or args.adapt or args.refine):
+        raise meshes.InputError("--tol refines by itself with hopf-lax: it takes no --method other than hopf-lax, "
+                                "--adapt or --refine")
     t_command = time.perf_counter()
     base = meshes.parse_base(args.spec)
-    check_mesh_options(base, args.h, args.refine)
-    _check_adapt(base, args.h, args.adapt)
-    print(f"continuum solve: meshing {base.name} at h={args.h:g}", file=sys.stderr, flush=True)
-    t0 = time.perf_counter()
-    mesh = meshes.mesh(base, args.h, refine=args.refine)
-    t_mesh = time.perf_counter() - t0
-    warm_up(args.method, args.norm)  # solve_seconds excludes numba compilation
-    sol = solve(mesh, args.norm, args.k, args.method)
-    steps = [sol]
-    if args.adapt:
-        from continuum.adapt import adapt
+    steps = None
+    if args.tol is not None:
+        warm_up("hopf-lax", args.norm)  # the tolerance run's seconds exclude numba compilation
+        print(f"continuum solve: {base.name} to L-infinity tolerance {args.tol:g}", file=sys.stderr, flush=True)
+        sol = solve(base, args.norm, args.k, tol=args.tol,
+                    progress=lambda line: print(f"continuum solve: {line}", file=sys.stderr, flush=True))
+        t_mesh = sol.info["seconds_mesh"]
+    else:
+        check_mesh_options(base, args.h, args.refine)
+        _check_adapt(base, args.h, args.adapt)
+        print(f"continuum solve: meshing {base.name} at h={args.h:g}", file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
+        mesh = meshes.mesh(base, args.h, refine=args.refine)
+        t_mesh = time.perf_counter() - t0
+        warm_up(args.method, args.norm)  # solve_seconds excludes numba compilation
+        sol = solve(mesh, args.norm, args.k, args.method)
+        steps = [sol]
+        if args.adapt:
+            from continuum.adapt import adapt
 
-        steps = adapt(sol, steps=args.adapt)
-        sol = steps[-1]
-    print(f"continuum solve: {sol.method} on {sol.nodes} nodes in {sol.seconds:.2f} s", file=sys.stderr, flush=True)
+            steps = adapt(sol, steps=args.adapt)
+            sol = steps[-1]
+    print(f"continuum solve: {sol.method} on {sol.nodes} nodes in {time.perf_counter() - t_command:.2f} s",
+          file=sys.stderr, flush=True)
     err = fem_errors(sol, base)
     ridges = fem_ridges(sol, args.angle)
-    rh = ridge_hausdorff(ridges, base, args.norm, args.angle, step=args.h / 4)
+    rh = ridge_hausdorff(ridges, base, args.norm, args.angle, step=(args.h or sol.p1.h_max) / 4)
     from continuum.exact_distance import exact_distance
 
     nodal_error = sol.h - args.k * exact_distance(base, sol.mesh.p.T, args.norm)
     metrics = {"spec": args.spec, "base": base.name, "norm": args.norm, "k": args.k, "method": sol.method,
-               "h": args.h, "refine": bool(args.refine), "adapt_steps": int(args.adapt), "nodes": sol.nodes,
+               "h": args.h, "tol": args.tol, "refine": bool(args.refine), "adapt_steps": int(args.adapt), "nodes": sol.nodes,
                "elements": int(sol.mesh.t.shape[1]), "linf": err["linf"], "linf_nodes": err["linf_nodes"],
                "l2": err["l2"],
                "ridge_hausdorff": rh, "ridge_angle_deg": args.angle, "n_ridges": len(ridges.ridges),
                "n_junctions": len(ridges.junctions), "n_endpoints": len(ridges.endpoints),
-               **slope_summary(sol), "solve_seconds": sol.seconds, "mesh_seconds": t_mesh, "solver": sol.info}
+               **slope_summary(sol), "mesh_seconds": t_mesh, "solver": sol.info,
+               # with --tol, sol.seconds is the whole refinement (meshing, every level and solve)
+               "solve_seconds": sol.seconds - (t_mesh if args.tol is not None else 0.0)}
+    if args.tol is not None:
+        metrics["estimate"] = sol.info["estimate"] * args.k  # in height units, like linf
     metrics["seconds"] = time.perf_counter() - t_command
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         write_solution_vtu(tmp / "solution.vtu", sol, error=nodal_error)
-        if args.adapt:  # every refinement step, as a series ParaView steps through
+        if steps is not None and args.adapt:  # every refinement step, as a series ParaView steps through
             (tmp / "adapt").mkdir()
             for n, s in enumerate(steps):
                 write_solution_vtu(tmp / f"adapt/step_{n}.vtu", s)
             write_pvd(tmp / "adapt.pvd", [(n, 0, f"adapt/step_{n}.vtu") for n in range(len(steps))])
         write_ridges_geojson(tmp / "ridges.geojson", ridges, {"spec": args.spec, "norm": args.norm, "k": args.k})
         write_json(tmp / "metrics.json", metrics)
-        plot_pile(tmp / "pile.png", sol, base, ridges, f"{args.spec}: {sol.method}, {args.norm}, h = {args.h:g}: "
+        plot_pile(tmp / "pile.png", sol, base, ridges, f"{args.spec}: {sol.method}, {args.norm}, "
+                  + (f"h = {args.h:g}: " if args.h else f"tol = {args.tol:g}: ") +
                   f"heights, FEM ridges (> {args.angle:g} deg), mesh; linf {err['linf']:.2e}")
     print(f"continuum solve: linf {err['linf']:.3e} (nodes only: linf_nodes {err['linf_nodes']:.3e}), "
           f"l2 {err['l2']:.3e}, ridge Hausdorff {rh:.3e}; element slope / k: max {metrics['max_slope_over_k']:.3g}, 99th percentile "
