@@ -158,7 +158,7 @@ def main(argv=None) -> int:
     lines = [f"## {args.spec}, norm {args.norm}: L∞ error against time", "",
              "| method | h | nodes / cells | L∞ | seconds |", "|---|---|---|---|---|"]
     for r in rows + fmm:
-        lines.append(f"| {r['method']} | {r['h']:.4g} | {r["nodes"]} | {r['linf']:.3e} | {r['seconds']:.4f} |")
+        lines.append(f"| {r['method']} | {r['h']:.4g} | {r['nodes']} | {r['linf']:.3e} | {r['seconds']:.4f} |")
     lines += ["", "| method | L∞ order in h |", "|---|---|"]
     for m, fit in fitted_orders(rows + [dict(r, l2=np.nan, ridge_hausdorff=np.nan) for r in fmm]).items():
         lines.append(f"| {m} | {fit['linf']:.2f} |")

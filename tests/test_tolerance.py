@@ -98,8 +98,12 @@ def test_bad_tolerance_and_mixed_arguments():
     for tol in (0.0, -1e-3, 1.5, float("nan")):
         with pytest.raises(InputError, match="tolerance"):
             solve(base, tol=tol)
-    with pytest.raises(InputError, match="takes a base and tol"):
-        solve(base)
+    with pytest.raises(InputError, match="needs h="):
+        solve(base)  # a base takes h= or tol=
+    with pytest.raises(InputError, match="not both"):
+        solve(base, h=0.1, tol=1e-2)
+    with pytest.raises(InputError, match="expected a base"):
+        solve(meshes.mesh(base, 0.5), tol=1e-2)  # a mesh takes no tol
     with pytest.raises(InputError, match="hopf-lax"):
         solve(base, method="lp", tol=1e-2)
 
