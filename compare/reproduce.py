@@ -83,7 +83,7 @@ QUICK = Config(
     segregation=((PAPER, 106, "center"), (PAPER, 106, "rain"), ("vicsek:3", 81, "center"), ("vicsek:3", 81, "rain"),
                  ("minkowski:2", 104, "center"), ("minkowski:2", 104, "rain")),
     binary_seeds=(0, 1, 2), binary_grains_per_site=40.0,
-    growth=(PAPER, 106, 8.0, 24),
+    growth=(PAPER, 106, 8.0, 16),
     convergence=(Study("square", "l2", 3), Study("lshape", "l1", 3, "gmsh", ("hopf-lax",)),
                  Study("lshape", "l1", 3, "grid", ("hopf-lax",))),
     fig6_bases=(PAPER, "vicsek:3", "minkowski:2"),

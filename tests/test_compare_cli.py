@@ -40,3 +40,17 @@ def test_compare_bad_input_exit_2(tmp_path, capsys, argv, needle):
     err = capsys.readouterr().err.strip()
     assert needle in err and "\n" not in err
     assert not (tmp_path / "o").exists()
+
+
+def test_compare_on_the_papers_base(tmp_path):
+    # koch-quadratic:3 (one shell, 72 holes touching at points) at L = 106, a multiple of its
+    # denominator 53: lattice-aligned, so the l1 difference is exactly z_c (reflex wedges).
+    from compare import claims
+
+    out = tmp_path / "kq"
+    assert main(["compare", "koch-quadratic:3", "--size", "106", "--zc", "2", "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["height_linf_l1"] == pytest.approx(2.0, abs=1e-9) and m["rain_reached_full_pile"]
+    # The ridge bound of compare.claims for the fractal bases (measured 2.06 spacings, recall 0.97).
+    assert m["ridge_hausdorff"] <= claims.RIDGE_KNIGHT and m["ridge_precision"] == 1.0
+    assert m["ridge_recall"] >= claims.RIDGE_RECALL_MIN

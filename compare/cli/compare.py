@@ -42,6 +42,7 @@ def run(args) -> int:
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         m = compare_base(lat, z, seed=args.seed, out_dir=tmp, progress=True)
     print(f"sandpile compare: {base.name} L={args.size} z_c={z}: height_linf_l1 {m['height_linf_l1']:.3g} grains, "
-          f"ridge_hausdorff {m['ridge_hausdorff']:.3g} spacings, outflow_correlation "
-          f"{m['outflow_correlation']:.3f}; wrote {args.out}/metrics.json, report.md", file=sys.stderr)
+          f"ridge_hausdorff {m['ridge_hausdorff']:.3g} spacings, ridge_precision {m['ridge_precision']:.3f}, "
+          f"ridge_recall {m['ridge_recall']:.3f}, outflow_correlation {m['outflow_correlation']:.3f}; "
+          f"wrote {args.out}/metrics.json, report.md", file=sys.stderr)
     return 0
