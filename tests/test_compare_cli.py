@@ -3,8 +3,8 @@
 import json
 
 import pytest
-from tolerances import RIDGE_HALF_DIAGONAL
 
+from compare.claims import RIDGE_HALF_DIAGONAL
 from compare.cli import main
 from compare.compare_base import METRIC_KEYS
 

@@ -6,6 +6,7 @@ from numpy.testing import assert_allclose
 
 import meshes
 from compare import Lattice
+from compare.claims import OUTFLOW_CORRELATION, OUTFLOW_KS
 from compare.outflow import continuum_outflow, outflow_comparison, perimeter_bins, perimeter_coordinate, steady_outflow
 
 
@@ -38,8 +39,9 @@ def test_reflex_corner_collects_an_atom():
     assert_allclose(q.sum(), 1.0, rtol=1e-12)
 
 
-@pytest.mark.parametrize("spec,L,per_unit,bound", [("square", 32, 8, 0.97), ("lshape", 32, 8, 0.9), ("vicsek:2", 54, 9, 0.97)])
-def test_lattice_outflow_correlates_with_prediction(spec, L, per_unit, bound):
+@pytest.mark.parametrize("spec,per_unit,L", sorted(OUTFLOW_CORRELATION))
+def test_lattice_outflow_correlates_with_prediction(spec, per_unit, L):
+    bound = OUTFLOW_CORRELATION[(spec, per_unit, L)]
     base = meshes.parse_base(spec)
     lat = Lattice(base, L)
     out, res, steady = steady_outflow(lat, 2, seed=3, grains_per_site=20)
@@ -51,7 +53,7 @@ def test_lattice_outflow_correlates_with_prediction(spec, L, per_unit, bound):
     # 0.987-0.991, KS <= 0.023; the margin covers the counting noise (~5 % per bin at ~400 grains)
     # and the lattice's few-site spreading of the corner atoms.
     assert o["outflow_correlation"] > bound
-    assert o["outflow_ks"] < 0.035
+    assert o["outflow_ks"] < OUTFLOW_KS
 
 
 def test_outflow_distance_shrinks_with_L():

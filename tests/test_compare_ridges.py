@@ -12,7 +12,9 @@ import naive_compare as naive
 from compare import conventions as cv
 from compare.lattice_ridges import ridge_sites, skeleton, skeleton_counts
 from compare.ridges import polyline_counts, ridge_metrics, sample_polylines
-from tolerances import RIDGE_HALF_DIAGONAL, ROUNDOFF
+from tolerances import ROUNDOFF
+
+from compare.claims import RIDGE_HALF_DIAGONAL, RIDGE_KNIGHT
 
 
 @pytest.mark.parametrize("trial", range(6))
@@ -119,7 +121,7 @@ def test_ridges_agree_on_minkowski(L):
     # minkowski:2 has weak crests along knight directions (slope 1/2) between its reflex corners;
     # the integer pile marks them at every other column, so a crest point is at most one knight
     # move, sqrt(5) spacings, from a marked site (+1/16 sampling). Strong crests: as above.
-    assert r["ridge_hausdorff"] <= np.sqrt(5) + 1 / 16
+    assert r["ridge_hausdorff"] <= RIDGE_KNIGHT
     assert r["ridge_precision"] >= 1.0 - 1e-12
     # Recall within tau = 1 misses the middle of each knight gap: measured 0.94 (52), 0.97 (104).
     assert r["ridge_recall"] >= 0.9

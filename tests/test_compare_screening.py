@@ -7,6 +7,7 @@ from numpy.testing import assert_allclose
 import lattice
 import meshes
 from compare import Lattice
+from compare.claims import CONE_DOWN_EXCESS
 from compare.screening import cone_comparison, inscribed_cone, screening_study
 from compare.segregation import segregation_regions, segregation_study, species_fractions
 
@@ -29,7 +30,7 @@ def test_down_rule_pile_at_first_contact_is_the_cone(spec, L, z_c):
     # layer by layer: the cone whose apex is at the sinks' distance is complete when the first
     # grain is lost, and the next layer (one grain per site at most) is under way.
     d = c["height"] - c["cone"]
-    assert d.min() == 0 and d.max() <= 1
+    assert d.min() == 0 and d.max() <= CONE_DOWN_EXCESS
     assert c["cone_linf"] <= 1
 
 
