@@ -38,7 +38,10 @@ def _finish(plt, fig, path, title=""):
     """Title (if any), tight layout, save at 150 dpi, close: every figure ends the same way."""
     if title:
         fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
+        # Leave the suptitle its own band (tight_layout would let two-line panel titles run into it).
+        fig.tight_layout(rect=(0, 0, 1, 1 - 0.4 / fig.get_figheight()))
+    else:
+        fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
 
