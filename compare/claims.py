@@ -155,6 +155,10 @@ def _check_segregation(summary, base):
     ev = (f"L={r['L']}, centre source: valley {r['valley']:.3f} ± {r['valley_std']:.3f}, ridge {r['ridge']:.3f} ± "
           f"{r['ridge_std']:.3f}, contrast {r['contrast']:.3f} ± {r['contrast_std']:.3f}, t {r['t']:.2f}, "
           f"p_t {r['p_t']:.2g}, p_flip {r['p_flip']:.3f} ({r['seeds']} seeds)")
+    rain = next((q for q in summary.get("segregation", ()) if q["base"] == base and q["source"] == "rain"), None)
+    if rain is not None:  # the paper feeds the centre; rain beside it, not part of the test
+        ev += f"; under rain: contrast {rain['contrast']:.3f} ± {rain['contrast_std']:.3f}"
+    ev += f"; species-1 fraction over all covered sites {r['all_covered']:.3f}" if "all_covered" in r else ""
     if r["seeds"] < 2:
         return None, ev + "; fewer than two seeds covered both regions"
     return bool(r["contrast"] > 0 and r["p_t"] < SIGNIFICANCE), ev
