@@ -40,7 +40,8 @@ def fem_errors(sol, base, reference=None) -> dict:
 
 
 # The exact ridges of one base per (norm, step, angle): the methods of a convergence level share
-# its h, and the exact network does not depend on the FEM solution (kept as long as the base).
+# its h, the l1 network does not depend on h, and none depends on the FEM solution (kept as
+# long as the base).
 _EXACT: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
@@ -48,7 +49,8 @@ def _exact_ridges(base, norm, step, angle):
     from continuum.exact_ridges import exact_ridges
 
     memo = _EXACT.setdefault(base, {})
-    key = (norm, float(step), float(angle))
+    # max_step samples curved (l2) ridges only: l1 ridges are straight, one network for every h.
+    key = (norm, float(step) if norm == "l2" else None, float(angle))
     if key not in memo:
         memo[key] = exact_ridges(base, norm, max_step=step, min_angle=np.radians(angle))
     return memo[key]
