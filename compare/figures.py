@@ -39,7 +39,10 @@ def _finish(plt, fig, path, title=""):
     """Title (if any), tight layout, save at 150 dpi, close: every figure ends the same way."""
     if title:
         fig.suptitle(title, fontsize=9)
-    fig.tight_layout(rect=(0, 0.07 if fig.legends else 0, 1, 1))  # room for a figure legend below
+    bottom = 0.07 if fig.legends else 0  # room for a figure legend below
+    # the suptitle gets its own band (tight_layout would let two-line panel titles run into it)
+    top = 1 - 0.4 / fig.get_figheight() if title else 1
+    fig.tight_layout(rect=(0, bottom, 1, top))
     fig.savefig(path, dpi=150)
     plt.close(fig)
 
