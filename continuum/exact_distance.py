@@ -18,7 +18,7 @@ from meshes.base import Base
 from meshes.coerce import as_base
 from meshes.errors import InputError
 
-__all__ = ["NORMS", "SegmentIndex", "exact_distance", "nearest_segment"]
+__all__ = ["NORMS", "SegmentIndex", "exact_distance", "nearest_segment", "segment_index"]
 
 #: Norms understood by :func:`exact_distance`: Euclidean, taxicab (4-neighbour lattice),
 #: and maximum (8-neighbour lattice with unit diagonal steps).
@@ -154,7 +154,7 @@ def _as_points(points) -> tuple[np.ndarray, tuple[int, ...]]:
     return np.ascontiguousarray(p.reshape(-1, 2)), p.shape[:-1]
 
 
-def _index(base: Base) -> SegmentIndex:
+def segment_index(base: Base) -> SegmentIndex:
     base = as_base(base)
     idx = _INDEX_CACHE.get(base)
     if idx is None:
@@ -172,7 +172,7 @@ def nearest_segment(base: Base, points, norm: str = "l2") -> tuple[np.ndarray, n
     segment : ndarray of int64, same shape
         The lowest index among the segments at the minimum distance.
     """
-    return _index(base).query(points, norm)
+    return segment_index(base).query(points, norm)
 
 
 def exact_distance(base: Base, points, norm: str = "l2") -> np.ndarray:
@@ -211,4 +211,4 @@ def exact_distance(base: Base, points, norm: str = "l2") -> np.ndarray:
     >>> float(exact_distance(sq, [0.25, 0.5]))
     0.25
     """
-    return _index(base).query(points, norm)[0]
+    return segment_index(base).query(points, norm)[0]

@@ -33,8 +33,8 @@ import numpy as np
 import shapely
 
 from continuum import _kernels
-from continuum.exact_distance import _index, exact_distance
-from continuum.exact_ridges import Feature, Ridge, _turning_angle
+from continuum.exact_distance import exact_distance, segment_index
+from continuum.ridge_types import Feature, Ridge, turning_angle
 from meshes.base import Base
 from meshes.errors import InputError
 
@@ -74,10 +74,10 @@ def _end_vertex(base: Base) -> np.ndarray:
 
 
 def _pieces(base, pts):
-    d, arg = _index(base).query(pts, "l1")
+    d, arg = segment_index(base).query(pts, "l1")
     g = np.empty((len(pts), 2))
     kind = np.empty(len(pts), dtype=np.int64)
-    _kernels.l1_piece(pts, _index(base).segs, arg, g, kind)
+    _kernels.l1_piece(pts, segment_index(base).segs, arg, g, kind)
     c = d - np.einsum("ij,ij->i", g, pts)
     feat = np.where(kind == 2, _end_vertex(base)[arg], arg)
     return d, g, c, kind, feat, arg
@@ -288,9 +288,9 @@ def ridges_l1(base: Base, grid: int | None = None) -> list[Ridge]:
     keep = np.sort(np.array(keep))
 
     dist = exact_distance(base, np.stack([ends[0][keep], ends[1][keep]], axis=1), "l1")  # one batched call
-    ang = _turning_angle(g[I[keep]], g[J[keep]])
+    ang = turning_angle(g[I[keep]], g[J[keep]])
     verts = np.concatenate(base.rings)
-    segs = _index(base).segs
+    segs = segment_index(base).segs
 
     def fdist(i, x):
         if kind[i]:

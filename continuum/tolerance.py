@@ -179,7 +179,7 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
     """
     import meshes
     from continuum.p1 import P1Mesh
-    from continuum.solve import FemSolution
+    from continuum.solution import FemSolution
 
     check_norm(norm)
     tol, k = float(tol), float(k)

@@ -37,7 +37,7 @@ from continuum.exact_distance import exact_distance
 from continuum.valleys import valleys
 from meshes.base import Base
 from meshes.coerce import as_base
-from meshes.errors import GeometryError, InputError
+from meshes.errors import GeometryError
 
 __all__ = ["END_TOL", "SNAP", "ValleyLine", "axis_crests", "l1_valleys"]
 

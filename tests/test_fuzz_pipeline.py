@@ -278,7 +278,7 @@ test_distance_matches_brute_force, test_distance_matches_brute_force_long = _twi
 #: sampled on the exact parabola and rounded to float64 (a few ulps of coordinates of size 1):
 #: the largest gap between the two nearest features measured on these generators is 5.3e-16
 #: (147 cases, median 2.4e-16); 1e-14 is 20 ulps. (Float-only bases, rounded to the 2**-28 grid of
-#: exact_ridges.FLOAT_GRID, would need 2e-9: none is generated here.)
+#: ridges_l2.FLOAT_GRID, would need 2e-9: none is generated here.)
 RIDGE_TOL = 1e-14
 
 
