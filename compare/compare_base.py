@@ -108,8 +108,8 @@ def compare_base(lat, z_c: int, *, seed: int = 0, out_dir=None, progress: bool =
                 "(`lattice.full_pile`); outflow from rain at steady state "
                 f"(rain reached the full pile: {out['rain_reached_full_pile']}).", "",
                 metrics_markdown(out), "",
-                f"Ridge counts: lattice {out['lattice_junctions']} junctions / {out['lattice_end_points']} end points; "
-                f"exact l1 {out['continuum_junctions']} / {out['continuum_end_points']}.", "",
+                f"Ridge counts: lattice {out['lattice_junctions']} junctions / {out['lattice_endpoints']} end points; "
+                f"exact l1 {out['continuum_junctions']} / {out['continuum_endpoints']}.", "",
                 "![ridges](ridges.png)", "", "![heights](heights.png)", "", "![outflow](outflow.png)", ""]
         (d / "report.md").write_text("\n".join(text))
     return out

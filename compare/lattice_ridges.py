@@ -155,7 +155,7 @@ def skeleton_counts(ridge: np.ndarray, spur: int = 2) -> dict:
     Returns
     -------
     dict
-        ``junctions``, ``end_points``, ``skeleton_sites``.
+        ``junctions``, ``endpoints``, ``skeleton_sites``.
     """
     sk = skeleton(ridge)
     for _ in range(spur):
@@ -170,7 +170,7 @@ def skeleton_counts(ridge: np.ndarray, spur: int = 2) -> dict:
     deg = _degree(sk)
     ends = int((sk & (deg == 1)).sum())
     _, junctions = ndimage.label(sk & (deg >= 3), structure=_EIGHT)
-    return {"junctions": int(junctions), "end_points": ends, "skeleton_sites": int(sk.sum())}
+    return {"junctions": int(junctions), "endpoints": ends, "skeleton_sites": int(sk.sum())}
 
 
 def _degree(sk: np.ndarray) -> np.ndarray:

@@ -59,7 +59,7 @@ def report_markdown(s: dict, cfg) -> str:
           "automaton's limit) and the exact l2 medial axis (blue dotted, isotropic sand). The disk shows the "
           "lattice anisotropy: its l1 pile is a pyramid (ridges on the diagonals), its l2 pile a cone (no ridge).", "",
           table(s["fig1"], ["base", "L", "ridge_hausdorff", "ridge_mean_distance", "ridge_precision", "ridge_recall",
-                            "lattice_junctions", "continuum_junctions", "lattice_end_points", "continuum_end_points",
+                            "lattice_junctions", "continuum_junctions", "lattice_endpoints", "continuum_endpoints",
                             "l2_ridge_hausdorff", "l2_ridge_precision", "l2_ridge_recall"]),
           "## Ridge networks as L grows", "",
           f"Tolerances (`compare.claims`, asserted in tests/test_compare_ridges.py): on lattice-aligned bases "
@@ -70,7 +70,7 @@ def report_markdown(s: dict, cfg) -> str:
           "like 1/L (column hausdorff_base_units).", "",
           table(s["ridge_convergence"], ["base", "L", "ridge_hausdorff", "hausdorff_base_units", "ridge_mean_distance",
                                          "ridge_precision", "ridge_recall", "lattice_junctions", "continuum_junctions",
-                                         "lattice_end_points", "continuum_end_points"]),
+                                         "lattice_endpoints", "continuum_endpoints"]),
           "Against the FEM ridges (scikit-fem `hopf-lax`, l1, gradient turn > 30 degrees; "
           "`compare.ridges.fem_ridge_comparison`) on the lattice's own cells cut by both diagonals "
           "(`meshes.grid_mesh(base, L)`, column fem_mesh = grid) where the base is integer and axis-parallel "
@@ -80,15 +80,15 @@ def report_markdown(s: dict, cfg) -> str:
           "reflex corner's wedge and a side) cross the cells. minkowski:2 has such crests at many corners and the "
           "FEM misses short pieces of them: not asserted.", "",
           table(s["ridge_convergence"], ["base", "L", "fem_mesh", "fem_ridge_hausdorff", "fem_ridge_mean_distance",
-                                         "fem_ridge_precision", "fem_ridge_recall", "fem_junctions", "fem_end_points",
+                                         "fem_ridge_precision", "fem_ridge_recall", "fem_junctions", "fem_endpoints",
                                          "fem_nodes", "fem_seconds"]),
           "## Figure 5: the ridge network at z_c = 2", "", *_figs(s, "fig5"),
           "Rain to the steady state (rain_grains grains; rain_is_full_pile: the steady pile equals the maximal "
           "pile) and a centre source of centre_grains grains. The active perimeter fraction is the fraction of "
           "perimeter sinks that received grains (rain: during the extra grains at steady state).", "",
           table(f5, ["base", "L", "rain_grains", "rain_is_full_pile", "ridge_hausdorff", "ridge_precision",
-                     "ridge_recall", "lattice_junctions", "continuum_junctions", "lattice_end_points",
-                     "continuum_end_points", "centre_grains", "centre_active_perimeter_fraction",
+                     "ridge_recall", "lattice_junctions", "continuum_junctions", "lattice_endpoints",
+                     "continuum_endpoints", "centre_grains", "centre_active_perimeter_fraction",
                      "centre_footprint_fraction", "rain_active_perimeter_fraction"]),
           "## Figure 2: the pile in 3-D", "", *_figs(s, "pile3d"),
           f"Hillshaded surface (matplotlib LightSource, light from the west, `compare.pile3d`) drawn from a "

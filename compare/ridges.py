@@ -166,7 +166,7 @@ def polyline_counts(ridges, tol: float) -> dict:
         pts.append(p)
         owner.append(np.full(len(p), k))
     if not pts:
-        return {"junctions": 0, "end_points": 0}
+        return {"junctions": 0, "endpoints": 0}
     allp = np.concatenate(pts)
     # Snap every vertex to a node: vertices closer than tol merge (union-find via the tree pairs).
     tree = cKDTree(allp)
@@ -191,7 +191,7 @@ def polyline_counts(ridges, tol: float) -> dict:
                 g.add_edge(int(u), int(v))
         start += len(p)
     deg = np.array([d for _, d in g.degree()])
-    return {"junctions": int((deg >= 3).sum()), "end_points": int((deg == 1).sum())}
+    return {"junctions": int((deg >= 3).sum()), "endpoints": int((deg == 1).sum())}
 
 
 def ridge_comparison(lat, z_c: int, height=None, *, tau: float = 1.0,
@@ -214,8 +214,8 @@ def ridge_comparison(lat, z_c: int, height=None, *, tau: float = 1.0,
     dict
         ``ridge_hausdorff``, ``ridge_mean_distance`` (lattice spacings), ``ridge_precision``,
         ``ridge_recall``, ``ridge_tau``, junction and end-point counts of both networks
-        (``lattice_junctions``, ``lattice_end_points``, ``continuum_junctions``,
-        ``continuum_end_points``), the same with prefix ``l2_``; and ``ridge_mask``,
+        (``lattice_junctions``, ``lattice_endpoints``, ``continuum_junctions``,
+        ``continuum_endpoints``), the same with prefix ``l2_``; and ``ridge_mask``,
         ``ridges_l1``, ``ridges_l2`` (the strong parts), ``ridges_l1_all``, ``ridges_l2_all``
         (turning by at least ``weak_angle``) for figures.
     """
@@ -230,7 +230,7 @@ def ridge_comparison(lat, z_c: int, height=None, *, tau: float = 1.0,
     sites = lat.centres[rmask]
     out = {"ridge_tau": float(tau), "ridge_sites": int(rmask.sum())}
     sk = skeleton_counts(rmask)
-    out["lattice_junctions"], out["lattice_end_points"] = sk["junctions"], sk["end_points"]
+    out["lattice_junctions"], out["lattice_endpoints"] = sk["junctions"], sk["endpoints"]
     for prefix, norm in (("", "l1"), ("l2_", "l2")):
         if norm not in norms:
             continue
@@ -245,7 +245,7 @@ def ridge_comparison(lat, z_c: int, height=None, *, tau: float = 1.0,
         out[f"{prefix}ridge_precision"] = m["precision"]
         out[f"{prefix}ridge_recall"] = m["recall"]
         c = polyline_counts(strong, 0.25 / size)
-        out[f"{prefix}continuum_junctions"], out[f"{prefix}continuum_end_points"] = c["junctions"], c["end_points"]
+        out[f"{prefix}continuum_junctions"], out[f"{prefix}continuum_endpoints"] = c["junctions"], c["endpoints"]
         out[f"ridges_{norm}"] = strong
         out[f"ridges_{norm}_all"] = weak
     out["ridge_mask"] = rmask
@@ -293,7 +293,7 @@ def fem_ridge_comparison(lat, ridge_mask, *, norm: str = "l1", method: str = "ho
     dict
         ``fem_ridge_hausdorff``, ``fem_ridge_mean_distance``, ``fem_ridge_precision``,
         ``fem_ridge_recall`` (lattice spacings / fractions), ``fem_nodes``, ``fem_seconds``,
-        ``fem_junctions``, ``fem_end_points``, ``fem_mesh`` (``"grid"`` or ``"gmsh"``), and
+        ``fem_junctions``, ``fem_endpoints``, ``fem_mesh`` (``"grid"`` or ``"gmsh"``), and
         ``fem_ridges`` (polylines).
     """
     import meshes
@@ -314,5 +314,5 @@ def fem_ridge_comparison(lat, ridge_mask, *, norm: str = "l1", method: str = "ho
     return {"fem_ridge_hausdorff": m["hausdorff"], "fem_ridge_mean_distance": m["mean_distance"],
             "fem_ridge_precision": m["precision"], "fem_ridge_recall": m["recall"], "fem_nodes": int(mesh.p.shape[1]),
             "fem_seconds": float(sol.seconds), "fem_junctions": int(len(fr.junctions)),
-            "fem_end_points": int(len(fr.endpoints)), "fem_norm": norm, "fem_method": method, "fem_mesh": kind,
+            "fem_endpoints": int(len(fr.endpoints)), "fem_norm": norm, "fem_method": method, "fem_mesh": kind,
             "fem_ridges": polys}

@@ -32,7 +32,7 @@ def test_square_full_pile_ridges_are_the_diagonals(L):
     i, j = np.indices((L, L))
     assert_array_equal(r, (i == j) | (i + j == L - 1))
     counts = skeleton_counts(r)
-    assert counts["end_points"] == 4 and counts["junctions"] == 1
+    assert counts["endpoints"] == 4 and counts["junctions"] == 1
 
 
 @pytest.mark.parametrize("L", [10, 32])
@@ -73,12 +73,12 @@ def test_sample_polylines_weights_sum_to_length():
 def test_polyline_counts_of_a_cross_and_skeleton_of_a_thick_line():
     cross = [np.array([[0, 0], [0.5, 0.5]]), np.array([[0.5, 0.5], [1, 1]]),
              np.array([[0, 1], [0.5, 0.5]]), np.array([[1, 0], [0.5, 0.5]])]
-    assert polyline_counts(cross, 1e-9) == {"junctions": 1, "end_points": 4}
+    assert polyline_counts(cross, 1e-9) == {"junctions": 1, "endpoints": 4}
     thick = np.zeros((12, 12), bool)
     thick[2:10, 5:7] = True  # two sites wide: the ridge of an even-width strip
     sk = skeleton(thick)
     assert sk.sum() >= 6 and (sk & ~thick).sum() == 0
-    assert skeleton_counts(thick) == {"junctions": 0, "end_points": 2, "skeleton_sites": int(sk.sum())}
+    assert skeleton_counts(thick) == {"junctions": 0, "endpoints": 2, "skeleton_sites": int(sk.sum())}
 
 
 # Lattice-aligned bases: the pile is z_c L d_1 of the grown polygon at the centres (exact, see
@@ -107,7 +107,7 @@ def test_ridges_agree_on_axis_aligned_bases(spec, L):
     r = ridge_comparison(Lattice(base, L), 2, norms=("l1",), continuum_ridges=ref)
     assert r["ridge_hausdorff"] <= HALF_DIAGONAL
     assert r["ridge_precision"] == 1.0 and r["ridge_recall"] == 1.0  # tau = 1 > sqrt2/2
-    assert (r["lattice_junctions"], r["lattice_end_points"]) == (r["continuum_junctions"], r["continuum_end_points"])
+    assert (r["lattice_junctions"], r["lattice_endpoints"]) == (r["continuum_junctions"], r["continuum_endpoints"])
 
 
 @pytest.mark.parametrize("L", [52, 104])
@@ -142,4 +142,4 @@ def test_lattice_ridges_against_fem_ridges(L):
     # within one element of it: sqrt(2)/2 + 1 spacings, plus 1/16 for sampling.
     assert f["fem_ridge_hausdorff"] <= np.sqrt(2) / 2 + 1 + 1 / 16
     assert f["fem_ridge_precision"] == 1.0 and f["fem_ridge_recall"] >= 0.95
-    assert (f["fem_junctions"], f["fem_end_points"]) == (3, 5)
+    assert (f["fem_junctions"], f["fem_endpoints"]) == (3, 5)
