@@ -108,15 +108,16 @@ def raster_rows_float(ax, ay, bx, by, L, out, edge):
 
 
 @njit
-def chamfer(sink, a, b, out):
+def chamfer(sink, a, b, big, out):
     """Two-pass chamfer distance to the nearest sink, orthogonal step ``a``, diagonal ``b``.
 
     ``sink`` is a padded (n, m) uint8 grid whose border ring is all sinks. With ``a <= b <= 2a``
     the two raster passes give the exact weighted 8-neighbour path length (a path to the nearest
     sink can always be chosen monotone within one octant); ``b = 2a`` is the 4-neighbour metric.
+    Sums are int64, so ``out`` may be int32 with ``big`` its largest value: a site whose
+    distance is ``big`` or more gets ``big``.
     """
     n, m = sink.shape
-    big = np.int64(1) << 50
     for i in range(n):
         for j in range(m):
             out[i, j] = 0 if sink[i, j] else big
