@@ -116,14 +116,31 @@ SIMPLE = st.one_of(star(), rectilinear(), holed(), sliver())
 
 @st.composite
 def weakly_simple(draw):
-    """A ring touching itself at one vertex: two star lobes sharing a point (a pinch)."""
-    (a, _), (b, _) = draw(star(5, 20)), draw(star(5, 20))
-    a = a - a[np.argmax(a[:, 0])]  # rightmost vertex of lobe a at the origin ...
-    b = b - b[np.argmin(b[:, 0])]  # ... and leftmost vertex of lobe b there too
-    ia, ib = int(np.argmax(a[:, 0] == 0)), int(np.argmax(b[:, 0] == 0))
-    assume((a[:, 0] == 0).sum() == 1 and (b[:, 0] == 0).sum() == 1)
-    ring = np.vstack([np.roll(a, -ia), np.roll(b, -ib)])  # ... a, 0, b ..., back to 0 = a[0]
-    return ring, []
+    """A square of side n whose boundary touches itself at points: 1-3 diamond pockets hang by a
+    vertex from the bottom edge (one ring passing each pinch twice), and optionally a diamond hole
+    given as its own ring hangs by a vertex from the top edge (a hole touching the shell).
+
+    Returns ``(rings, pockets)``: the rings as make_base takes them, and each pocket's
+    ``(pinch, half-width)`` in integer coordinates."""
+    n = draw(st.integers(8, 40))
+    k = draw(st.integers(1, 3))
+    ws = draw(st.lists(st.integers(1, 3), min_size=k, max_size=k))
+    assume(sum(2 * w + 1 for w in ws) < n - 1 and 2 * max(ws) < n - 2)
+    ring, x, pockets = [(0, 0)], 1, []
+    for w in ws:  # left to right along the bottom edge, each pocket clockwise, apart from the next
+        c = x + w
+        ring += [(c, 0), (c - w, w), (c, 2 * w), (c + w, w), (c, 0)]
+        pockets.append(((c, 0), w))
+        x = c + w + 1
+    ring += [(n, 0), (n, n), (0, n)]
+    holes = []
+    if draw(st.booleans()):
+        w = draw(st.integers(1, max(1, n // 4)))
+        c = draw(st.integers(w + 1, n - w - 1))
+        assume(n - 2 * w > 2 * max(ws) + 1)  # clear of the bottom pockets
+        holes.append(np.array([(c, n), (c + w, n - w), (c, n - 2 * w), (c - w, n - w)]))
+        pockets.append(((c, n), w))
+    return (np.array(ring), holes), pockets
 
 
 @st.composite
@@ -182,7 +199,7 @@ def explain(g):
 
 
 test_validation_agrees_with_geos, test_validation_agrees_with_geos_long = _twice(
-    _validation_agrees_with_geos, 40, 2000, st.one_of(SIMPLE, weakly_simple(), near_degenerate()))
+    _validation_agrees_with_geos, 40, 2000, st.one_of(SIMPLE, weakly_simple().map(lambda c: c[0]), near_degenerate()))
 
 
 def _raster_is_exact(rings, L):
@@ -311,11 +328,10 @@ def _ridges_are_equidistant(rings):
             assert len(feats) >= 2, (p.tolist(), dmin, feats)
 
 
-# Slivers and near-degenerate bases are left out: exact_ridges samples parabolic Voronoi edges
-# before clipping them to the base and runs out of memory there (issue 10, item 4).
-# TODO(geom): add sliver() and near_degenerate() once the clipped sampler is on main.
+# Slivers (aspect 1e-6..3e-5) are in: the Voronoi edges are clipped to the base before any
+# parabola is sampled, so they no longer ask for gigabytes (issue 10, item 4).
 test_l2_ridge_points_are_equidistant_to_two_features, test_l2_ridge_points_are_equidistant_to_two_features_long = \
-    _twice(_ridges_are_equidistant, 10, 300, st.one_of(star(), rectilinear(), holed()))
+    _twice(_ridges_are_equidistant, 10, 300, st.one_of(star(), rectilinear(), holed(), sliver()))
 
 
 def _mesh_tiles_the_polygon(rings, h):
@@ -375,29 +391,22 @@ def _only_project_errors(rings):
 
 
 test_no_exception_but_the_projects_own, test_no_exception_but_the_projects_own_long = _twice(
-    _only_project_errors, 15, 500, st.one_of(near_degenerate(), sliver(), weakly_simple()))
+    _only_project_errors, 15, 500, st.one_of(near_degenerate(), sliver(), weakly_simple().map(lambda c: c[0])))
 
 
-def _weakly_simple_base(rings):
-    shell, _ = rings
-    base = meshes.make_base(shell)
-    assert base.to_shapely().is_valid
-    assert math.isclose(base.area * max(np.ptp(shell, axis=0)) ** 2, abs(shapely.Polygon(shell).area), rel_tol=1e-12)
-    mask = lattice.rasterise(base, 16, check=False)
-    np.testing.assert_array_equal(mask, naive_rasterise(base, 16))
+def _weakly_simple_base(case):
+    (shell, holes), pockets = case
+    base = meshes.make_base(shell, holes)
+    assert base.to_shapely().is_valid, explain(base.to_shapely())
+    n = int(shell.max())
+    # the pockets are holes of the normal form: the area is the square less the diamonds
+    assert math.isclose(base.area * n**2, n**2 - sum(2 * w * w for _, w in pockets), rel_tol=1e-14)  # round-off
+    assert len(base.holes) == len(pockets)
+    assert sorted(map(tuple, (base.integer.pinches * n // base.integer.denominator).tolist())) == sorted(
+        p for p, _ in pockets)
+    mask = lattice.rasterise(base, 2 * n, check=False)  # 2n: no centre on a pinch (the grid is n)
+    np.testing.assert_array_equal(mask, naive_rasterise(base, 2 * n))
 
 
-def _pinches_supported() -> bool:
-    """Whether make_base accepts a ring touching itself at one vertex (two triangles, one point)."""
-    try:
-        meshes.make_base(np.array([[0, 0], [2, 1], [2, -1], [0, 0], [-2, 1], [-2, -1]]))
-    except meshes.GeometryError:
-        return False
-    return True
-
-
-# Weakly simple polygons are accepted only once geom's pinched-base support is on main: until then
-# make_base refuses them and these properties are skipped. TODO(geom): they run once pinches are in.
-_pinch = pytest.mark.skipif(not _pinches_supported(), reason="pinched bases: geom's branch (issue 10, item 4)")
-test_weakly_simple_polygons_are_pinched_bases, test_weakly_simple_polygons_are_pinched_bases_long = (
-    _pinch(t) for t in _twice(_weakly_simple_base, 10, 300, weakly_simple()))
+test_weakly_simple_polygons_are_pinched_bases, test_weakly_simple_polygons_are_pinched_bases_long = _twice(
+    _weakly_simple_base, 10, 300, weakly_simple())

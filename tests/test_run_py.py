@@ -29,6 +29,7 @@ def test_bench_runs_the_benchmark_with_the_projects_python_in_the_callers_folder
 
 def test_bench_refuses_an_unknown_name_before_any_set_up(monkeypatch):
     r = subprocess.run([sys.executable, str(ROOT / "run.py"), "bench", "nope"], capture_output=True, text=True)
-    assert r.returncode == 2 and "expected one of continuum, exact, lattice, mesh, sweep_load" in r.stderr
+    names = ", ".join(sorted(f.stem.removeprefix("bench_") for f in (ROOT / "benchmarks").glob("bench_*.py")))
+    assert r.returncode == 2 and f"expected one of {names}" in r.stderr, r.stderr
     mod, calls = _run_py(monkeypatch)
     assert mod.main(["bench"]) == 2 and calls == []
