@@ -122,3 +122,13 @@ def test_workers_beyond_the_cores_are_capped_with_a_note(tmp_path, monkeypatch, 
     assert err[0] == f"sandpile sweep: note: --workers 64 capped to {cli_sweep.cores()}, the cores of this machine"
     assert err[1].startswith("sandpile sweep: error: the local dask cluster") and len(err) == 2
     assert seen["workers"] == cli_sweep.cores()
+
+
+def test_a_local_cluster_leaves_no_scratch_folder(tmp_path, monkeypatch):
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    with runner.connect(workers=1) as client:
+        assert client.submit(sum, [1, 2]).result() == 3
+        assert [p.name[:13] for p in tmp_path.iterdir()] == ["sandpile-dask"]
+    assert list(tmp_path.iterdir()) == []  # dask's own default, dask-scratch-space, would stay

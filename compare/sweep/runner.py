@@ -21,6 +21,7 @@ import logging
 import os
 import shutil
 import sys
+import tempfile
 import time
 import uuid
 from dataclasses import dataclass
@@ -83,7 +84,7 @@ def connect(scheduler: str | None = None, workers: int = 1):
     from distributed import Client, LocalCluster
 
     for name in ("distributed", "tornado", "asyncio"):
-        logging.getLogger(name).setLevel(logging.ERROR)
+        logging.getLogger(name).setLevel(logging.CRITICAL)  # failures surface as exceptions: one line
     if scheduler:
         try:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT)
@@ -99,13 +100,17 @@ def connect(scheduler: str | None = None, workers: int = 1):
     # worker-saturation 1: a worker holds only the task it runs, so a task that kills its
     # worker takes no queued bystander down with it (tasks are long; prefetching buys nothing).
     # No dashboard; the scheduler's remaining HTTP routes (health) on a free port of 127.0.0.1.
+    # The workers' scratch space in a folder of our own, deleted with the cluster (dask's default,
+    # $TMPDIR/dask-scratch-space, outlives every sweep).
+    scratch = tempfile.mkdtemp(prefix="sandpile-dask-")
     try:
-        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0, "temporary-directory": scratch}):
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=logging.ERROR,
+                                   dashboard_address=None, silence_logs=logging.CRITICAL, local_directory=scratch,
                                    scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"})
         client = Client(cluster)
     except Exception as exc:  # a cluster that cannot start is a failed sweep, not a traceback
+        shutil.rmtree(scratch, ignore_errors=True)
         raise ClusterError(f"the local dask cluster of {workers} workers did not start: "
                            f"{type(exc).__name__}: {' '.join(str(exc).split())}") from None
     try:
@@ -113,6 +118,7 @@ def connect(scheduler: str | None = None, workers: int = 1):
     finally:
         client.close()
         cluster.close()
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 class _Progress:
