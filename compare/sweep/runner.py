@@ -126,6 +126,7 @@ class _Progress:
         self.name, self.total, self.enabled = name, total, enabled
         self.done = self.failed = 0
         self.last = 0.0
+        self.t0 = time.monotonic()
 
     def step(self, ok: bool):
         self.done += 1
@@ -133,7 +134,10 @@ class _Progress:
         now = time.monotonic()
         if self.enabled and (now - self.last > 1.0 or self.done == self.total):
             self.last = now
-            print(f"sweep {self.name}: {self.done}/{self.total} tasks run, {self.failed} failed",
+            # the mean task time so far times the tasks left (tasks of one plan are alike)
+            left = self.total - self.done
+            eta = f", ETA {(now - self.t0) / self.done * left:.0f} s" if left else ""
+            print(f"sweep {self.name}: {self.done}/{self.total} tasks run, {self.failed} failed{eta}",
                   file=sys.stderr, flush=True)
 
 
