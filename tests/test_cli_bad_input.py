@@ -286,3 +286,31 @@ def test_a_disk_error_at_the_end_is_one_line_exit_1(workdir, capsys, monkeypatch
     monkeypatch.setattr(outputs, "write_json", full)
     _one_line(capsys, main("lattice full square --size 8 --zc 2 --out o".split()), 1, ["No space left", "fields.npz"])
     assert not (workdir / "o").exists()
+
+
+def test_max_seconds_stops_a_comparison_with_one_line_and_nothing_written(workdir, capsys):
+    rc = main("compare square --size 32 --zc 2 --max-seconds 0.3 --out o".split())
+    out, err = capsys.readouterr()
+    last = err.strip().splitlines()[-1]
+    assert rc == 1 and last == "sandpile compare: error: stopped by --max-seconds 0.3 before the end; nothing was written"
+    assert not (workdir / "o").exists() and not list(workdir.glob(".o.*"))
+
+
+@pytest.mark.parametrize("spec, h, steps", [("lshape", 0.2, 6), ("square", 0.1, 3), ("vicsek:2", 0.1, 3), ("koch:2", 0.1, 3),
+                                            ("vicsek:2", 0.05, 2)])
+def test_the_adapt_estimate_bounds_the_elements_it_allows(spec, h, steps):
+    """The up-front estimate of --adapt is an upper bound of what refinement really builds."""
+    import numpy as np
+
+    import meshes
+    from compare.cli.continuum_solve import ADAPT_GROWTH, FIRST_MESH_FACTOR
+    from continuum.adapt import adapt
+    from continuum.solve import solve
+
+    base = meshes.parse_base(spec)
+    est = FIRST_MESH_FACTOR * (2.0 * base.area / (np.sqrt(3) / 2 * h * h) + 2 * base.n_vertices)
+    sols = adapt(solve(meshes.mesh(base, h), "l2", 1.0, "hopf-lax"), steps=steps)
+    assert sols[0].mesh.t.shape[1] <= est
+    for i, s in enumerate(sols[1:]):
+        est *= ADAPT_GROWTH[min(i, len(ADAPT_GROWTH) - 1)]
+        assert s.mesh.t.shape[1] <= est, (spec, i + 1, s.mesh.t.shape[1], est)

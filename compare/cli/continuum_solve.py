@@ -36,10 +36,12 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-#: Element growth per adaptive step, bounds measured on lshape, square (h = 0.1) and vicsek:2
-#: (h = 0.05) over 7 steps: at most 3.9x on the first step, 3.0x on the next two, 2.4x after
-#: (the refined set is the ridge network, a curve: the count about doubles per step in the end).
-ADAPT_GROWTH = (4.0, 3.0, 3.0, 2.5)
+#: Element growth per adaptive step: at most 4 (every element red-refined: a coarse mesh is all
+#: marked), then the ridge network, a curve, is what refines and the count about doubles. Largest
+#: ratios measured over 6 steps on square, lshape, vicsek:2-3, minkowski:2, disk:64, koch:2 at
+#: h = 0.05-0.3: 4.0, 4.0, 3.59, 2.91, 2.70, 2.37 (then falling towards 2).
+ADAPT_GROWTH = (4.0, 4.0, 4.0, 3.0, 3.0, 2.5)
+FIRST_MESH_FACTOR = 1.3
 
 
 def _check_adapt(base, h: float, steps: int) -> None:
@@ -52,7 +54,9 @@ def _check_adapt(base, h: float, steps: int) -> None:
     import inspect
 
     limit = inspect.signature(adapt).parameters["max_elements"].default
-    est = 2.0 * base.area / (np.sqrt(3) / 2 * h * h) + 2 * base.n_vertices  # the mesher's own estimate
+    # The mesher's own estimate, times the most it fell short by: measured 1.27 (vicsek:2, h = 0.1;
+    # square, lshape, vicsek:2-3, minkowski:2, disk:64, koch:2 at h = 0.1, 0.05, 0.02).
+    est = FIRST_MESH_FACTOR * (2.0 * base.area / (np.sqrt(3) / 2 * h * h) + 2 * base.n_vertices)
     n0 = est
     for i in range(steps):
         est *= ADAPT_GROWTH[min(i, len(ADAPT_GROWTH) - 1)]
