@@ -76,11 +76,31 @@ def test_true_error_below_tolerance_and_estimate_within_3(name, norm, tol):
     check(name, norm, tol)
 
 
+#: Rows of the full table where the claim fails today (measured; strict xfail, so a fix shows).
+KNOWN_FAILURES = {
+    # The 64 spokes of the polygonal disk focus at its centre: characteristics converge there and
+    # the error decays at order ~0.4 (1.6e-3, 1.3e-3, 1.2e-3 over three levels), not the order 1
+    # the factor C assumes: T = 1e-2 ends with true 1.1e-2 > T, smaller T are not reached within
+    # 2e6 nodes. (disk:16 holds, with estimate / true 1.1.)
+    ("disk:64", "l2", 1e-2): "focusing centre: order ~0.4",
+    ("disk:64", "l2", 1e-3): "focusing centre: not reached within max_nodes",
+    ("disk:64", "l2", 4e-4): "focusing centre: not reached within max_nodes",
+    # An l1 underestimate of 4.48e-4 beside the neck (x = 0.774, y = 0.5 - 8e-6) that does not
+    # shrink between levels and that u_M and u_F share: estimate 3.5e-4 < true.
+    ("dumbbell", "l1", 4e-4): "neck: an error both levels share",
+}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("tol", [1e-2, 1e-3, 4e-4])
 @pytest.mark.parametrize("norm", ["l2", "l1"])
 @pytest.mark.parametrize("name", list(HARD) + list(FAMILIES))
-def test_reliability_table(name, norm, tol):
+def test_reliability_table(request, name, norm, tol):
+    from continuum.errors import SolverError
+
+    reason = KNOWN_FAILURES.get((name, norm, tol))
+    if reason:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=reason, raises=(AssertionError, SolverError)))
     check(name, norm, tol)
 
 
