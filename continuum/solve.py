@@ -39,7 +39,8 @@ class FemSolution:
     norm, method : str
     k : float
     seconds : float
-        Wall time of the solve (mesh preparation included, meshing not).
+        Wall time of the solve (mesh preparation included, meshing not); with ``tol``, the
+        whole wall time (meshing, every level, every solve).
     info : dict
         Solver details (iterations, sweeps, status).
     geometry : P1Mesh, optional
