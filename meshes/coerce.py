@@ -12,15 +12,6 @@ from meshes.errors import InputError
 __all__ = ["as_base", "as_trimesh"]
 
 
-def _ring(coords) -> np.ndarray:
-    a = np.asarray(coords, dtype=float)[:, :2]
-    # Integer-valued coordinates keep the exact integer form (make_base keeps it for int arrays):
-    # a polygon drawn on a grid is rasterised exactly, like the built-in families.
-    if np.all(np.isfinite(a)) and np.all(a == np.round(a)) and np.abs(a).max(initial=0) < 2**52:
-        return a.astype(np.int64)
-    return a
-
-
 def as_base(obj, name: str | None = None) -> Base:
     """``obj`` as a validated, normalised Base; every public function taking a base calls this first.
 
@@ -66,12 +57,9 @@ def as_base(obj, name: str | None = None) -> Base:
             obj = obj.geoms[0]
         if not isinstance(obj, shapely.Polygon):
             raise InputError(f"a base is one polygon; got a shapely {obj.geom_type}")
-        if obj.is_empty:
-            raise InputError("a base cannot be an empty polygon")
         from meshes.validate import make_base
 
-        return make_base(_ring(obj.exterior.coords), [_ring(r.coords) for r in obj.interiors],
-                         name=name or "polygon")
+        return make_base(obj, name=name or "polygon")
     raise InputError("expected a base: a meshes.Base, a spec string such as 'vicsek:3', a file path or a "
                      f"shapely Polygon; got {type(obj).__name__}")
 

@@ -19,7 +19,7 @@ from meshes.base import Base, IntegerForm
 from meshes.errors import GeometryError, InputError
 from meshes.weakly_simple import normal_form
 
-__all__ = ["MAX_VERTICES", "check_vertex_budget", "make_base"]
+__all__ = ["MAX_VERTICES", "check_vertex_budget", "make_base", "polygon_rings"]
 
 #: Largest vertex count a base may have: beyond it Voronoi, meshing and exact distances
 #: become impractical, and a typo in a level (``minkowski:9``) must not eat the machine.
@@ -184,6 +184,22 @@ def _check_geos(rings: list[np.ndarray], where: _Where, what: str = "") -> None:
     raise GeometryError(f"not a valid polygon{what}: {reason.split('[')[0]} at {at}")
 
 
+def _coordinates(coords) -> np.ndarray:
+    a = np.asarray(coords, dtype=float)[:, :2]
+    # Integer-valued coordinates keep the exact integer form (make_base keeps it for int arrays):
+    # a polygon drawn on a grid is rasterised exactly, like the built-in families.
+    if np.all(np.isfinite(a)) and np.all(a == np.round(a)) and np.abs(a).max(initial=0) < 2**52:
+        return a.astype(np.int64)
+    return a
+
+
+def polygon_rings(polygon) -> tuple[np.ndarray, list[np.ndarray]]:
+    """``(shell, holes)`` coordinate arrays of a shapely Polygon; all-integer coordinates as int64."""
+    if polygon.is_empty:
+        raise InputError("a base cannot be an empty polygon")
+    return _coordinates(polygon.exterior.coords), [_coordinates(r.coords) for r in polygon.interiors]
+
+
 def make_base(
     shell,
     holes=(),
@@ -196,9 +212,10 @@ def make_base(
 
     Parameters
     ----------
-    shell : array_like, shape (n, 2)
+    shell : array_like, shape (n, 2), or shapely.Polygon
         The outer ring, in any orientation, open or closed (first vertex repeated).
-        An integer array keeps an exact :class:`IntegerForm`.
+        An integer array keeps an exact :class:`IntegerForm`. A shapely Polygon gives its
+        rings (holes included; integer-valued coordinates keep the integer form).
     holes : sequence of array_like
         Inner rings, any orientation; integer only if the shell is integer.
     name : str
@@ -231,6 +248,10 @@ def make_base(
         float form that is no longer valid after scaling to the unit square.
     """
     repairs: list[str] = []
+    if hasattr(shell, "exterior") and hasattr(shell, "interiors"):  # a shapely Polygon: its rings
+        if len(holes):
+            raise InputError("make_base: a shapely Polygon carries its holes; give no holes= beside it")
+        shell, holes = polygon_rings(shell)
     rings = [_as_ring(shell, "shell")] + [_as_ring(h, f"hole {i}") for i, h in enumerate(holes)]
     integer = all(np.issubdtype(r.dtype, np.integer) for r in rings)
     labels = ["shell"] + [f"hole {i}" for i in range(len(rings) - 1)]

@@ -155,3 +155,15 @@ def test_solve_takes_meshes_of_every_kind_and_a_base_with_h():
         continuum.solve(meshio.Mesh(np.zeros((2, 3)), [("line", np.array([[0, 1]]))]))
     with pytest.raises(InputError, match="expected a triangle mesh"):
         continuum.solve(np.zeros((3, 3)))
+
+
+def test_make_base_takes_a_shapely_polygon():
+    # it said "vertices are not numbers" once; now the polygon's rings are the base's, holes and
+    # integer form included
+    holed = shapely.Polygon([(0, 0), (4, 0), (4, 4), (0, 4)], [[(1, 1), (1, 2), (2, 2), (2, 1)]])
+    b = meshes.make_base(holed)
+    assert b.integer is not None and len(b.holes) == 1 and b.area == (16 - 1) / 16
+    assert_array_equal(b.shell, meshes.make_base(np.array([(0, 0), (4, 0), (4, 4), (0, 4)]), [
+        np.array([(1, 1), (1, 2), (2, 2), (2, 1)])]).shell)
+    with pytest.raises(InputError, match="carries its holes"):
+        meshes.make_base(holed, [np.array([(1, 1), (1, 2), (2, 2)])])
