@@ -40,3 +40,16 @@ def test_mesh_command_bad_input(argv, message, capsys, tmp_path, monkeypatch):
     last = capsys.readouterr().err.strip().splitlines()[-1]  # after the progress line, one error line
     assert message in last
     assert not (tmp_path / "x.msh").exists()
+
+
+def test_mesh_prints_area_and_pinch_nodes(tmp_path, capsys):
+    import meshes
+    from compare.cli import main
+
+    base = meshes.parse_base("koch-quadratic:2")
+    assert main(["mesh", "koch-quadratic:2", "--h", "0.05", "--out", str(tmp_path / "k.msh")]) == 0
+    out = capsys.readouterr().out
+    n = len(base.pinches)
+    assert n > 0 and f"pinches    {n} of {n} are one mesh node shared by both sides" in out
+    rel = float(out.split("relative difference ")[1].split(")")[0])
+    assert rel < 1e-12  # the mesh tiles the polygon (corner nodes snapped to the exact vertices)

@@ -26,6 +26,37 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+def _pinch_nodes(mesh, pinches):
+    """How many pinches are one mesh node with triangles of both wedges on it, and the smallest
+    triangle angle at those nodes (degrees).
+
+    A node's wedges are the connected components of its link (the edge opposite the node in
+    each of its triangles): one at a boundary vertex, two at a pinch shared by both sides.
+    """
+    import numpy as np
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    p, tri = mesh.p.T, mesh.t.T
+    shared, angles = 0, [180.0]
+    for x in pinches:
+        nodes = np.flatnonzero(np.hypot(*(p - x).T) < 1e-12)
+        if len(nodes) != 1:
+            continue
+        around = tri[(tri == nodes[0]).any(axis=1)]
+        link = np.array([[v for v in t if v != nodes[0]] for t in around])
+        ids, pairs = np.unique(link, return_inverse=True)
+        pairs = pairs.reshape(-1, 2)
+        g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(ids), len(ids)))
+        shared += connected_components(g, directed=False)[0] >= 2
+        a = p[around]
+        for k in range(3):
+            u, v = a[:, (k + 1) % 3] - a[:, k], a[:, (k + 2) % 3] - a[:, k]
+            cos = (u * v).sum(1) / np.hypot(*u.T) / np.hypot(*v.T)
+            angles.append(np.degrees(np.arccos(np.clip(cos, -1, 1))).min())
+    return shared, min(angles)
+
+
 def run(args) -> int:
     import meshes
 
@@ -57,5 +88,11 @@ def run(args) -> int:
     print(f"min angle  {q['min_angle']:.2f} deg")
     print(f"max angle  {q['max_angle']:.2f} deg")
     print(f"edge       {q['h_min']:.4g} .. {q['h_max']:.4g} (longest edge per triangle)")
+    print(f"area       {q['area']:.10g} (polygon {base.area:.10g}, relative difference "
+          f"{abs(q['area'] - base.area) / base.area:.1e})")
+    if len(base.pinches):
+        shared, angle = _pinch_nodes(mt, base.pinches)
+        print(f"pinches    {shared} of {len(base.pinches)} are one mesh node shared by both sides; "
+              f"min angle there {angle:.2f} deg")
     print(f"written    {out}")
     return 0
