@@ -21,7 +21,7 @@ def main(argv=None):
     p.add_argument("--zc", type=int, default=2)
     p.add_argument("--grains", type=int, default=4_000_000)
     p.add_argument("--move", default="down-side")
-    p.add_argument("--source", default="center")
+    p.add_argument("--source", default="centre")
     p.add_argument("--neighbours", type=int, default=4)
     p.add_argument("--binary", action="store_true", help="Head-Rodgers with the paper's z, mix 0.5")
     a = p.parse_args(argv)

@@ -65,7 +65,7 @@ def _stages(quick):
         return masks[L]
 
     def first_contact(L):
-        r = lattice.run(lattice.rasterise(v3, L), 2, source="center", stop="first-contact", seed=1)
+        r = lattice.run(lattice.rasterise(v3, L), 2, source="centre", stop="first-contact", seed=1)
         return {"grains": r.grains_dropped, "moves": r.moves}
 
     def ridges(spec, norm):

@@ -149,7 +149,7 @@ def _check_ridges(summary, base):
 
 
 def _check_segregation(summary, base):
-    r = next((r for r in summary.get("segregation", ()) if r["base"] == base and r["source"] == "center"), None)
+    r = next((r for r in summary.get("segregation", ()) if r["base"] == base and r["source"] == "centre"), None)
     if r is None:
         return None, "not measured"
     ev = (f"L={r['L']}, centre source: valley {r['valley']:.3f} ± {r['valley_std']:.3f}, ridge {r['ridge']:.3f} ± "

@@ -149,7 +149,7 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
         ax.set_xticks([])
         ax.set_yticks([])
         ax.set_title(title, fontsize=8)
-        cap = ax.text(0.5, -0.06, "", transform=ax.transAxes, ha="center", va="top", fontsize=8)
+        cap = ax.text(0.5, -0.06, "", transform=ax.transAxes, ha="centre", va="top", fontsize=8)
         arts.append((rec, im, act, cap))
     fig.tight_layout()
     # Each frame: update the arrays and captions, draw the canvas once, keep its pixels (about
@@ -198,7 +198,7 @@ def growth_animation(path, lat, zcs=(1, 4), *, grains_per_site: float = 8.0, fra
     every = max(1, G // int(frames))
     recs, finals = [], []
     for z in zcs:
-        res, rec = animated_run(lat.mask, z, every=every, max_frames=frames + 1, source="center",
+        res, rec = animated_run(lat.mask, z, every=every, max_frames=frames + 1, source="centre",
                                 stop=f"grains={G}", seed=seed)
         recs.append(rec)
         finals.append(res.active_perimeter_fraction)

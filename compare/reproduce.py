@@ -80,8 +80,8 @@ QUICK = Config(
     cone=(("square", 41), ("disk", 64), ("vicsek:3", 81)),
     screening=((PAPER, 106), ("vicsek:3", 81), ("minkowski:2", 81)),
     screening_zcs=(1, 2, 3, 4, 5), screening_grains=(1, 4, 16), screening_seeds=(0, 1, 2),
-    segregation=((PAPER, 106, "center"), (PAPER, 106, "rain"), ("vicsek:3", 81, "center"), ("vicsek:3", 81, "rain"),
-                 ("minkowski:2", 104, "center"), ("minkowski:2", 104, "rain")),
+    segregation=((PAPER, 106, "centre"), (PAPER, 106, "rain"), ("vicsek:3", 81, "centre"), ("vicsek:3", 81, "rain"),
+                 ("minkowski:2", 104, "centre"), ("minkowski:2", 104, "rain")),
     binary_seeds=(0, 1, 2), binary_grains_per_site=40.0,
     growth=(PAPER, 106, 8.0, 16),
     convergence=(Study("square", "l2", 3), Study("lshape", "l1", 3, "gmsh", ("hopf-lax",)),
@@ -107,8 +107,8 @@ FULL = Config(
     cone=(("square", 41), ("disk", 64), ("vicsek:3", 243)),
     screening=((PAPER, 159), ("vicsek:3", 162), ("minkowski:2", 156)),
     screening_zcs=(1, 2, 3, 4, 5), screening_grains=(1, 4, 16, 32), screening_seeds=(0, 1, 2),
-    segregation=((PAPER, 159, "center"), (PAPER, 159, "rain"), ("vicsek:3", 162, "center"),
-                 ("vicsek:3", 162, "rain"), ("minkowski:2", 104, "center"), ("minkowski:2", 104, "rain")),
+    segregation=((PAPER, 159, "centre"), (PAPER, 159, "rain"), ("vicsek:3", 162, "centre"),
+                 ("vicsek:3", 162, "rain"), ("minkowski:2", 104, "centre"), ("minkowski:2", 104, "rain")),
     binary_seeds=(0, 1, 2, 3, 4, 5), binary_grains_per_site=40.0,
     growth=(PAPER, 159, 8.0, 40),
     convergence=(Study("square", "l2", 4), Study("square", "l1", 4), Study("lshape", "l2", 4),
@@ -184,7 +184,7 @@ def section_fig5(cfg, cat, out):
         flow, rain, _ = _steady(cfg, cat, lat)
         rc = ridge_comparison(lat, cfg.z_c, rain.height, continuum_ridges=cat.ridge_pair(spec))
         G = int(round(cfg.centre_grains_per_site * lat.n_sites))
-        centre = lat.run(cfg.z_c, source="center", stop=f"grains={G}", seed=0)
+        centre = lat.run(cfg.z_c, source="centre", stop=f"grains={G}", seed=0)
         r_centre = ridge_sites(centre.height, lat.mask)
         rows.append({"base": spec, "L": L, "rain_grains": rain.grains_dropped,
                      "rain_is_full_pile": bool(np.array_equal(rain.height, lat.full_pile(cfg.z_c))),
@@ -312,7 +312,7 @@ def section_segregation(cfg, cat, out):
                      "ridge_sites": s["per_seed"][0]["covered_ridge_sites"],
                      "all_covered": float(np.mean([p["all"] for p in s["per_seed"]])),
                      "footprint": float(np.mean([p["footprint_fraction"] for p in s["per_seed"]]))})
-        if source == "center" and spec in cfg.fig6_bases:
+        if source == "centre" and spec in cfg.fig6_bases:
             name = "fig6_binary.png" if spec == cfg.paper_base else f"fig6_binary_{_family(spec)}.png"
             z = ",".join(map(str, cfg.binary_z))
             figures.plot_binary(out / name, lat.base, s["example"], L,

@@ -51,10 +51,10 @@ def cone_comparison(lat, z_c: int, *, seed: int = 0, move: str = "down-side") ->
     """
     import lattice
 
-    res = lat.run(z_c, source="center", stop="first-contact", seed=seed, move=move)
+    res = lat.run(z_c, source="centre", stop="first-contact", seed=seed, move=move)
     if res.first_contact is None:  # a budget cut the run short: there is no pile at first contact to compare
         raise RuntimeError(f"centre source on {lat.name!r} stopped ({res.stop_reason}) before first contact")
-    src = lattice.center_site(res.mask)
+    src = lattice.centre_site(res.mask)
     cone = inscribed_cone(lat, z_c, src)
     h = res.height.astype(np.int64)
     foot = cone > 0
@@ -106,7 +106,7 @@ def screening_study(lat, zcs=(1, 2, 3, 4), grains_per_site=(1, 2, 4, 8, 16, 32),
         full = float(lat.full_pile(z).sum())
         for k, seed in enumerate(seeds):
             stops = [f"grains={G}" for G in Gs]
-            for b, r in enumerate(run_in_pieces(lat.mask, stops, z=z, source="center", seed=seed, move=move)):
+            for b, r in enumerate(run_in_pieces(lat.mask, stops, z=z, source="centre", seed=seed, move=move)):
                 per[k, a, b] = (r.active_perimeter_fraction, r.footprint / n, r.volume / full,
                                 r.grains_lost / max(1, r.grains_dropped))
                 if progress:

@@ -84,7 +84,7 @@ def sign_test(x) -> dict:
 
 
 def segregation_study(lat, z=(5, 4, 3, 3), mix: float = 0.5, *, seeds=(0, 1, 2, 3),
-                      grains_per_site: float = 20.0, source: str = "center", progress=None) -> dict:
+                      grains_per_site: float = 20.0, source: str = "centre", progress=None) -> dict:
     """Binary runs on ``lat`` over seeds: species-1 surface fractions near valleys and near ridges.
 
     Returns
@@ -109,7 +109,7 @@ def segregation_study(lat, z=(5, 4, 3, 3), mix: float = 0.5, *, seeds=(0, 1, 2, 
         f["footprint_fraction"] = r.footprint / lat.n_sites
         per.append(f)
         if example is None:
-            src = lattice.center_site(r.mask)
+            src = lattice.centre_site(r.mask)
             example = {"top_species": r.top_species, "height": r.height, "section": r.section(j=int(src[1])),
                        "section_row": int(src[1]), "valley": valley, "ridge": ridge, "mask": r.mask}
         if progress:

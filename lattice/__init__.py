@@ -5,14 +5,14 @@ from lattice.full import diagonal_threshold, full_pile
 from lattice.masks import as_mask
 from lattice.raster import rasterise
 from lattice.result import LatticeResult, perimeter_sinks
-from lattice.sources import center_site, parse_source
+from lattice.sources import centre_site, parse_source
 from lattice.vtk import write_vti
 
 __all__ = [
     "LatticeResult",
     "PAPER_Z",
     "as_mask",
-    "center_site",
+    "centre_site",
     "diagonal_threshold",
     "full_pile",
     "parse_source",

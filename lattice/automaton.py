@@ -326,7 +326,7 @@ _DOC_PARAMS = """
     size : int, optional
         Sites along the longer side; required with a base.
     source : str
-        ``"center"`` (see :func:`lattice.center_site`), ``"rain"`` (a uniformly random base site
+        ``"centre"`` (see :func:`lattice.centre_site`), ``"rain"`` (a uniformly random base site
         per batch) or ``"point:X,Y"`` (the site whose cell holds the unit-box point).
     move : {"down-side", "down"}
     neighbours : {4, 8}
@@ -355,7 +355,7 @@ _DOC_PARAMS = """
 """
 
 
-def run(base, z_c: int = 2, *, size=None, source="center", move="down-side", neighbours=4, batch=1, stop="steady",
+def run(base, z_c: int = 2, *, size=None, source="centre", move="down-side", neighbours=4, batch=1, stop="steady",
         window=None, max_moves=None, max_seconds=None, seed=0, series_every=None, checkpoint=None,
         checkpoint_every=60.0, progress=None) -> LatticeResult:
     mask, name = _as_mask(base, size)
@@ -366,7 +366,7 @@ def run(base, z_c: int = 2, *, size=None, source="center", move="down-side", nei
                      progress=progress)
 
 
-def run_binary(base, z=PAPER_Z, mix: float = 0.5, *, size=None, source="center", move="down-side", neighbours=4,
+def run_binary(base, z=PAPER_Z, mix: float = 0.5, *, size=None, source="centre", move="down-side", neighbours=4,
                batch=1, stop="steady", window=None, max_moves=None, max_seconds=None, seed=0, series_every=None,
                checkpoint=None, checkpoint_every=60.0, progress=None) -> LatticeResult:
     mask, name = _as_mask(base, size)

@@ -7,13 +7,13 @@ import numpy as np
 from lattice.masks import as_mask
 from meshes.errors import InputError
 
-__all__ = ["center_site", "parse_source", "RAIN"]
+__all__ = ["centre_site", "parse_source", "RAIN"]
 
 #: The source index the kernel reads as "a uniformly random base site per batch".
 RAIN = -1
 
 
-def center_site(mask: np.ndarray) -> tuple[int, int]:
+def centre_site(mask: np.ndarray) -> tuple[int, int]:
     """The centre column of a mask.
 
     When the mask is symmetric under the point reflection through the centre of its bounding
@@ -38,7 +38,8 @@ def center_site(mask: np.ndarray) -> tuple[int, int]:
 
 
 def parse_source(spec: str, mask: np.ndarray) -> tuple[int, int] | int:
-    """``"center"``, ``"rain"`` or ``"point:X,Y"`` (unit coordinates) -> site ``(i, j)`` or :data:`RAIN`.
+    """``"centre"`` (``"center"`` is read as it), ``"rain"`` or ``"point:X,Y"`` (unit coordinates) -> site ``(i, j)``
+    or :data:`RAIN`.
 
     The point source is the site whose cell ``[i/L, (i+1)/L) x [j/L, (j+1)/L)`` contains ``(X, Y)``;
     it must be a base site.
@@ -46,8 +47,8 @@ def parse_source(spec: str, mask: np.ndarray) -> tuple[int, int] | int:
     m = as_mask(mask)
     if not isinstance(spec, str):
         raise InputError(f"source must be a string, got {spec!r}")
-    if spec in ("center", "centre"):
-        return center_site(m)
+    if spec in ("centre", "center"):  # one spelling, centre; the American one is read as it
+        return centre_site(m)
     if spec == "rain":
         return RAIN
     if spec.startswith("point:"):
@@ -62,4 +63,4 @@ def parse_source(spec: str, mask: np.ndarray) -> tuple[int, int] | int:
         if not (0 <= i < m.shape[0] and 0 <= j < m.shape[1]) or not m[i, j]:
             raise InputError(f"source {spec!r} is off the base (site ({i}, {j}) is a sink)")
         return i, j
-    raise InputError(f"unknown source {spec!r}: expected center, rain or point:X,Y")
+    raise InputError(f"unknown source {spec!r}: expected centre, rain or point:X,Y")

@@ -167,7 +167,7 @@ class SplitMix64:
         return x >> 32
 
 
-def naive_run(mask, z, *, mix=None, source="center", move="down-side", neighbours=4, batch=1,
+def naive_run(mask, z, *, mix=None, source="centre", move="down-side", neighbours=4, batch=1,
               n_batches=100, seed=0, stop_first=False, window=0):
     """The rolling-grain rule, one grain at a time, written for clarity.
 

@@ -124,7 +124,7 @@ def test_as_base_keeps_an_integer_polygon_exact_and_refuses_multipolygons():
 @pytest.mark.parametrize("name, call", [
     ("full_pile", lambda m: lattice.full_pile(m, 2)),
     ("run", lambda m: lattice.run(m, 2, stop="first-contact").height),
-    ("center_site", lambda m: lattice.center_site(m)),
+    ("centre_site", lambda m: lattice.centre_site(m)),
     ("perimeter_sinks", lambda m: lattice.perimeter_sinks(m)),
     ("parse_source", lambda m: lattice.parse_source("point:0.3,0.3", m)),
     ("ridge_sites", lambda m: compare.ridge_sites(lattice.full_pile(m, 2), m, 2)),

@@ -22,16 +22,16 @@ def _same(a, b):
 
 def test_pieces_equal_direct_runs(mink):
     n = mink.n_sites
-    pieces = list(run_in_pieces(mink.mask, [f"grains={n}", f"grains={4 * n}"], z=2, source="center", seed=3))
+    pieces = list(run_in_pieces(mink.mask, [f"grains={n}", f"grains={4 * n}"], z=2, source="centre", seed=3))
     for G, p in zip((n, 4 * n), pieces):
-        _same(p, lattice.run(mink.mask, 2, source="center", stop=f"grains={G}", seed=3))
+        _same(p, lattice.run(mink.mask, 2, source="centre", stop=f"grains={G}", seed=3))
 
 
 def test_binary_pieces_equal_the_direct_run(mink):
     n = mink.n_sites
     *_, last = run_in_pieces(mink.mask, [f"grains={n}", f"grains={3 * n}"], binary=True, z=(5, 4, 3, 3),
-                             source="center", seed=1)
-    d = lattice.run_binary(mink.mask, (5, 4, 3, 3), 0.5, source="center", stop=f"grains={3 * n}", seed=1)
+                             source="centre", seed=1)
+    d = lattice.run_binary(mink.mask, (5, 4, 3, 3), 0.5, source="centre", stop=f"grains={3 * n}", seed=1)
     _same(last, d)
     assert np.array_equal(last.top_species, d.top_species) and np.array_equal(last.stack, d.stack)
 

@@ -45,7 +45,7 @@ def test_screening_grows_with_grains_and_shrinks_with_zc():
     assert_allclose(s["active_fraction_std"], a.std(axis=0, ddof=1), rtol=0, atol=1e-15)
     # Each G read off one run per (z_c, seed) is the state of a run stopped there.
     for b, g in enumerate((2, 16)):
-        r = lattice.run(lat.mask, 4, source="center", stop=f"grains={round(g * lat.n_sites)}", seed=1)
+        r = lattice.run(lat.mask, 4, source="centre", stop=f"grains={round(g * lat.n_sites)}", seed=1)
         assert s["per_seed"][1, 1, b, 0] == r.active_perimeter_fraction
         assert s["per_seed"][1, 1, b, 1] == r.footprint / lat.n_sites
 

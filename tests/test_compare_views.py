@@ -30,7 +30,7 @@ def test_hillshade_lights_the_west_side():
 
 def test_pile3d_png(tmp_path):
     lat = Lattice("vicsek:2", 27)
-    r = lat.run_binary((5, 4, 3, 3), source="center", stop="grains=2000")
+    r = lat.run_binary((5, 4, 3, 3), source="centre", stop="grains=2000")
     info = write_pile3d(tmp_path / "p.png", lat.full_pile(2), lat.mask, title="full")
     assert info == {"step": 1, "shape": [27, 27], "panels": 1} and (tmp_path / "p.png").stat().st_size > 0
     plot_pile3d(tmp_path / "b.png", r.height, r.mask, top_species=r.top_species)
@@ -40,22 +40,22 @@ def test_pile3d_png(tmp_path):
 def test_animated_run_is_the_run_and_frames_match_it(tmp_path):
     lat = Lattice("minkowski:2", 52)
     G = 3 * lat.n_sites
-    res, rec = animated_run(lat.mask, 2, every=G // 6, max_frames=10, source="center", stop=f"grains={G}", seed=2)
-    direct = lattice.run(lat.mask, 2, source="center", stop=f"grains={G}", seed=2)
+    res, rec = animated_run(lat.mask, 2, every=G // 6, max_frames=10, source="centre", stop=f"grains={G}", seed=2)
+    direct = lattice.run(lat.mask, 2, source="centre", stop=f"grains={G}", seed=2)
     assert np.array_equal(res.height, direct.height) and np.array_equal(res.outflow, direct.outflow)
     assert [f["grains"] for f in rec.frames] == [k * (G // 6) for k in range(1, 7)] + ([G] if G % 6 else [])
     last = rec.frames[-1]
     assert np.array_equal(last["height"], direct.height) and last["active_fraction"] == direct.active_perimeter_fraction
     # Each frame is the state a run stopped there reaches.
     k = G // 6 * 2
-    mid = lattice.run(lat.mask, 2, source="center", stop=f"grains={k}", seed=2)
+    mid = lattice.run(lat.mask, 2, source="centre", stop=f"grains={k}", seed=2)
     assert np.array_equal(rec.frames[1]["height"], mid.height)
 
 
 def test_frame_cap_thins_frames_and_keeps_the_last(tmp_path):
     lat = Lattice("vicsek:2", 27)
     G = 40 * 50
-    res, rec = animated_run(lat.mask, 1, every=50, max_frames=8, source="center", stop=f"grains={G}")
+    res, rec = animated_run(lat.mask, 1, every=50, max_frames=8, source="centre", stop=f"grains={G}")
     assert len(rec.frames) <= 8 and rec.frames[-1]["grains"] == G
     g = [f["grains"] for f in rec.frames]
     assert g == sorted(g) and len(set(np.diff(g[:-1]))) == 1  # evenly spaced after thinning

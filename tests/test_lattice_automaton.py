@@ -79,13 +79,13 @@ def compare_with_twin(res, tw):
 
 CASES = [
     # name, source, move, neighbours, batch
-    ("square", "center", "down-side", 4, 1),
-    ("square", "center", "down", 4, 1),
+    ("square", "centre", "down-side", 4, 1),
+    ("square", "centre", "down", 4, 1),
     ("lshape", "rain", "down-side", 4, 1),
     ("annulus", "point:0.1,0.3", "down-side", 8, 1),
-    ("vicsek", "center", "down", 8, 1),
+    ("vicsek", "centre", "down", 8, 1),
     ("diamond", "rain", "down", 4, 3),
-    ("square", "center", "down-side", 8, 4),
+    ("square", "centre", "down-side", 8, 4),
 ]
 
 
@@ -115,14 +115,14 @@ def test_first_contact_and_steady_match_twin(binary):
     z, mix = ([[3, 2], [2, 2]], 0.5) if binary else (1, None)
     runner = (lambda **k: lattice.run_binary(mask, (3, 2, 2, 2), 0.5, **k)) if binary else (
         lambda **k: lattice.run(mask, 1, **k))
-    r1 = runner(source="center", stop="first-contact", seed=3)
+    r1 = runner(source="centre", stop="first-contact", seed=3)
     check_invariants(r1)
-    t1 = nl.naive_run(mask, z, mix=mix, source=lattice.center_site(mask), n_batches=10**6, seed=3, stop_first=True)
+    t1 = nl.naive_run(mask, z, mix=mix, source=lattice.centre_site(mask), n_batches=10**6, seed=3, stop_first=True)
     compare_with_twin(r1, t1)
     assert r1.stop_reason == "first-contact" and r1.grains_lost == 1 and r1.first_contact == r1.grains_dropped
-    r2 = runner(source="center", stop="steady", window=30, seed=3)
+    r2 = runner(source="centre", stop="steady", window=30, seed=3)
     check_invariants(r2)
-    t2 = nl.naive_run(mask, z, mix=mix, source=lattice.center_site(mask), n_batches=10**6, seed=3, window=30)
+    t2 = nl.naive_run(mask, z, mix=mix, source=lattice.centre_site(mask), n_batches=10**6, seed=3, window=30)
     compare_with_twin(r2, t2)
     assert r2.stop_reason == "steady" == t2["stop"]
     # The last W grains were all lost, and the window is the stated one.
@@ -168,10 +168,10 @@ def test_square_rain_pile_ridges_on_the_diagonals():
 
 def test_center_source_conventions():
     sq = np.ones((8, 8), bool)
-    assert lattice.center_site(sq) == (3, 3)
-    assert lattice.center_site(np.ones((7, 9), bool)) == (3, 4)
+    assert lattice.centre_site(sq) == (3, 3)
+    assert lattice.centre_site(np.ones((7, 9), bool)) == (3, 4)
     lm = MASKS["lshape"]
-    i, j = lattice.center_site(lm)
+    i, j = lattice.centre_site(lm)
     from scipy import ndimage
 
     d = ndimage.distance_transform_edt(np.pad(lm, 1))[1:-1, 1:-1]
@@ -275,9 +275,9 @@ def test_down_freezes_at_first_contact_down_side_keeps_growing():
 
 def test_center_of_symmetric_fractal_is_its_middle():
     mask = lattice.rasterise(meshes.parse_base("vicsek:3"), 81)
-    assert lattice.center_site(mask) == (40, 40)
+    assert lattice.centre_site(mask) == (40, 40)
     mask = lattice.rasterise(meshes.parse_base("minkowski:2"), 160)
-    assert lattice.center_site(mask) == (79, 79)
+    assert lattice.centre_site(mask) == (79, 79)
 
 
 @pytest.mark.parametrize("case", range(6))

@@ -62,7 +62,7 @@ def test_centre_on_a_pinch_is_off_the_base():
     assert not lattice.rasterise(base, 3, check=False)[1, 1]
 
 
-@pytest.mark.parametrize("source", ["center", "point:0.2,0.5", "rain"])
+@pytest.mark.parametrize("source", ["centre", "point:0.2,0.5", "rain"])
 def test_single_species_and_binary_runs_on_the_papers_base(koch3, source):
     mask = lattice.rasterise(koch3, 53)
     full = lattice.full_pile(mask, 2)

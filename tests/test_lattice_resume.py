@@ -15,7 +15,7 @@ import lattice.automaton as automaton
 import meshes
 
 GRAINS = 1_000_000
-KW = dict(source="center", move="down-side", stop=f"grains={GRAINS}", seed=9, series_every=50_000)
+KW = dict(source="centre", move="down-side", stop=f"grains={GRAINS}", seed=9, series_every=50_000)
 
 
 def _mask():

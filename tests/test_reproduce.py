@@ -25,7 +25,7 @@ TINY = Config(
     cone=(("square", 21),),
     screening=(("vicsek:2", 27), ("minkowski:2", 52)), screening_zcs=(1, 4), screening_grains=(1, 4),
     screening_seeds=(0, 1),
-    segregation=(("vicsek:2", 27, "center"),), binary_seeds=(0, 1), binary_grains_per_site=5.0,
+    segregation=(("vicsek:2", 27, "centre"),), binary_seeds=(0, 1), binary_grains_per_site=5.0,
     growth=("vicsek:2", 27, 2.0, 4),
     convergence=(Study("square", "l2", 2, methods=("hopf-lax",)),),
     fig6_bases=("vicsek:2",),

@@ -32,7 +32,7 @@ def register(subparsers) -> None:
     _common(r)
     r.add_argument("--zc", "--z-c", dest="zc", type=int, default=None, metavar="Z",
                    help="critical slope z_c in grains per site, single species (default 2)")
-    r.add_argument("--source", default="center", help="center | rain | point:X,Y (default center)")
+    r.add_argument("--source", default="centre", help="centre | rain | point:X,Y (default centre)")
     r.add_argument("--move", default="down-side", help="down-side (default) | down")
     r.add_argument("--species", type=int, choices=(1, 2), default=1,
                    help="1 (default) or 2 (binary, Head-Rodgers; thresholds --z, feed --mix)")

@@ -34,7 +34,7 @@ _STOP = re.compile(r"^(steady|first-contact|budget|grains=[1-9][0-9]*)$")
 
 def _source(value, where):
     if not isinstance(value, str) or not _SOURCE.match(value):
-        raise InputError(f"{where}: expected center, rain or point:X,Y; got {value!r}")
+        raise InputError(f"{where}: expected centre, rain or point:X,Y; got {value!r}")
     if value.startswith("point:"):  # two finite numbers, checked before anything runs
         try:
             ok = all(np.isfinite(float(v)) for v in value[6:].split(","))
@@ -171,7 +171,7 @@ def _lattice_params(**extra) -> dict:
         "base": Param(base_spec, axis=True, doc="base spec(s), e.g. 'vicsek:2'"),
         "size": Param(_lattice_size, axis=True, doc="lattice size(s) L"),
         **extra,
-        "source": Param(_source, default="center", axis=True, doc="center, rain or point:X,Y"),
+        "source": Param(_source, default="centre", axis=True, doc="centre, rain or point:X,Y"),
         "move": Param(choice("down-side", "down"), default="down-side", axis=True),
         "neighbours": Param(choice(4, 8), default=4, axis=True),
         "batch": Param(positive_int, default=1, axis=True, doc="grains per drop (the paper's N)"),
