@@ -9,7 +9,7 @@ from continuum.geojson import ridges_to_geojson, write_geojson
 from continuum.io import read_solution_vtu, write_pvd, write_ridges_geojson, write_solution_vtu
 from continuum.p1 import P1Mesh
 from continuum.solve import FemSolution, solve
-from continuum.valley_lines import ValleyLine, axis_crests, l1_valleys
+from continuum.l1_kinks import ValleyLine, axis_crests, l1_valleys
 from continuum.valleys import Valley, valleys
 
 __all__ = [

@@ -51,9 +51,9 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
         cost grows faster than linearly).
     mesh : {"gmsh", "gmsh-valleys", "gmsh-kinks", "grid"}
         ``"gmsh"``: :func:`meshes.mesh` (or ``mesher``). ``"gmsh-valleys"``: the same with the
-        l1 valleys (:func:`continuum.valley_lines.l1_valleys`) embedded as mesh edges, whatever
+        l1 valleys (:func:`continuum.l1_kinks.l1_valleys`) embedded as mesh edges, whatever
         ``norm`` (the l2 pile does not kink there, so it only matters for l1). ``"gmsh-kinks"``:
-        the valleys and the axis-parallel l1 crests (:func:`continuum.valley_lines.axis_crests`),
+        the valleys and the axis-parallel l1 crests (:func:`continuum.l1_kinks.axis_crests`),
         the other kinks that run along l1 characteristics. ``"grid"``: :func:`meshes.grid_mesh`,
         the integer grid's cells cut by both diagonals, ``n = n0 * 2**level`` cells per unit
         with ``n0`` the smallest multiple of the base's denominator for which ``1/n0 <= h0``;
@@ -100,7 +100,7 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
             return meshes.grid_mesh(b, int(round(1.0 / h)))
     elif mesh in ("gmsh-valleys", "gmsh-kinks"):
         import meshes
-        from continuum.valley_lines import axis_crests, l1_valleys
+        from continuum.l1_kinks import axis_crests, l1_valleys
 
         if mesher is not None:
             raise InputError(f"mesh={mesh!r} takes no mesher (it calls meshes.mesh with embed=)")

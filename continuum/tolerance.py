@@ -23,7 +23,7 @@ reflex corners), 2.4 for p = 0.75. The lower side, :math:`e_M \ge |u_M - u_F| - 
 :math:`e_M \ge |u_M - u_F| / (1 + 2^{-p})`, so :math:`\eta / e_M \le 2 (1 + 2^{-p}) = 3`
 for p = 1. The l1 pile converges with order ~0.6 on plain meshes (its valleys are
 characteristics that carry the error, see docs/continuum.md); here the l1 valleys and axis
-crests (:mod:`continuum.valley_lines`, computed from the polygon) are mesh edges, which
+crests (:mod:`continuum.l1_kinks`, computed from the polygon) are mesh edges, which
 brings it back to order ~0.9, and C = 2.5 (p = 0.75) for l1. Measured :math:`\eta / e_M`:
 tests/test_tolerance.py.
 
@@ -190,7 +190,7 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
     t0 = time.perf_counter()
     lines = None
     if norm == "l1":
-        from continuum.valley_lines import axis_crests, l1_valleys
+        from continuum.l1_kinks import axis_crests, l1_valleys
 
         lines = [v.points for v in l1_valleys(base)] + axis_crests(base)
     mesh = meshes.mesh(base, 0.05 if h0 is None else h0, embed=lines or None, cache=cache)

@@ -9,7 +9,7 @@ from numpy.testing import assert_allclose
 import naive_continuum as nc
 from continuum.exact_distance import exact_distance
 from continuum.exact_ridges import exact_ridges
-from continuum.valley_lines import l1_valleys
+from continuum.l1_kinks import l1_valleys
 from continuum.valleys import valleys
 from tolerances import EXACT_VS_SHAPELY, ROUNDOFF
 

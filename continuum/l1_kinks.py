@@ -1,4 +1,4 @@
-"""The l1 valley lines: where the l1 pile has its convex kinks, as segments to mesh along.
+"""The kinks of the l1 pile to mesh along: its valley lines (convex kinks) and axis-parallel crests.
 
 At a reflex corner :math:`c` the pile is the cone :math:`k\\,|x - c|_1` where :math:`c` is
 the l1-nearest boundary point (the l1 wedge of :func:`continuum.valleys`) and :math:`k` times

@@ -1,4 +1,4 @@
-"""The l1 valley lines (``continuum.valley_lines``) and meshes that have them as edges."""
+"""The l1 valley lines (``continuum.l1_kinks``) and meshes that have them as edges."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ from numpy.testing import assert_allclose
 import meshes
 from continuum.convergence import convergence_study, fitted_orders
 from continuum.exact_distance import exact_distance
-from continuum.valley_lines import END_TOL, axis_crests, l1_valleys
+from continuum.l1_kinks import END_TOL, axis_crests, l1_valleys
 from tolerances import FEM_ORDER_TOL, ROUNDOFF
 
 
