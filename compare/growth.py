@@ -149,7 +149,7 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
         ax.set_xticks([])
         ax.set_yticks([])
         ax.set_title(title, fontsize=8)
-        cap = ax.text(0.5, -0.06, "", transform=ax.transAxes, ha="centre", va="top", fontsize=8)
+        cap = ax.text(0.5, -0.06, "", transform=ax.transAxes, ha="center", va="top", fontsize=8)
         arts.append((rec, im, act, cap))
     fig.tight_layout()
     # Each frame: update the arrays and captions, draw the canvas once, keep its pixels (about

@@ -91,97 +91,99 @@ def _steady_note(args, mask) -> str | None:
             f"{win:,} lost in a row), typically 2-6 times that")
 
 
-def run(args) -> int:
-    import os
-    from pathlib import Path
+def _check_model_options(args) -> None:
+    """Options of the other model are refused, not silently ignored; then the run's defaults."""
+    from meshes.errors import InputError
 
+    if args.species == 1 and (args.z is not None or args.mix is not None):
+        raise InputError(f"{'--z' if args.z is not None else '--mix'} is for the binary pile: add --species 2")
+    if args.species == 2 and args.zc is not None:
+        raise InputError("--zc is for one species: with --species 2 give the thresholds as --z Z11,Z12,Z21,Z22")
+    if args.window is not None and args.stop != "steady":
+        raise InputError(f"--window is the steady stop rule's window: it does nothing with --stop {args.stop}")
+    args.zc = 2 if args.zc is None else args.zc
+    args.z = "5,4,3,3" if args.z is None else args.z
+    args.mix = 0.5 if args.mix is None else args.mix
+
+
+def _full(args, base, mask, t_command: float) -> int:
+    """``lattice full``: the exact largest pile, its metrics and pictures."""
     import numpy as np
 
     import lattice
     from compare.outputs import atomic_dir, project_version, write_json
+    from compare.pile3d import write_pile3d
     from compare.views import plot_top
     from lattice.vtk import fields_of, write_vti
-    from compare.pile3d import write_pile3d
-    from lattice.memory import check_memory
-    from meshes import parse_base
-    from meshes.errors import InputError
 
-    if args.lattice_command == "run":  # options of the other model are refused, not silently ignored
-        if args.species == 1 and (args.z is not None or args.mix is not None):
-            raise InputError(f"{'--z' if args.z is not None else '--mix'} is for the binary pile: add --species 2")
-        if args.species == 2 and args.zc is not None:
-            raise InputError("--zc is for one species: with --species 2 give the thresholds as --z Z11,Z12,Z21,Z22")
-        if args.window is not None and args.stop != "steady":
-            raise InputError(f"--window is the steady stop rule's window: it does nothing with --stop {args.stop}")
-        args.zc = 2 if args.zc is None else args.zc
-        args.z = "5,4,3,3" if args.z is None else args.z
-        args.mix = 0.5 if args.mix is None else args.mix
-    t_command = time.perf_counter()
-    base = parse_base(args.spec)
-    # Before any work: the job's peak memory against what the machine has (a binary run checks
-    # again with its species stack once the largest pile is known).
-    check_memory(args.size, "full" if args.lattice_command == "full" else "binary" if args.species == 2 else "run")
-    mask = lattice.rasterise(base, args.size)
-    if args.lattice_command == "full":
-        h = lattice.full_pile(mask, args.zc, args.neighbours)
-        metrics = {
-            "volume": int(h.sum(dtype=np.int64)), "footprint": int(np.count_nonzero(h)), "base_sites": int(mask.sum()),
-            "max_height": int(h.max(initial=0)),
-            "params": {"base": args.spec, "size": args.size, "z_c": args.zc, "neighbours": args.neighbours,
-                       "kind": "full_pile"},
-            "version": project_version(),
-            "seconds": time.perf_counter() - t_command,
-        }
-        with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
-            np.savez_compressed(tmp / "fields.npz", height=h, mask=mask)
-            write_vti(tmp / "fields.vti", fields_of(h, mask), 1.0 / args.size, (-1.0 / args.size,) * 2)
-            write_json(tmp / "metrics.json", metrics)
-            plot_top(tmp / "top.png", base, h, mask, None, f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
-            write_pile3d(tmp / "pile3d.png", h, mask, title=f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
-        print(f"lattice full {args.spec}: volume {metrics['volume']}, max height {metrics['max_height']} -> {args.out}")
-        return 0
+    h = lattice.full_pile(mask, args.zc, args.neighbours)
+    metrics = {
+        "volume": int(h.sum(dtype=np.int64)), "footprint": int(np.count_nonzero(h)), "base_sites": int(mask.sum()),
+        "max_height": int(h.max(initial=0)),
+        "params": {"base": args.spec, "size": args.size, "z_c": args.zc, "neighbours": args.neighbours,
+                   "kind": "full_pile"},
+        "version": project_version(),
+        "seconds": time.perf_counter() - t_command,
+    }
+    with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
+        np.savez_compressed(tmp / "fields.npz", height=h, mask=mask)
+        write_vti(tmp / "fields.vti", fields_of(h, mask), 1.0 / args.size, (-1.0 / args.size,) * 2)
+        write_json(tmp / "metrics.json", metrics)
+        plot_top(tmp / "top.png", base, h, mask, None, f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
+        write_pile3d(tmp / "pile3d.png", h, mask, title=f"full pile {args.spec}, L={args.size}, z_c={args.zc}")
+    print(f"lattice full {args.spec}: volume {metrics['volume']}, max height {metrics['max_height']} -> {args.out}")
+    return 0
 
-    out = Path(args.out)
-    ckpt = out.with_name(out.name + ".checkpoint.npz")
-    resumed = ckpt.exists()
-    note = _steady_note(args, mask)
-    t0 = time.perf_counter()
-    last = [0.0, resumed, note]
 
-    def progress(dropped, max_grains, reason):
-        now = time.perf_counter()
-        if last[1]:  # the checkpoint was accepted: say so once
-            last[1] = False
-            print(f"lattice run: resumed from {str(ckpt)!r}", file=sys.stderr, flush=True)
-        if last[2] and not args.quiet:  # the options were accepted: what a steady run needs, once
-            print(f"lattice run: {last[2]}", file=sys.stderr, flush=True)
-            last[2] = None
-        if args.quiet or (reason is None and now - last[0] < 0.5):
+class _Progress:
+    """The run's progress line on stderr (at most twice a second), with a budget or an ETA; once
+    each, that the checkpoint was resumed and what a steady run needs."""
+
+    def __init__(self, args, ckpt, resumed: bool, note: str | None):
+        self.args, self.ckpt, self.resumed, self.note = args, ckpt, resumed, note
+        self.pending_resume = resumed
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+
+    def __call__(self, dropped, max_grains, reason):
+        args, now = self.args, time.perf_counter()
+        if self.pending_resume:  # the checkpoint was accepted: say so once
+            self.pending_resume = False
+            print(f"lattice run: resumed from {str(self.ckpt)!r}", file=sys.stderr, flush=True)
+        if self.note and not args.quiet:  # the options were accepted: what a steady run needs, once
+            print(f"lattice run: {self.note}", file=sys.stderr, flush=True)
+            self.note = None
+        if args.quiet or (reason is None and now - self.last < 0.5):
             return
-        last[0] = now
+        self.last = now
         of = f"/{max_grains:.3g}" if max_grains else ""
-        el = now - t0
+        el = now - self.t0
         eta = ""
         if reason is None and args.max_seconds:
             eta = f", budget {args.max_seconds - el:.0f} s left"
-        elif reason is None and max_grains and dropped and not resumed:
+        elif reason is None and max_grains and dropped and not self.resumed:
             eta = f", ETA {el * (max_grains - dropped) / dropped:.0f} s"
         end = "\n" if reason else ""
         print(f"\rlattice run: {dropped:.4g}{of} grains, {el:.1f} s{eta}"
               f"{' -> ' + reason if reason else ''}   ", end=end, file=sys.stderr, flush=True)
 
+
+def _simulate(args, base, mask, ckpt, progress):
+    """The automaton, animated or not; an interrupt's message says how to resume."""
+    import lattice
+    from lattice.checkpoint import Interrupted
+    from meshes.errors import InputError
+
     kw = dict(size=args.size, source=args.source, move=args.move, neighbours=args.neighbours, batch=args.batch,
               stop=args.stop, window=args.window, max_moves=args.max_moves, max_seconds=args.max_seconds,
               seed=args.seed, series_every=args.series_every, checkpoint=ckpt,
               checkpoint_every=args.checkpoint_every, progress=progress)
-    from lattice.checkpoint import Interrupted
-
+    z = None
     if args.species == 2:
         try:
             z = [int(v) for v in args.z.split(",")]
         except ValueError:
             raise InputError(f"--z {args.z!r}: expected 4 integers z11,z12,z21,z22") from None
-    rec = None
     try:
         if args.animate is not None:
             from compare.growth import animated_run
@@ -192,26 +194,34 @@ def run(args) -> int:
                                  f"{every} or left out")
             for k in ("size", "series_every", "checkpoint_every"):
                 kw.pop(k)
-            res, rec = animated_run(mask, z if args.species == 2 else args.zc, binary=args.species == 2, mix=args.mix,
-                                    every=every, **kw)
-        elif args.species == 2:
-            res = lattice.run_binary(base, z, args.mix, **kw)
-        else:
-            res = lattice.run(base, args.zc, **kw)
+            return animated_run(mask, z if args.species == 2 else args.zc, binary=args.species == 2, mix=args.mix,
+                                every=every, **kw)
+        if args.species == 2:
+            return lattice.run_binary(base, z, args.mix, **kw), None
+        return lattice.run(base, args.zc, **kw), None
     except Interrupted as exc:
         import shlex
 
         cmd = shlex.join(["sandpile", *args.argv]) if getattr(args, "argv", None) else "the same command"
         exc.args = (f"checkpoint {str(ckpt)!r} saved at {exc.grains:,} grains; resume with: {cmd}",)
         raise
-    if last[1] and not args.quiet:  # a finished run's checkpoint: no kernel call, no progress call
-        print(f"lattice run: resumed from {str(ckpt)!r} (the run had finished)", file=sys.stderr, flush=True)
+
+
+def _write_run(args, base, res, rec, t_command: float) -> dict:
+    """``lattice run``'s folder: fields (npz, vti), metrics, top view, 3-D view, growth GIF."""
+    import numpy as np
+
+    from compare.outputs import atomic_dir, project_version, write_json
+    from compare.pile3d import write_pile3d
+    from compare.views import plot_top
+    from lattice.vtk import fields_of, write_vti
+
     metrics = res.metrics()
     metrics["params"] = {**res.params, "base": args.spec, "size": args.size}
     metrics["seed"] = args.seed
     metrics["version"] = project_version()
     metrics["seconds"] = time.perf_counter() - t_command  # the whole command; the kernel's is kernel_seconds
-    with atomic_dir(out, args.command_name, args.overwrite) as tmp:
+    with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         fields = {"height": res.height, "mask": res.mask, "outflow": res.outflow}
         fields.update({f"series_{k}": v for k, v in res.series.items()})
         if res.top_species is not None:
@@ -234,6 +244,34 @@ def run(args) -> int:
             gif = write_growth_gif(tmp / "growth.gif", [rec], [f"{args.spec}, L={args.size}, {zdesc}"], base)
             metrics["growth_gif"] = gif
             write_json(tmp / "metrics.json", metrics)
+    return metrics
+
+
+def run(args) -> int:
+    import os
+    from pathlib import Path
+
+    import lattice
+    from lattice.memory import check_memory
+    from meshes import parse_base
+
+    if args.lattice_command == "run":
+        _check_model_options(args)
+    t_command = time.perf_counter()
+    base = parse_base(args.spec)
+    # Before any work: the job's peak memory against what the machine has (a binary run checks
+    # again with its species stack once the largest pile is known).
+    check_memory(args.size, "full" if args.lattice_command == "full" else "binary" if args.species == 2 else "run")
+    mask = lattice.rasterise(base, args.size)
+    if args.lattice_command == "full":
+        return _full(args, base, mask, t_command)
+    out = Path(args.out)
+    ckpt = out.with_name(out.name + ".checkpoint.npz")
+    progress = _Progress(args, ckpt, ckpt.exists(), _steady_note(args, mask))
+    res, rec = _simulate(args, base, mask, ckpt, progress)
+    if progress.pending_resume and not args.quiet:  # a finished run's checkpoint: no kernel call, no progress call
+        print(f"lattice run: resumed from {str(ckpt)!r} (the run had finished)", file=sys.stderr, flush=True)
+    metrics = _write_run(args, base, res, rec, t_command)
     if ckpt.exists():
         os.remove(ckpt)
     print(f"lattice run {args.spec}: {res.grains_dropped} grains ({res.stop_reason}), volume {res.volume}, "
