@@ -379,8 +379,8 @@ def section_convergence(cfg, cat, out):
         w.writeheader()
         for r in rows:
             w.writerow({k: r[k] for k in w.fieldnames})
-    figures.plot_convergence(out / "convergence.png", rows, "Continuum solvers: L-infinity error of h against h "
-                             "and against solve time, every study of the report")
+    figures.plot_convergence(out / "convergence.png", rows, "Continuum solvers: L-infinity error of h against "
+                             "solve time (h at the ends of each line), every study of the report")
     return {"rows": rows, "orders": orders}, ["convergence.png", "convergence.csv"]
 
 
