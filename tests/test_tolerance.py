@@ -260,3 +260,21 @@ def test_hopf_lax_lies_above_kd_only_in_reflex_corner_cones(name, h):
     assert e.max() <= HL_ABOVE_OVER_H * h
     far = dc > d + 2 * h
     assert far.sum() > 0.3 * far.size and e[far].max() <= ROUNDOFF
+
+
+def test_previous_level_is_no_upper_bound_for_the_next():
+    # Why each level starts from the ordered pass and not from the last level: interpolated onto
+    # the refined mesh, the coarse pile lies below the fine one across the ridges (the chord
+    # under a concave kink; measured 3.9e-3 on square at h = 0.0125), and the monotone
+    # iteration, which only descends, could not climb back.
+    import dataclasses
+
+    from continuum.tolerance import _boundary_nodes
+
+    m = dataclasses.replace(meshes.mesh(meshes.parse_base("square"), 0.05), _boundaries=None).refined().refined()
+    fixed, bfac = _boundary_nodes(m)
+    u, _ = hopf_lax_ordered(m.p, m.t, fixed, "l2")
+    fine = m.refined()
+    uf, _ = hopf_lax_ordered(fine.p, fine.t, np.concatenate([fixed, bfac]), "l2")
+    interp = np.concatenate([u, u[m.facets].mean(axis=0)])
+    assert (uf - interp).max() > 1e-3
