@@ -45,11 +45,11 @@ the exact pile (:math:`d(x) \le \|x - c\|` for every boundary point c) and is ex
 cones; what is left is the O(h) kink at the ridges, which is not carried (characteristics
 end there).
 
-*Marking.* Element T is refined where its injection, the largest second difference of
-:math:`u_F` along its edges :math:`g_T = \max_E |u_F(m_E) - \bar u_F(E)|` (the interpolation
-error of the pile along the edge, :math:`\sim h\,[\nabla d]/4` across a ridge), exceeds
-T/4, where :math:`\rho_T > T/2`, or where its own estimate exceeds T. If the estimate is
-still above T and nothing is marked, the thresholds are halved.
+*Marking.* Element T is refined where its own estimate exceeds T or its slope deficit
+exceeds T/2 (if the estimate is above T and nothing is marked, both thresholds are halved).
+Marking also where the injection, the second difference of :math:`u_F` along an edge, exceeds
+T/4 (refining ridges ahead of need) cost 13-66 % more nodes for the same tolerance (vicsek:3
+87k against 77k, lshape 58k against 35k at T = 4e-4, l2).
 
 *Warm start.* The previous level's solution is not used as the initial guess: interpolated
 onto the refined mesh it lies *below* the new solution across every ridge (the coarse chord
@@ -102,13 +102,12 @@ def _gradients_and_sizes(mesh, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
 
 
 def two_level(mesh, norm: str, sources=None) -> dict:
-    """Solve on ``mesh`` and its uniform refinement; per-element estimate and injection.
+    """Solve on ``mesh`` and its uniform refinement; the per-element estimate.
 
     Returns a dict with ``u`` (on ``mesh``), ``eta`` (per element: the largest
     :math:`|u_M - u_F|` at its nodes, edge midpoints and centroid, times
-    :data:`ESTIMATE_FACTOR`, or the slope deficit ``rho`` if larger), ``g`` (per element:
-    the largest second difference of :math:`u_F` along its edges), ``fine_nodes``,
-    ``corrections``.
+    :data:`ESTIMATE_FACTOR`, or the slope deficit ``rho`` if larger), ``rho``,
+    ``fine_nodes``, ``corrections``.
     """
     fixed, bfac = _boundary_nodes(mesh)
     u, info = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm, sources=sources)
@@ -124,20 +123,19 @@ def two_level(mesh, norm: str, sources=None) -> dict:
     # The centroid lies in the middle child, whose nodes are the three edge midpoints.
     d_cen = np.abs(u[mesh.t].mean(axis=0) - mid_f[t2f].mean(axis=0))
     eta = np.maximum(np.maximum(d_node[mesh.t].max(axis=0), d_mid[t2f].max(axis=0)), d_cen)
-    g_f = np.abs(mid_f - 0.5 * (uf[f[0]] + uf[f[1]]))
     gx, gy, h_t = _gradients_and_sizes(mesh, u)
     slope = np.maximum(np.abs(gx), np.abs(gy)) if norm == "l1" else np.hypot(gx, gy)
     rho = 0.5 * h_t * np.maximum(0.0, 1.0 - slope)
-    return {"u": u, "eta": np.maximum(ESTIMATE_FACTOR[norm] * eta, rho), "g": g_f[t2f].max(axis=0), "rho": rho,
+    return {"u": u, "eta": np.maximum(ESTIMATE_FACTOR[norm] * eta, rho), "rho": rho,
             "fine_nodes": int(uf.size),
             "corrections": (info["corrections"], info_f["corrections"])}
 
 
 def _marked(lev: dict, tol: float) -> np.ndarray:
-    """Elements to refine: injection ``g``, slope deficit ``rho`` or estimate ``eta`` too large."""
-    a = 0.25
+    """Elements to refine: estimate ``eta`` above T or slope deficit ``rho`` above T/2."""
+    a = 1.0
     while True:
-        marked = np.flatnonzero((lev["g"] > a * tol) | (lev["rho"] > 2 * a * tol) | (lev["eta"] > 4 * a * tol))
+        marked = np.flatnonzero((lev["eta"] > a * tol) | (lev["rho"] > 0.5 * a * tol))
         if marked.size or a < 1e-6:
             return marked
         a /= 2
