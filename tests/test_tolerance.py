@@ -86,7 +86,7 @@ KNOWN_FAILURES = {
     ("disk:64", "l2", 1e-3): "focusing centre: not reached within max_nodes",
     ("disk:64", "l2", 4e-4): "focusing centre: not reached within max_nodes",
     # An l1 underestimate of 4.48e-4 beside the neck (x = 0.774, y = 0.5 - 8e-6) that does not
-    # shrink between levels and that u_M and u_F share: estimate 3.5e-4 < true.
+    # shrink between levels and that u_M and u_F share: estimate 4.0e-4 < true 4.6e-4.
     ("dumbbell", "l1", 4e-4): "neck: an error both levels share",
 }
 
