@@ -16,10 +16,10 @@ Start from a coarse Gmsh mesh :math:`M_0` and repeat:
 4. otherwise refine the marked elements of :math:`M_j` (red-green-blue, no re-meshing) into
    :math:`M_{j+1}`.
 
-*Why C = 2.* The scheme converges with order p in h, so :math:`e_F \approx 2^{-p} e_M` and
+*Why C = 2 (l2), 2.5 (l1).* The scheme converges with order p in h, so :math:`e_F \approx 2^{-p} e_M` and
 :math:`e_M \le |u_M - u_F| + e_F` gives :math:`e_M \lesssim |u_M - u_F| / (1 - 2^{-p})`:
 2 for p = 1 (l2: ridges, where the error is the O(h) kink of the interpolant, and the cones of
-reflex corners), 2.4 for p = 0.75. The lower side, :math:`e_M \ge |u_M - u_F| - e_F`, gives
+reflex corners), 2.5 for p = 0.75. The lower side, :math:`e_M \ge |u_M - u_F| - e_F`, gives
 :math:`e_M \ge |u_M - u_F| / (1 + 2^{-p})`, so :math:`\eta / e_M \le 2 (1 + 2^{-p}) = 3`
 for p = 1. The l1 pile converges with order ~0.6 on plain meshes (its valleys are
 characteristics that carry the error, see docs/continuum.md); here the l1 valleys and axis
