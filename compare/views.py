@@ -101,6 +101,15 @@ def plot_top(path, base, height, mask, top_species=None, title: str = "") -> Non
     save(fig, path)
 
 
+def _finish_map(fig, ax, base, title: str, path) -> None:
+    """Perimeter, legend below, equal axes, title, save: how every map of a base ends."""
+    draw_perimeter(ax, base, lw=1.0)
+    _legend_below(ax)
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=8)
+    save(fig, path)
+
+
 def plot_pile(path, sol, base, ridges=None, title: str = "") -> None:
     """A FEM pile: nodal heights on the triangles (colour bar), the FEM ridges, the mesh outline, the perimeter."""
     fig = _figure((6.4, 5.6))
@@ -112,11 +121,7 @@ def plot_pile(path, sol, base, ridges=None, title: str = "") -> None:
     ax.plot([], [], color="0.35", lw=0.6, label=f"mesh ({sol.nodes} nodes, {t.shape[1]} elements)")
     for n, r in enumerate(ridges.ridges if ridges is not None else ()):
         ax.plot(r.points[:, 0], r.points[:, 1], color="tab:blue", lw=1.2, label="FEM ridges" if n == 0 else None)
-    draw_perimeter(ax, base, lw=1.0)
-    _legend_below(ax)
-    ax.set_aspect("equal")
-    ax.set_title(title, fontsize=8)
-    save(fig, path)
+    _finish_map(fig, ax, base, title, path)
 
 
 def plot_distance(path, base, x, y, distance, ridges=(), title: str = "") -> None:
@@ -130,8 +135,4 @@ def plot_distance(path, base, x, y, distance, ridges=(), title: str = "") -> Non
     fig.colorbar(im, ax=ax, shrink=0.8, label="distance to the boundary (base units)")
     for n, r in enumerate(ridges):
         ax.plot(r.points[:, 0], r.points[:, 1], color="tab:blue", lw=0.8, label="exact ridges" if n == 0 else None)
-    draw_perimeter(ax, base, lw=1.0)
-    _legend_below(ax)
-    ax.set_aspect("equal")
-    ax.set_title(title, fontsize=8)
-    save(fig, path)
+    _finish_map(fig, ax, base, title, path)
