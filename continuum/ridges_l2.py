@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from continuum.exact_distance import exact_distance
 from continuum.ridge_types import Feature, Ridge, turning_angle
 from meshes.base import Base
 from meshes.errors import GeometryError, InputError
@@ -85,6 +84,16 @@ def _sample_parabola(focus, a, b, p0, p1, n):
     pts = a + t[:, None] * e + u[:, None] * nrm
     pts[0], pts[-1] = p0, p1  # keep Boost's exact vertices at the ends
     return pts
+
+
+def _feature_distance(feature, x, segs):
+    """Euclidean distance from points x to one feature (a vertex, or a closed segment)."""
+    a, b = segs[feature.index]
+    if feature.kind == "vertex":
+        return np.hypot(*(x - a).T)
+    u = b - a
+    t = np.clip((x - a) @ u / (u @ u), 0.0, 1.0)
+    return np.hypot(*(x - a - t[:, None] * u).T)
 
 
 def _direction(feature, x, segs, verts):
@@ -165,11 +174,14 @@ def ridges_l2(base: Base, max_step: float = 1e-3) -> list[Ridge]:
                          f"the limit of {MAX_RIDGE_SAMPLES:,}; use a larger max_step")
     cand = [(np.array([p0, p1]) if arc is None else _sample_parabola(*arc, p0, p1, n), f)
             for (p0, p1, arc, _, f), n in zip(cand, counts)]
-    # One batched distance call for every ridge point (a call per ridge costs a thread launch).
-    allpts = np.concatenate([pts for pts, _ in cand])
-    dist = np.split(exact_distance(base, allpts, "l2"), np.cumsum([len(pts) for pts, _ in cand])[:-1])
+    # The distance at a Voronoi edge point is that to either of its two features, O(1) per point.
+    # A nearest-segment search instead costs all N sides where N spokes meet (the centre of
+    # disk:N), N^2 in all. Measured against the base's own (unrounded) segments: on a float base
+    # rounded to the grid (vertices move by delta <= 1 / (2 den)) this is within 2 delta of d.
+    fsegs = base.segments
     out = []
-    for (pts, (fa, fb)), d in zip(cand, dist):
+    for pts, (fa, fb) in cand:
+        d = np.minimum(_feature_distance(fa, pts, fsegs), _feature_distance(fb, pts, fsegs))
         ang = turning_angle(_direction(fa, pts, segs, verts), _direction(fb, pts, segs, verts))
         out.append(Ridge(pts, (fa, fb), d, ang, "l2"))
     return out

@@ -11,7 +11,7 @@ import naive_continuum as nc
 from continuum.exact_distance import exact_distance
 from continuum.exact_ridges import Feature, exact_ridges
 from meshes import Base, InputError
-from tolerances import ROUNDOFF
+from tolerances import FLOAT_GRID_RIDGE_DISTANCE, ROUNDOFF
 
 ORD = {"l2": 2, "l1": 1}
 RIDGE_NORMS = ["l2", "l1"]
@@ -122,8 +122,9 @@ def test_ridges_are_sound(norm, make):
     ridges = exact_ridges(base, norm)
     assert ridges
     tol = ROUNDOFF if base.integer is not None else 8 * 2.0**-29
+    dtol = ROUNDOFF if base.integer is not None or norm != "l2" else FLOAT_GRID_RIDGE_DISTANCE
     for r in ridges:
-        assert_allclose(r.distance, exact_distance(base, r.points, norm), rtol=0, atol=ROUNDOFF)
+        assert_allclose(r.distance, exact_distance(base, r.points, norm), rtol=0, atol=dtol)
         sub = np.unique(np.linspace(0, len(r.points) - 1, 9).astype(int))  # the naive twin is slow
         for f in r.features:
             assert_allclose(_feature_distance(base, f, r.points[sub], norm), r.distance[sub], rtol=0, atol=tol)
@@ -190,9 +191,10 @@ def test_parsed_families_ridges_are_sound(norm, spec):
     base = meshes.parse_base(spec)
     ridges = exact_ridges(base, norm)
     tol = ROUNDOFF if base.integer is not None else 8 * 2.0**-29
+    dtol = ROUNDOFF if base.integer is not None or norm != "l2" else FLOAT_GRID_RIDGE_DISTANCE
     pts = np.concatenate([r.points[[0, -1]] for r in ridges])
     assert_allclose(np.concatenate([r.distance[[0, -1]] for r in ridges]), exact_distance(base, pts, norm),
-                    rtol=0, atol=ROUNDOFF)
+                    rtol=0, atol=dtol)
     for r in ridges[:: max(1, len(ridges) // 25)]:
         for f in r.features:
             assert_allclose(_feature_distance(base, f, r.points[[0, -1]], norm), r.distance[[0, -1]], rtol=0, atol=tol)

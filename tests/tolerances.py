@@ -12,6 +12,13 @@ ROUNDOFF = 1e-12
 #: the issue asks for agreement to 1e-12 on coordinates of size O(1).
 EXACT_VS_SHAPELY = 1e-12
 
+#: A float-only base is rounded to the 2**-28 grid for Boost's Voronoi diagram
+#: (``continuum.ridges_l2.FLOAT_GRID``), so each vertex moves by delta <= 2**-29 (coordinates in
+#: [0, 1]). Distance is 1-Lipschitz in the boundary (Hausdorff), so at a point of a rounded ridge
+#: the distance to its nearer feature in the unrounded base and d itself are both within delta
+#: of the rounded distance: within 2 delta of each other.
+FLOAT_GRID_RIDGE_DISTANCE = 2 * 2.0**-29 + ROUNDOFF
+
 # --- continuum: finite elements ----------------------------------------------------------
 
 #: Fitted convergence orders over four Gmsh meshes (h halved each time): on unstructured
