@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compare.ridges import polyline_points
+from continuum.polylines import polyline_points
 
 __all__ = [
     "plot_binary",

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from continuum.polylines import polyline_points, sample_polylines, strong_parts
 from meshes.errors import InputError
 
 __all__ = [
@@ -24,11 +25,8 @@ __all__ = [
     "fem_mesh_kind",
     "fem_ridge_comparison",
     "polyline_counts",
-    "polyline_points",
     "ridge_comparison",
     "ridge_metrics",
-    "sample_polylines",
-    "strong_parts",
 ]
 
 #: Turning angle of the gradient (radians) below which the lattice cannot see a ridge: the
@@ -37,71 +35,6 @@ __all__ = [
 #: them (on the integer pile it shows as a plateau). Continuum ridges are compared where they
 #: turn by at least this much.
 LATTICE_MIN_ANGLE = np.pi / 4
-
-
-def polyline_points(ridge) -> np.ndarray:
-    """The (n, 2) vertices of a ridge given as an array or as an object with ``points``."""
-    pts = getattr(ridge, "points", ridge)
-    if isinstance(ridge, dict):
-        pts = ridge["points"]
-    pts = np.asarray(pts, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise InputError(f"a ridge polyline must have shape (n, 2), got {pts.shape}")
-    return pts
-
-
-def strong_parts(ridges, min_angle: float) -> list[np.ndarray]:
-    """The pieces of the ridge polylines along which the gradient turns by at least ``min_angle``.
-
-    Ridges without a per-point ``angle`` (plain arrays) are kept whole.
-    """
-    out = []
-    for r in ridges:
-        p = polyline_points(r)
-        ang = getattr(r, "angle", None)
-        if ang is None:
-            out.append(p)
-            continue
-        ok = np.asarray(ang) >= min_angle
-        if len(p) == 1:
-            if ok[0]:
-                out.append(p)
-            continue
-        # Runs of consecutive strong vertices (a run of one vertex is a point ridge).
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], ok.astype(np.int8), [0]])))
-        for a, b in zip(edges[::2], edges[1::2]):
-            out.append(p[a:b])
-    return out
-
-
-def sample_polylines(ridges, step: float) -> tuple[np.ndarray, np.ndarray]:
-    """Points along every polyline at most ``step`` apart, and the arc length each one stands for.
-
-    Returns
-    -------
-    points : ndarray, shape (n, 2)
-    weights : ndarray, shape (n,)
-        Length of polyline represented by each point (sums to the total length; an isolated
-        point — a degenerate ridge such as a disk's centre — gets weight ``step``).
-    """
-    if step <= 0:
-        raise InputError(f"sampling step must be positive, got {step}")
-    out, w = [], []
-    for r in ridges:
-        p = polyline_points(r)
-        if len(p) == 1:
-            out.append(p)
-            w.append(np.array([step]))
-            continue
-        for a, b in zip(p[:-1], p[1:]):
-            ln = float(np.hypot(*(b - a)))
-            n = max(1, int(np.ceil(ln / step)))
-            t = (np.arange(n) + 0.5) / n
-            out.append(a + t[:, None] * (b - a))
-            w.append(np.full(n, ln / n if ln > 0 else step))
-    if not out:
-        return np.empty((0, 2)), np.empty(0)
-    return np.concatenate(out), np.concatenate(w)
 
 
 def ridge_metrics(sites, ridges, size: int, tau: float = 1.0, recall_ridges=None) -> dict:

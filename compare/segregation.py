@@ -98,7 +98,6 @@ def segregation_study(lat, z=(5, 4, 3, 3), mix: float = 0.5, *, seeds=(0, 1, 2, 
     """
     import lattice
 
-    mask = lat.mask
     valley, ridge = segregation_regions(lat)
     G = max(1, int(round(grains_per_site * lat.n_sites)))
     per, example = [], None

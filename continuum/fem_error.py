@@ -82,15 +82,11 @@ def _exact_ridges(base, norm, step, angle):
 
 def ridge_hausdorff(ridges, base, norm: str, angle: float, step: float) -> float:
     """Hausdorff distance between FEM ridges and ``continuum.exact_ridges`` turning by > ``angle`` degrees."""
-    from continuum.fem_ridges import hausdorff
+    from continuum.polylines import hausdorff, strong_parts
 
     exact = _exact_ridges(base, norm, step, angle)
     # Keep only the stretches that turn by more than the threshold: a ridge kept by
     # min_angle may fade out (e.g. the parabola ending at a reflex corner, where d is C1),
     # and the FEM detector cannot see that part either.
-    pieces = []
-    for r in exact:
-        on = np.asarray(r.angle) > np.radians(angle)
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
-        pieces += [r.points[a:b] for a, b in zip(edges[::2], edges[1::2])]
+    pieces = strong_parts(exact, np.radians(angle), inclusive=False)
     return hausdorff([r.points for r in ridges.ridges], pieces, step)

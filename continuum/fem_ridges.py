@@ -45,7 +45,7 @@ import numpy as np
 
 from meshes.errors import InputError
 
-__all__ = ["FemRidge", "FemRidges", "fem_ridges", "hausdorff", "ridge_edges"]
+__all__ = ["FemRidge", "FemRidges", "fem_ridges", "ridge_edges"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -293,30 +293,3 @@ def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: 
     junctions = np.array([p[:, n] for n in g.nodes if g.degree(n) >= 3]).reshape(-1, 2)
     endpoints = np.array([p[:, n] for n in g.nodes if g.degree(n) == 1]).reshape(-1, 2)
     return FemRidges(ridges=lines, junctions=junctions, endpoints=endpoints, graph=g, pruned_edges=pruned)
-
-
-def hausdorff(a, b, step: float) -> float:
-    """Symmetric Hausdorff distance between two sets of polylines, both sampled every ``step``.
-
-    ``a`` and ``b`` are lists of (n, 2) arrays. Returns ``inf`` when one side is empty.
-    """
-    from scipy.spatial import cKDTree
-
-    def sample(lines):
-        pts = []
-        for c in lines:
-            c = np.asarray(c, dtype=float)
-            if len(c) == 1:
-                pts.append(c)
-                continue
-            seg = np.diff(c, axis=0)
-            n = np.maximum(1, np.ceil(np.hypot(*seg.T) / step).astype(int))
-            for i in range(len(seg)):
-                pts.append(c[i] + seg[i] * (np.arange(n[i])[:, None] / n[i]))
-            pts.append(c[-1:])
-        return np.concatenate(pts) if pts else np.empty((0, 2))
-
-    pa, pb = sample(a), sample(b)
-    if len(pa) == 0 or len(pb) == 0:
-        return float("inf")
-    return float(max(cKDTree(pb).query(pa)[0].max(), cKDTree(pa).query(pb)[0].max()))

@@ -11,7 +11,8 @@ import meshes
 import naive_compare as naive
 from compare import conventions as cv
 from compare.lattice_ridges import ridge_sites, skeleton, skeleton_counts
-from compare.ridges import polyline_counts, ridge_metrics, sample_polylines
+from compare.ridges import polyline_counts, ridge_metrics
+from continuum.polylines import sample_polylines
 from tolerances import ROUNDOFF
 
 from compare.claims import RIDGE_HALF_DIAGONAL, RIDGE_KNIGHT

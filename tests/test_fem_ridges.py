@@ -7,7 +7,8 @@ import pytest
 import skfem
 from numpy.testing import assert_allclose
 
-from continuum.fem_ridges import fem_ridges, hausdorff
+from continuum.fem_ridges import fem_ridges
+from continuum.polylines import hausdorff
 from continuum.io import read_solution_vtu, write_ridges_geojson, write_solution_vtu
 from continuum.solve import solve
 

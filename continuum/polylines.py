@@ -1,0 +1,104 @@
+r"""Ridge networks as sets of polylines: their vertices, strong parts, samples and Hausdorff distance.
+
+The one home of these operations for the exact ridges (:func:`continuum.exact_ridges`), the
+FEM ridges (:func:`continuum.fem_ridges`) and the lattice comparisons in :mod:`compare`.
+
+A polyline is sampled at the midpoints of :math:`n = \lceil \ell / s \rceil` equal pieces of
+each segment of length :math:`\ell`, so every point of it lies within :math:`s/2` of a sample
+and a Hausdorff distance between sampled sets is within :math:`s/2` of the true one on each side.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from meshes.errors import InputError
+
+__all__ = ["hausdorff", "polyline_points", "sample_polylines", "strong_parts"]
+
+
+def polyline_points(ridge) -> np.ndarray:
+    """The (n, 2) vertices of a ridge given as an array, a dict or an object with ``points``."""
+    pts = ridge["points"] if isinstance(ridge, dict) else getattr(ridge, "points", ridge)
+    pts = np.asarray(pts, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise InputError(f"a ridge polyline must have shape (n, 2), got {pts.shape}")
+    return pts
+
+
+def strong_parts(ridges, min_angle: float, *, inclusive: bool = True) -> list[np.ndarray]:
+    """The pieces of the ridge polylines along which the gradient turns by at least ``min_angle``.
+
+    Parameters
+    ----------
+    ridges : iterable
+        Polylines; those with a per-point ``angle`` (radians) are cut to their runs of strong
+        vertices (a run of one vertex is a point ridge); plain arrays are kept whole.
+    min_angle : float
+        Threshold in radians.
+    inclusive : bool
+        Keep vertices turning by exactly ``min_angle`` (``>=``; the lattice sees a 45-degree
+        crest, and l1 ridges turn by exactly 45 degrees) or only those beyond it (``>``, the
+        rule of ``exact_ridges(min_angle=...)``).
+    """
+    out = []
+    for r in ridges:
+        p = polyline_points(r)
+        ang = getattr(r, "angle", None)
+        if ang is None:
+            out.append(p)
+            continue
+        ang = np.asarray(ang)
+        ok = ang >= min_angle if inclusive else ang > min_angle
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], ok.astype(np.int8), [0]])))
+        out += [p[a:b] for a, b in zip(edges[::2], edges[1::2])]
+    return out
+
+
+def sample_polylines(ridges, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points along every polyline at most ``step`` apart, and the arc length each one stands for.
+
+    Returns
+    -------
+    points : ndarray, shape (n, 2)
+        Midpoints of the equal pieces (see the module docstring).
+    weights : ndarray, shape (n,)
+        Length of polyline represented by each point (sums to the total length; an isolated
+        point, a degenerate ridge such as a disk's centre, gets weight ``step``).
+    """
+    if not step > 0:
+        raise InputError(f"sampling step must be positive, got {step}")
+    out, w = [], []
+    for r in ridges:
+        p = polyline_points(r)
+        if len(p) == 1:
+            out.append(p)
+            w.append(np.array([step]))
+            continue
+        seg = np.diff(p, axis=0)
+        ln = np.hypot(*seg.T)
+        n = np.maximum(1, np.ceil(ln / step).astype(np.int64))
+        piece = np.repeat(np.arange(len(seg)), n)
+        # Position of each sample within its segment: (j + 1/2) / n for j = 0 .. n - 1.
+        j = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+        t = (j + 0.5) / n[piece]
+        out.append(p[piece] + t[:, None] * seg[piece])
+        w.append(np.where(ln[piece] > 0, ln[piece] / n[piece], step))
+    if not out:
+        return np.empty((0, 2)), np.empty(0)
+    return np.concatenate(out), np.concatenate(w)
+
+
+def hausdorff(a, b, step: float) -> float:
+    """Symmetric Hausdorff distance between two sets of polylines, both sampled every ``step``.
+
+    Within ``step / 2`` of the distance between the continuous sets. Returns ``inf`` when one
+    side is empty.
+    """
+    from scipy.spatial import cKDTree
+
+    pa, pb = sample_polylines(a, step)[0], sample_polylines(b, step)[0]
+    if len(pa) == 0 or len(pb) == 0:
+        return float("inf")
+    return float(max(cKDTree(pb).query(pa)[0].max(), cKDTree(pa).query(pb)[0].max()))
+
