@@ -7,7 +7,7 @@ import numpy as np
 from lattice.masks import as_mask
 from meshes.errors import InputError
 
-__all__ = ["centre_site", "parse_source", "RAIN"]
+__all__ = ["RAIN", "centre_site", "parse_source", "source_point"]
 
 #: The source index the kernel reads as "a uniformly random base site per batch".
 RAIN = -1
@@ -37,6 +37,27 @@ def centre_site(mask: np.ndarray) -> tuple[int, int]:
     return k // m.shape[1], k % m.shape[1]
 
 
+def source_point(spec) -> tuple[float, float] | None:
+    """Check a source spec's spelling, before any mask exists: ``(X, Y)`` of ``"point:X,Y"``, else None.
+
+    ``"centre"`` (``"center"`` is read as it) and ``"rain"`` give None; anything else raises
+    :class:`~meshes.errors.InputError`. The one check, used by :func:`parse_source` and by plans.
+    """
+    if not isinstance(spec, str):
+        raise InputError(f"source must be a string, got {spec!r}")
+    if spec in ("centre", "center", "rain"):  # one spelling, centre; the American one is read as it
+        return None
+    if spec.startswith("point:"):
+        try:
+            x, y = (float(v) for v in spec[6:].split(","))
+        except ValueError:
+            raise InputError(f"source {spec!r}: expected point:X,Y with two numbers") from None
+        if not (np.isfinite(x) and np.isfinite(y)):
+            raise InputError(f"source {spec!r}: X and Y must be finite numbers")
+        return x, y
+    raise InputError(f"unknown source {spec!r}: expected centre, rain or point:X,Y")
+
+
 def parse_source(spec: str, mask: np.ndarray) -> tuple[int, int] | int:
     """``"centre"`` (``"center"`` is read as it), ``"rain"`` or ``"point:X,Y"`` (unit coordinates) -> site ``(i, j)``
     or :data:`RAIN`.
@@ -45,22 +66,11 @@ def parse_source(spec: str, mask: np.ndarray) -> tuple[int, int] | int:
     it must be a base site.
     """
     m = as_mask(mask)
-    if not isinstance(spec, str):
-        raise InputError(f"source must be a string, got {spec!r}")
-    if spec in ("centre", "center"):  # one spelling, centre; the American one is read as it
-        return centre_site(m)
-    if spec == "rain":
-        return RAIN
-    if spec.startswith("point:"):
-        try:
-            x, y = (float(v) for v in spec[6:].split(","))
-        except ValueError:
-            raise InputError(f"source {spec!r}: expected point:X,Y with two numbers") from None
-        if not (np.isfinite(x) and np.isfinite(y)):
-            raise InputError(f"source {spec!r}: X and Y must be finite numbers")
-        L = m.shape[0]
-        i, j = int(np.floor(x * L)), int(np.floor(y * L))
-        if not (0 <= i < m.shape[0] and 0 <= j < m.shape[1]) or not m[i, j]:
-            raise InputError(f"source {spec!r} is off the base (site ({i}, {j}) is a sink)")
-        return i, j
-    raise InputError(f"unknown source {spec!r}: expected centre, rain or point:X,Y")
+    xy = source_point(spec)
+    if xy is None:
+        return RAIN if spec == "rain" else centre_site(m)
+    L = m.shape[0]
+    i, j = int(np.floor(xy[0] * L)), int(np.floor(xy[1] * L))
+    if not (0 <= i < m.shape[0] and 0 <= j < m.shape[1]) or not m[i, j]:
+        raise InputError(f"source {spec!r} is off the base (site ({i}, {j}) is a sink)")
+    return i, j

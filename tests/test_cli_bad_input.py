@@ -314,3 +314,28 @@ def test_the_adapt_estimate_bounds_the_elements_it_allows(spec, h, steps):
     for i, s in enumerate(sols[1:]):
         est *= ADAPT_GROWTH[min(i, len(ADAPT_GROWTH) - 1)]
         assert s.mesh.t.shape[1] <= est, (spec, i + 1, s.mesh.t.shape[1], est)
+
+
+def test_the_time_budget_never_interrupts_an_import(tmp_path, monkeypatch):
+    """A budget that runs out during an import stops the command after it, never half-way.
+
+    Python leaves the modules a failed import had loaded in place; stopping one half-way broke
+    matplotlib for the next command run in the same process."""
+    import sys
+    import time
+
+    from compare.cli import _args
+
+    (tmp_path / "slow_module_for_budget.py").write_text(
+        "import time\ntime.sleep(0.3)\nDONE = True\n\n\ndef wait():\n    time.sleep(5)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(_args, "_OWN", (str(tmp_path),))  # the module counts as the project's code
+    t0 = time.perf_counter()
+    with pytest.raises(_args.OutOfTime):
+        with _args.time_budget(0.05):
+            import slow_module_for_budget
+
+            slow_module_for_budget.wait()
+    assert sys.modules["slow_module_for_budget"].DONE
+    assert time.perf_counter() - t0 < 2  # stopped soon after the import, not at the end of wait()
+    sys.modules.pop("slow_module_for_budget")

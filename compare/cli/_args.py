@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import os
 from pathlib import Path
 
 __all__ = ["OutOfTime", "add_budget", "add_out_dir", "add_out_file", "angle_deg", "check_mesh_options", "check_writable", "fraction",
@@ -174,6 +175,24 @@ def output_file(suffix: str):
     return _no_os_error(check)
 
 
+#: When the budget runs out outside the project's code, the check is repeated this much later.
+RETRY_SECONDS = 0.02
+#: The folders of the project's packages: code that may be stopped by the budget.
+_OWN = tuple(str(Path(__file__).resolve().parents[2] / pkg) + os.sep
+             for pkg in ("compare", "continuum", "lattice", "meshes"))
+
+
+def _interruptible(frame) -> bool:
+    """True when ``frame`` runs the project's own code and no import is under way."""
+    if frame is None or not frame.f_code.co_filename.startswith(_OWN):
+        return False
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib"):
+            return False
+        frame = frame.f_back
+    return True
+
+
 class OutOfTime(BaseException):
     """The command's ``--max-seconds`` ran out (a BaseException: no ``except Exception`` swallows it)."""
 
@@ -199,7 +218,13 @@ def time_budget(seconds: float | None):
         return
 
     def handler(signum, frame):
-        raise OutOfTime(seconds)
+        # Stop only in this project's own code, and never inside an import: an exception in a
+        # library's middle (an import, numba's dispatcher) leaves its state half-made, seen as
+        # "module 'matplotlib' has no attribute '_docstring'" or numba's SystemError in the next
+        # command run in the same process. Otherwise ask again shortly.
+        if _interruptible(frame):
+            raise OutOfTime(seconds)
+        signal.setitimer(signal.ITIMER_REAL, RETRY_SECONDS)
 
     old = signal.signal(signal.SIGALRM, handler)
     signal.setitimer(signal.ITIMER_REAL, seconds)

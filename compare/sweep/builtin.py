@@ -28,20 +28,16 @@ TIMINGS = ("kernel_seconds", "moves_per_second")
 #: Seconds between checkpoints of a lattice task (a killed sweep resumes a task from its last one).
 CHECKPOINT_EVERY = 20.0
 
-_SOURCE = re.compile(r"^(center|centre|rain|point:[^,]+,[^,]+)$")
 _STOP = re.compile(r"^(steady|first-contact|budget|grains=[1-9][0-9]*)$")
 
 
 def _source(value, where):
-    if not isinstance(value, str) or not _SOURCE.match(value):
-        raise InputError(f"{where}: expected centre, rain or point:X,Y; got {value!r}")
-    if value.startswith("point:"):  # two finite numbers, checked before anything runs
-        try:
-            ok = all(np.isfinite(float(v)) for v in value[6:].split(","))
-        except ValueError:
-            ok = False
-        if not ok:
-            raise InputError(f"{where}: expected point:X,Y with two finite numbers; got {value!r}")
+    from lattice.sources import source_point
+
+    try:
+        source_point(value)  # the lattice's own rule, checked before anything runs
+    except InputError as e:
+        raise InputError(f"{where}: {e}") from None
     return value
 
 
