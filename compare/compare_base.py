@@ -79,29 +79,29 @@ def compare_base(lat, z_c: int, *, seed: int = 0, out_dir=None, progress: bool =
     t0 = time.perf_counter()
     out = {"base": base.name, "size": int(size), "z_c": int(z_c), "seed": int(seed)}
     _log(progress, f"[compare] {base.name}: heights (L={size}, z_c={z_c})")
-    hc = height_comparison(lat, z_c)
-    out.update({k: v for k, v in hc.items() if not isinstance(v, np.ndarray)})
+    heights = height_comparison(lat, z_c)
+    out.update({k: v for k, v in heights.items() if not isinstance(v, np.ndarray)})
     _log(progress, f"[compare] {base.name}: ridges")
-    rc = ridge_comparison(lat, z_c, continuum_ridges=cat.ridge_pair(base))
-    out.update({k: v for k, v in rc.items() if isinstance(v, (int, float, np.integer, np.floating))})
+    ridges = ridge_comparison(lat, z_c, continuum_ridges=cat.ridge_pair(base))
+    out.update({k: v for k, v in ridges.items() if isinstance(v, (int, float, np.integer, np.floating))})
     _log(progress, f"[compare] {base.name}: FEM ridges (scikit-fem, l1, h = 1/L)")
-    fc = fem_ridge_comparison(lat, rc["ridge_mask"])
-    out.update({k: v for k, v in fc.items() if isinstance(v, (int, float, str, np.integer, np.floating))})
+    fem = fem_ridge_comparison(lat, ridges["ridge_mask"])
+    out.update({k: v for k, v in fem.items() if isinstance(v, (int, float, str, np.integer, np.floating))})
     _log(progress, f"[compare] {base.name}: outflow under rain")
-    flow, res, _ = steady_outflow(lat, z_c, seed=seed, grains_per_site=outflow_grains_per_site)
+    flow, rain, _ = steady_outflow(lat, z_c, seed=seed, grains_per_site=outflow_grains_per_site)
     # Bins on the vertex grid (compare.outflow.bins_per_unit: 1/16, 1/18 on vicsek:2), as in reproduce.
-    oc = outflow_comparison(lat, flow, bin_sites=size / bins_per_unit(base))
-    out.update({k: v for k, v in oc.items() if isinstance(v, (int, float, np.integer, np.floating))})
-    out["rain_reached_full_pile"] = bool(np.array_equal(res.height, hc["height"]))
+    outflow = outflow_comparison(lat, flow, bin_sites=size / bins_per_unit(base))
+    out.update({k: v for k, v in outflow.items() if isinstance(v, (int, float, np.integer, np.floating))})
+    out["rain_reached_full_pile"] = bool(np.array_equal(rain.height, heights["height"]))
     out["seconds"] = time.perf_counter() - t0
     if out_dir is not None:
         d = Path(out_dir)
         write_json(d / "metrics.json", jsonable(out))
-        figures.plot_ridge_overlay(d / "ridges.png", base, rc["ridge_mask"], size, rc["ridges_l1_all"],
+        figures.plot_ridge_overlay(d / "ridges.png", base, ridges["ridge_mask"], size, ridges["ridges_l1_all"],
                                    title=f"{base.name}, L={size}, z_c={z_c}: lattice ridge sites (grey), "
-                                         f"exact l1 ridges (red), l2 (blue dotted)", ridges_l2=rc["ridges_l2_all"])
-        figures.plot_height_difference(d / "heights.png", base, hc, size, title=f"{base.name}, L={size}, z_c={z_c}")
-        figures.plot_outflow(d / "outflow.png", [(base.name, oc)])
+                                         f"exact l1 ridges (red), l2 (blue dotted)", ridges_l2=ridges["ridges_l2_all"])
+        figures.plot_height_difference(d / "heights.png", base, heights, size, title=f"{base.name}, L={size}, z_c={z_c}")
+        figures.plot_outflow(d / "outflow.png", [(base.name, outflow)])
         text = [f"# Lattice against continuum: `{base.name}`, L = {size}, z_c = {z_c}", "",
                 "Conventions: spacing a = 1/L, grain height a, z_c plays k = tan(theta); heights in grains, "
                 "distances in lattice spacings. Heights and ridges from the exact maximal pile "

@@ -34,7 +34,6 @@ from meshes.errors import InputError
 
 __all__ = [
     "grain_height",
-    "is_axis_aligned",
     "is_lattice_aligned",
     "offset_base",
     "site_centres",
@@ -87,17 +86,12 @@ def to_grains(height, size: int) -> np.ndarray:
     return np.asarray(height, dtype=float) * _size(size)
 
 
-def is_axis_aligned(base: Base) -> bool:
-    """True when every boundary segment is horizontal or vertical."""
-    d = base.segments[:, 1] - base.segments[:, 0]
-    return bool(np.all((d[:, 0] == 0) | (d[:, 1] == 0)))
-
-
 def is_lattice_aligned(base: Base, size: int) -> bool:
-    """True when the base is axis-aligned with its integer vertices on the L-lattice's cell corners."""
-    L = _size(size)
-    ig = base.integer
-    return bool(ig is not None and is_axis_aligned(base) and L % int(ig.denominator) == 0)
+    """True when the base's integer form has axis-parallel edges only (:func:`meshes.grid_mesh.grid_aligned`)
+    and its vertices lie on the L-lattice's cell corners (L a multiple of the denominator)."""
+    from meshes.grid_mesh import grid_aligned
+
+    return bool(grid_aligned(base) and _size(size) % int(base.integer.denominator) == 0)
 
 
 def offset_base(base: Base, size: int) -> Base:

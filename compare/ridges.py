@@ -193,9 +193,9 @@ def fem_mesh_kind(base, size: int, norm: str = "l1") -> str:
     multiple of its denominator: its edges are the grid lines and diagonals along which the l1
     pile kinks, so the FEM ridges land where the lattice's do.
     """
-    from meshes.grid_mesh import grid_aligned
+    from compare.conventions import is_lattice_aligned
 
-    if norm == "l1" and grid_aligned(base) and size % int(base.integer.denominator) == 0:
+    if norm == "l1" and is_lattice_aligned(base, size):
         return "grid"
     return "gmsh"
 
