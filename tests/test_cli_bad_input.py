@@ -132,6 +132,7 @@ CASES = [
     ("mesh square --h 1e-6 --out m.msh", ["triangles", "larger h"]),
     ("bases show square --out x.txt", ["x.txt", ".png"]),
     ("continuum solve square --h 0.1 --method heat --norm l1 --out o", ["heat", "l2"]),
+    ("continuum solve square --h 0.1 --method fmm --out o", ["--method", "'fmm'", "hopf-lax, lp"]),
     ("continuum solve square --h 0.1 --angle 200 --out o", ["--angle", "'200'"]),
     ("continuum solve square --h 0.1 --adapt -1 --out o", ["--adapt", "'-1'"]),
     ("continuum solve square --h 5 --out o", ["h = 5", "exceeds"]),
@@ -242,6 +243,20 @@ def test_a_bad_matplotlib_backend_is_one_line_before_any_work(workdir, capsys, m
     before = _snapshot(workdir)
     _one_line(capsys, main("lattice full square --size 8 --zc 2 --out o".split()), 2, ["MPLBACKEND", "'nonsense'"])
     assert _snapshot(workdir) == before
+
+
+
+def test_a_bad_matplotlib_backend_leaves_matplotlib_importable(tmp_path):
+    # In a fresh interpreter, where the check is matplotlib's first import: after the refusal,
+    # the same process still imports and uses matplotlib (a half-failed import used not to).
+    import subprocess
+    import sys
+
+    code = ("import os; from compare.cli import main; os.environ['MPLBACKEND'] = 'nonsense'; "
+            "assert main('lattice full square --size 8 --zc 2 --out o'.split()) == 2; "
+            "del os.environ['MPLBACKEND']; import matplotlib.pyplot as plt; plt.figure(); print('ok')")
+    res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0 and res.stdout.strip() == "ok", res.stderr[-2000:]
 
 
 def test_a_file_with_too_many_vertices_is_refused(workdir, capsys):

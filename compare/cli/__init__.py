@@ -85,9 +85,15 @@ def _check_backend() -> None:
     name = os.environ.get("MPLBACKEND")
     if not name:
         return
+    # matplotlib's first import reads MPLBACKEND and raises half-way on a bad one, which leaves
+    # its submodules loaded and breaks every later import in the same process: import it
+    # without the variable, then validate the name.
+    del os.environ["MPLBACKEND"]
     try:
-        from matplotlib import rcsetup  # a first import validates it too, and raises the same way
-
+        from matplotlib import rcsetup
+    finally:
+        os.environ["MPLBACKEND"] = name
+    try:
         rcsetup.validate_backend(name)
     except ValueError:
         raise InputError(f"MPLBACKEND={name!r} is not a matplotlib backend: unset it (the CLI writes "

@@ -233,3 +233,23 @@ def time_budget(seconds: float | None):
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
+
+
+def method_names(s: str) -> tuple[str, ...]:
+    """A comma list of FEM methods (``continuum.solve.METHODS``, the one list; read when parsed)."""
+    from continuum.solve import METHODS
+
+    out = tuple(m.strip() for m in s.split(","))
+    bad = [m for m in out if m not in METHODS]
+    if not out or bad:
+        raise argparse.ArgumentTypeError(f"methods must be a comma list of {', '.join(METHODS)}, got {s!r}")
+    return out
+
+
+def method_name(s: str) -> str:
+    """One FEM method of ``continuum.solve.METHODS``."""
+    from continuum.solve import METHODS
+
+    if s not in METHODS:
+        raise argparse.ArgumentTypeError(f"invalid choice: {s!r} (choose from {', '.join(METHODS)})")
+    return s

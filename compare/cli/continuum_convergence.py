@@ -5,20 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from compare.cli._args import positive_float, positive_int
+from compare.cli._args import method_names, positive_float, positive_int
 from compare.cli.continuum_solve import add_fem_options
 
 __all__ = ["register", "run"]
-
-
-def _methods(s: str) -> tuple[str, ...]:
-    from continuum.solve import METHODS
-
-    out = tuple(m.strip() for m in s.split(","))
-    bad = [m for m in out if m not in METHODS]
-    if not out or bad:
-        raise argparse.ArgumentTypeError(f"methods must be a comma list of {', '.join(METHODS)}, got {s!r}")
-    return out
 
 
 #: Each level quarters the element size; 8 levels from h0 = 0.1 already mean ~1e7 nodes.
@@ -44,7 +34,7 @@ def register(subparsers) -> None:
                               description="Halve h level by level and measure L-infinity, L2 and ridge errors "
                               "against the exact references, and wall time, for every method.")
     add_fem_options(p)
-    p.add_argument("--method", type=_methods, default=None,
+    p.add_argument("--method", type=method_names, default=None,
                    help="comma list of heat, hopf-lax, lp, viscosity (default all that apply to the norm)")
     p.add_argument("--levels", type=_levels, default=5, metavar="N",
                    help=f"number of meshes, h halved each time (default 5, at most {MAX_LEVELS})")

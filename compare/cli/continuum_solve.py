@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import sys
 
-from compare.cli._args import _parsed, add_out_dir, angle_deg, check_mesh_options, nonneg_int, positive_float
+from compare.cli._args import (_parsed, add_out_dir, angle_deg, check_mesh_options, method_name, nonneg_int,
+                              positive_float)
 
 __all__ = ["register", "run"]
 
@@ -39,7 +40,7 @@ def register(subparsers) -> None:
                       help="target L-infinity error of h/k: mesh coarsely, refine where the two-level estimate "
                       "says, stop when the estimate is below T (hopf-lax only)")
     p.add_argument("--k", type=positive_float, default=1.0, metavar="K", help="slope k = tan(theta) (default 1)")
-    p.add_argument("--method", choices=("heat", "hopf-lax", "lp", "viscosity"), default="hopf-lax", metavar="METHOD",
+    p.add_argument("--method", type=method_name, default="hopf-lax", metavar="METHOD",
                    help="hopf-lax (default, fastest) | lp (exact maximal pile) | viscosity | heat (l2 only)")
     p.add_argument("--adapt", type=nonneg_int, default=0, metavar="N",
                    help="N steps of adaptive refinement of marked elements after the first solve (default 0)")
