@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from compare.tables import jsonable, markdown_table
+from compare.tables import markdown_table
 
 __all__ = ["METRIC_KEYS", "compare_base", "metrics_markdown"]
 
@@ -96,7 +96,7 @@ def compare_base(lat, z_c: int, *, seed: int = 0, out_dir=None, progress: bool =
     out["seconds"] = time.perf_counter() - t0
     if out_dir is not None:
         d = Path(out_dir)
-        write_json(d / "metrics.json", jsonable(out))
+        write_json(d / "metrics.json", out, drop_arrays=True)
         figures.plot_ridge_overlay(d / "ridges.png", base, ridges["ridge_mask"], size, ridges["ridges_l1_all"],
                                    title=f"{base.name}, L={size}, z_c={z_c}: lattice ridge sites (grey), "
                                          f"exact l1 ridges (red), l2 (blue dotted)", ridges_l2=ridges["ridges_l2_all"])

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import shutil
 import tempfile
@@ -165,25 +166,31 @@ def atomic_file(out: str | os.PathLike, overwrite: bool = False):
         tmp.unlink(missing_ok=True)
 
 
-def to_jsonable(o):
-    """A JSON-ready copy of ``o``: numpy scalars and arrays become Python numbers and lists."""
+def to_jsonable(o, *, drop_arrays: bool = False):
+    """A strict-JSON copy of ``o``: numpy scalars and arrays become Python numbers and lists, and
+    NaN and infinities become None (``null``; JSON has no NaN).
+
+    ``drop_arrays`` leaves out the arrays held in dicts (the bulky fields of a result, written
+    to their own files) instead of converting them.
+    """
     if isinstance(o, dict):
-        return {str(k): to_jsonable(v) for k, v in o.items()}
+        return {str(k): to_jsonable(v, drop_arrays=drop_arrays) for k, v in o.items()
+                if not (drop_arrays and isinstance(v, np.ndarray))}
     if isinstance(o, (list, tuple)):
-        return [to_jsonable(v) for v in o]
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.floating):
-        return float(o)
-    if isinstance(o, np.bool_):
-        return bool(o)
+        return [to_jsonable(v, drop_arrays=drop_arrays) for v in o]
     if isinstance(o, np.ndarray):
         return to_jsonable(o.tolist())
+    if isinstance(o, (bool, np.bool_)):
+        return bool(o)
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, (float, np.floating)):
+        return float(o) if math.isfinite(o) else None
     if isinstance(o, Path):
         return str(o)
     return o
 
 
-def write_json(path: str | os.PathLike, data: dict) -> None:
-    """Write ``data`` as indented JSON (numpy scalars and arrays allowed)."""
-    Path(path).write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
+def write_json(path: str | os.PathLike, data: dict, *, drop_arrays: bool = False) -> None:
+    """Write ``data`` as indented strict JSON (see :func:`to_jsonable`)."""
+    Path(path).write_text(json.dumps(to_jsonable(data, drop_arrays=drop_arrays), indent=2, allow_nan=False) + "\n")

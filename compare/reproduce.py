@@ -420,7 +420,6 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     from compare.lattice_value import Catalogue
     from compare.outputs import write_json
     from compare.report_text import report_markdown
-    from compare.tables import jsonable
 
     cfg = config or (QUICK if quick else FULL)
     out = Path(out)
@@ -441,5 +440,5 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     summary["seconds"]["total"] = time.perf_counter() - t_start
     summary["cpu_seconds"]["total"] = sum(summary["cpu_seconds"].values())
     (out / "report.md").write_text(report_markdown(summary, cfg))
-    write_json(out / "summary.json", jsonable(summary))
+    write_json(out / "summary.json", summary, drop_arrays=True)
     return summary

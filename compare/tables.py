@@ -1,4 +1,4 @@
-"""Numbers as text: markdown tables and strict JSON (NaN and infinities become null)."""
+"""Numbers as text: table cells and markdown tables (JSON: :func:`compare.outputs.write_json`)."""
 
 from __future__ import annotations
 
@@ -6,21 +6,7 @@ import math
 
 import numpy as np
 
-__all__ = ["fmt", "jsonable", "markdown_table"]
-
-
-def jsonable(obj):
-    """Scalars and nested containers with NaN and infinities turned into None (strict JSON)."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items() if not isinstance(v, np.ndarray)}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    return obj
+__all__ = ["fmt", "markdown_table"]
 
 
 def fmt(v) -> str:

@@ -121,3 +121,21 @@ def test_an_existing_file_is_replaced_only_with_overwrite(argv, name, tmp_path, 
     assert f.read_bytes() == b"someone's file"
     assert main([*argv, "--out", str(f), "--overwrite"]) == 0
     assert f.read_bytes() != b"someone's file"
+
+
+def test_json_outputs_are_strict(tmp_path):
+    # JSON has no NaN or Infinity: they are written as null, numpy values as Python ones, and
+    # drop_arrays leaves out a result's bulky arrays.
+    import json
+
+    import numpy as np
+
+    from compare.outputs import write_json
+
+    data = {"a": np.float64("nan"), "b": [np.inf, 1.5, np.int64(3)], "c": np.arange(3), "d": np.bool_(True)}
+    write_json(tmp_path / "m.json", data)
+    text = (tmp_path / "m.json").read_text()
+    assert json.loads(text, parse_constant=lambda c: pytest.fail(f"non-strict constant {c}")) == {
+        "a": None, "b": [None, 1.5, 3], "c": [0, 1, 2], "d": True}
+    write_json(tmp_path / "n.json", data, drop_arrays=True)
+    assert "c" not in json.loads((tmp_path / "n.json").read_text())
