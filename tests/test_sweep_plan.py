@@ -204,16 +204,16 @@ def test_convergence_orders_recover_a_power_law(rng):
 
 
 def test_screening_plot(tmp_path, rng):
-    from compare.sweep import plot_screening
+    from compare.sweep import plot_ensemble
 
     recs = [{"id": f"{b}{z}{r}", "kind": "lattice", "status": "ok", "replicate": r,
              "params": {"base": b, "size": 27, "z_c": z},
              "observables": {"active_perimeter_fraction": float(rng.uniform())}}
             for b in ("vicsek:2", "square") for z in (1, 2, 3) for r in range(4)]
-    png = plot_screening(recs, tmp_path / "s.png")
+    png = plot_ensemble(recs, tmp_path / "s.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(ValueError, match="active_perimeter_fraction"):
-        plot_screening([r for r in recs if r["kind"] == "pile"], tmp_path / "none.png")
+        plot_ensemble([r for r in recs if r["kind"] == "pile"], tmp_path / "none.png")
     assert not (tmp_path / "none.png").exists()
 
 

@@ -43,7 +43,7 @@ def cores() -> int:
 def run(args) -> int:
     from compare.sweep.plan import load_plan
     from compare.sweep.runner import ClusterError, prepare_out, run_sweep
-    from compare.sweep.stats import plot_screening
+    from compare.sweep.stats import plot_ensemble
 
     plan = load_plan(args.plan)
     out = prepare_out(args.out)  # fail on a bad folder before any cluster starts
@@ -69,7 +69,7 @@ def run(args) -> int:
         print(f"sandpile sweep: error: {exc}", file=sys.stderr)
         return 1
     try:
-        png = plot_screening(res.records, res.out / "screening.png")
+        png = plot_ensemble(res.records, res.out / "screening.png")
         print(f"sweep {plan.name}: screening plot {png}", file=sys.stderr)
     except ValueError:
         pass  # no lattice task with an active perimeter fraction: nothing to plot

@@ -23,7 +23,7 @@ import numpy as np
 
 from compare.sweep.table import write_table
 
-__all__ = ["convergence_orders", "plot_screening", "summarise", "write_orders", "write_summary"]
+__all__ = ["convergence_orders", "plot_ensemble", "summarise", "write_orders", "write_summary"]
 
 
 def _numeric(v) -> bool:
@@ -136,7 +136,7 @@ def write_orders(records: list[dict], path: str | os.PathLike) -> list[dict]:
     return fits
 
 
-def plot_screening(records: list[dict], path: str | os.PathLike, *, y: str = "active_perimeter_fraction",
+def plot_ensemble(records: list[dict], path: str | os.PathLike, *, y: str = "active_perimeter_fraction",
                    x: str = "z_c", kind: str = "lattice", title: str | None = None) -> Path:
     """Plot the ensemble mean of ``y`` against ``x`` with error bars, one curve per other setting.
 
