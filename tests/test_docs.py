@@ -88,3 +88,25 @@ def test_doc_example_runs(doc, code, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     # run as a script would be: blocks that start worker processes guard on __main__
     exec(compile(_checked(code)[0], str(doc), "exec"), {"__name__": "__main__", "__expect": _expect})
+
+
+def _commands(parser, prefix=()):
+    import argparse
+
+    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    if not subs:
+        yield " ".join(prefix), [o for a in parser._actions for o in a.option_strings if o.startswith("--")
+                                 and o != "--help"]
+        return
+    for name, sub in subs[0].choices.items():
+        yield from _commands(sub, (*prefix, name))
+
+
+def test_the_cli_guide_names_every_command_and_option():
+    from compare.cli import build_parser
+
+    text = (ROOT / "docs" / "cli.md").read_text()
+    missing = [f"{cmd} {opt}".strip() for cmd, opts in _commands(build_parser())
+               for opt in ([""] if f"`{cmd}" in text else [f"(command `{cmd}`)"]) + opts
+               if opt and (opt.startswith("(") or f"`{opt}" not in text)]
+    assert not missing, f"docs/cli.md does not name: {missing}"
