@@ -18,7 +18,10 @@ threads) are printed beside the wall time: on a shared machine they are the load
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import sys
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -85,20 +88,11 @@ def _vs_edt(repeat, specs=("vicsek:3", "minkowski:3"), n=1024, pad=8):
 
 def _minkowski_unmerged(level: int) -> meshes.Base:
     # The island as 4 * 8**level unit steps (collinear steps not merged), as in the issue's
-    # "2,048 segments" for level 3.
-    gen = [0, 1, 0, -1, -1, 0, 1, 0]
-    dirs = [0]
-    for _ in range(level):
-        dirs = [d + g for d in dirs for g in gen]
-    step = [(1, 0), (0, 1), (-1, 0), (0, -1)]
-    pts = [(0, 0)]
-    for side in range(4):
-        for d in dirs:
-            dx, dy = step[(d + side) % 4]
-            pts.append((pts[-1][0] + dx, pts[-1][1] + dy))
-    p = np.array(pts[:-1], dtype=float)
-    p -= p.min(axis=0)
-    return meshes.Base(f"minkowski:{level} (unmerged)", p / p.max())
+    # "2,048 segments" for level 3: the tests' hand-built twin of meshes.minkowski.
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    import naive
+
+    return dataclasses.replace(naive.minkowski(level), name=f"minkowski:{level} (unmerged)")
 
 
 def main(argv=None) -> int:

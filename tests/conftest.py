@@ -1,7 +1,17 @@
-"""Shared fixtures: a seeded generator, strict floating point, the slow marker."""
+"""Shared fixtures: a seeded generator, strict floating point, the common bases (the ``slow``
+marker is declared in pyproject.toml and deselected by default).
+
+The bases are built once per session through the spec parser (``meshes.parse_base``), for
+tests that use a base as setup; tests of base building call the builders themselves, and
+tests that must not depend on the parser use the hand-built ones in ``naive.meshes``.
+A ``Base`` is a frozen dataclass: sharing one across tests is safe as long as no test writes
+into its arrays.
+"""
 
 import numpy as np
 import pytest
+
+import meshes
 
 
 @pytest.fixture(autouse=True)
@@ -16,3 +26,51 @@ def _strict_floating_point():
 def rng():
     """A generator seeded per test, so failures reproduce."""
     return np.random.default_rng(20261212)
+
+
+@pytest.fixture(scope="session")
+def square():
+    """``square``: the unit square."""
+    return meshes.parse_base("square")
+
+
+@pytest.fixture(scope="session")
+def lshape():
+    """``lshape``: the unit square minus its upper-right quarter."""
+    return meshes.parse_base("lshape")
+
+
+@pytest.fixture(scope="session")
+def disk():
+    """``disk``: the 128-gon (float only, no integer form)."""
+    return meshes.parse_base("disk")
+
+
+@pytest.fixture(scope="session")
+def vicsek2():
+    """``vicsek:2``."""
+    return meshes.parse_base("vicsek:2")
+
+
+@pytest.fixture(scope="session")
+def vicsek3():
+    """``vicsek:3``."""
+    return meshes.parse_base("vicsek:3")
+
+
+@pytest.fixture(scope="session")
+def minkowski2():
+    """``minkowski:2``."""
+    return meshes.parse_base("minkowski:2")
+
+
+@pytest.fixture(scope="session")
+def koch_quadratic2():
+    """``koch-quadratic:2``, pinched."""
+    return meshes.parse_base("koch-quadratic:2")
+
+
+@pytest.fixture(scope="session")
+def koch_quadratic3():
+    """``koch-quadratic:3``: the paper's base, pinched."""
+    return meshes.parse_base("koch-quadratic:3")

@@ -8,7 +8,7 @@ import continuum
 import lattice
 import meshes
 from compare import conventions as cv
-import naive_compare as naive
+import naive
 from tolerances import ROUNDOFF
 
 
@@ -38,14 +38,13 @@ def test_full_pile_is_the_offset_polygons_l1_distance(spec, L, z_c):
     assert (1.0 in values) == (len(base.reflex_vertices) > 0)
 
 
-def test_offset_against_naive_twins():
-    # Same statement, with the slow twins only (BFS distance, loop over segments, shapely raster).
-    base = meshes.parse_base("lshape")
+def test_offset_against_naive_twins(lshape):
+    # Same statement, with the slow twins only (exact raster, Dijkstra distance, loop over segments).
     L = 8
-    mask = naive.rasterise(base, L)
-    assert_array_equal(mask, lattice.rasterise(base, L))
-    n = naive.taxicab_to_sink(mask)
-    d = naive.distance(cv.offset_base(base, L), cv.site_centres(L)[mask], "l1")
+    mask = naive.rasterise(lshape, L)
+    assert_array_equal(mask, lattice.rasterise(lshape, L))
+    n = naive.full_pile(mask, 1)
+    d = naive.exact_distance(cv.offset_base(lshape, L), cv.site_centres(L)[mask], "l1")
     assert_allclose(n[mask], L * d, rtol=0, atol=L * ROUNDOFF)
 
 

@@ -8,7 +8,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 import lattice
 import meshes
-import naive_compare as naive
+import naive
 from compare import conventions as cv
 from compare.lattice_ridges import ridge_sites, skeleton, skeleton_counts
 from compare.ridges import polyline_counts, ridge_metrics, sample_polylines

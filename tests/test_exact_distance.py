@@ -6,7 +6,7 @@ import pytest
 import shapely
 from numpy.testing import assert_allclose, assert_array_equal
 
-import naive_continuum as nc
+import naive
 from continuum import _kernels
 from continuum.exact_distance import SegmentIndex, exact_distance, nearest_segment
 from meshes import Base, InputError
@@ -36,12 +36,12 @@ def test_segment_kernel_matches_naive(rng, norm):
     pts = rng.uniform(-1, 2, size=(300, 2))
     code = _kernels.NORM_CODES[norm]
     got = [_kernels.seg_dist(code, *p, *s.ravel()) for p, s in zip(pts, segs)]
-    want = [nc.seg_dist(p, s[0], s[1], norm) for p, s in zip(pts, segs)]
+    want = [naive.seg_dist(p, s[0], s[1], norm) for p, s in zip(pts, segs)]
     assert_allclose(got, want, rtol=0, atol=ROUNDOFF)
 
 
 @pytest.mark.parametrize("norm", NORMS)
-@pytest.mark.parametrize("make", [lambda: nc.minkowski(2), nc.lshape, nc.square_with_hole, lambda: nc.regular_polygon(7)])
+@pytest.mark.parametrize("make", [lambda: naive.minkowski(2), naive.lshape, naive.square_with_hole, lambda: naive.regular_polygon(7)])
 def test_bucket_search_equals_brute_force(rng, norm, make):
     base = make()
     # Inside, outside, far outside, and on the cell grid's own lines (x = 0, y = 1/2).
@@ -58,11 +58,11 @@ def test_bucket_search_equals_brute_force(rng, norm, make):
     # Same closed form, same minimum: bit-identical, and the same (lowest) segment on ties.
     assert_array_equal(d, d0)
     assert_array_equal(arg, arg0)
-    assert_allclose(d[:200], nc.distance(base, pts[:200], norm), rtol=0, atol=ROUNDOFF)
+    assert_allclose(d[:200], naive.exact_distance(base, pts[:200], norm), rtol=0, atol=ROUNDOFF)
 
 
 @pytest.mark.parametrize("norm", NORMS)
-@pytest.mark.parametrize("make", [lambda: nc.minkowski(2), nc.lshape, nc.square_with_hole, lambda: nc.regular_polygon(7)])
+@pytest.mark.parametrize("make", [lambda: naive.minkowski(2), naive.lshape, naive.square_with_hole, lambda: naive.regular_polygon(7)])
 def test_candidate_lists_equal_brute_force(rng, norm, make):
     # The candidate-list path (taken for large point sets): a padded grid of cell centres,
     # scattered points, points on the list grid's own cell borders and corners (filed in one
@@ -86,10 +86,10 @@ def test_candidate_lists_equal_brute_force(rng, norm, make):
     assert_array_equal(d, d0)
     assert_array_equal(arg, arg0)
     some = rng.choice(len(pts) - 5, 300, replace=False)  # and the naive twin (no shared code)
-    assert_allclose(d[some], nc.distance(base, pts[some], norm), rtol=0, atol=ROUNDOFF)
+    assert_allclose(d[some], naive.exact_distance(base, pts[some], norm), rtol=0, atol=ROUNDOFF)
 
 
-@pytest.mark.parametrize("make", [lambda: nc.minkowski(2), nc.lshape, nc.square_with_hole, lambda: nc.regular_polygon(11)])
+@pytest.mark.parametrize("make", [lambda: naive.minkowski(2), naive.lshape, naive.square_with_hole, lambda: naive.regular_polygon(11)])
 def test_l2_agrees_with_shapely(rng, make):
     base = make()
     pts = rng.uniform(-0.2, 1.2, size=(20000, 2))
@@ -101,7 +101,7 @@ def test_l2_agrees_with_shapely(rng, make):
 def test_square_and_rectangle_closed_form(rng, norm):
     # Inside an axis-aligned rectangle the nearest boundary point in any of the three norms
     # is the foot of the perpendicular on the nearest side.
-    for base, (w, h) in [(nc.square(), (1.0, 1.0)), (nc.rect(5, 2), (1.0, 0.4))]:
+    for base, (w, h) in [(naive.square(), (1.0, 1.0)), (naive.rect(5, 2), (1.0, 0.4))]:
         p = rng.random((5000, 2)) * [w, h]
         x, y = p.T
         want = np.minimum.reduce([x, w - x, y, h - y])
@@ -123,7 +123,7 @@ def test_lshape_closed_form(rng, norm):
         np.minimum.reduce([y, 0.5 - y, 1 - x]),
         np.where(y >= 0.5, np.minimum.reduce([x, 0.5 - x, 1 - y]), np.minimum.reduce([x, y, corner])),
     )
-    assert_allclose(exact_distance(nc.lshape(), p, norm), want, rtol=0, atol=ROUNDOFF)
+    assert_allclose(exact_distance(naive.lshape(), p, norm), want, rtol=0, atol=ROUNDOFF)
 
 
 @pytest.mark.parametrize("norm", NORMS)
@@ -132,7 +132,7 @@ def test_regular_polygon_closed_form(rng, norm, n):
     # Inside a convex polygon the distance to the boundary is the distance to the nearest
     # side's line; a line of unit normal nu is at (apothem - nu.(p - c)) / ||nu||_* in a
     # norm whose dual norm is ||.||_* (l1 <-> linf, l2 <-> l2).
-    base = nc.regular_polygon(n)
+    base = naive.regular_polygon(n)
     seg = base.segments
     mid = seg.mean(axis=1) - 0.5
     apothem = np.linalg.norm(mid, axis=1)
@@ -149,7 +149,7 @@ def test_norm_ordering(rng):
     # ||v||_inf <= ||v||_2 <= ||v||_1 <= sqrt(2) ||v||_2 for every vector, hence for the
     # minimum over the boundary (equality, up to round-off, at perpendicular feet on
     # axis-aligned sides, which is most points here).
-    base = nc.minkowski(2)
+    base = naive.minkowski(2)
     p = rng.random((5000, 2))
     d1, d2, di = (exact_distance(base, p, n) for n in ("l1", "l2", "linf"))
     assert np.all(di <= d2 + ROUNDOFF)
@@ -159,14 +159,14 @@ def test_norm_ordering(rng):
 
 
 def test_shapes_and_empty():
-    base = nc.square()
+    base = naive.square()
     assert exact_distance(base, np.zeros((0, 2))).shape == (0,)
     assert exact_distance(base, np.full((3, 4, 2), 0.25)).shape == (3, 4)
     assert exact_distance(base, [0.5, 0.5]).shape == ()
 
 
 def test_bad_input():
-    base = nc.square()
+    base = naive.square()
     with pytest.raises(InputError, match="norm"):
         exact_distance(base, [0.5, 0.5], norm="l3")
     with pytest.raises(InputError, match="shape"):

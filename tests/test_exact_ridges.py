@@ -7,10 +7,10 @@ import pytest
 import shapely
 from numpy.testing import assert_allclose
 
-import naive_continuum as nc
+import naive
 from continuum.exact_distance import exact_distance
 from continuum.exact_ridges import Feature, exact_ridges
-from meshes import Base, InputError
+from meshes import Base, InputError, parse_base
 from tolerances import ROUNDOFF
 
 ORD = {"l2": 2, "l1": 1}
@@ -22,7 +22,7 @@ def _feature_distance(base, f, x, norm):
     if f.kind == "vertex":
         return np.linalg.norm(x - seg[f.index, 0], ord=ORD[norm], axis=1)
     a, b = seg[f.index]
-    return np.array([nc.seg_dist(p, a, b, norm) for p in x])
+    return np.array([naive.seg_dist(p, a, b, norm) for p in x])
 
 
 def _ridge_lines(ridges):
@@ -35,7 +35,7 @@ def _segments_of(ridges):
 
 @pytest.mark.parametrize("norm", RIDGE_NORMS)
 def test_square_ridges_are_the_diagonals_with_slope_k_over_sqrt2(norm):
-    ridges = exact_ridges(nc.square(), norm)
+    ridges = exact_ridges(naive.square(), norm)
     lines = _ridge_lines(ridges)
     diagonals = shapely.MultiLineString([[(0, 0), (1, 1)], [(0, 1), (1, 0)]])
     assert shapely.hausdorff_distance(lines, diagonals) < ROUNDOFF
@@ -51,7 +51,7 @@ def test_square_ridges_are_the_diagonals_with_slope_k_over_sqrt2(norm):
 @pytest.mark.parametrize("norm", RIDGE_NORMS)
 def test_rectangle_medial_axis(norm):
     # rect 5 x 2 scaled to 1 x 0.4: four corner bisectors meeting the mid-line at x = 0.2, 0.8.
-    ridges = exact_ridges(nc.rect(5, 2), norm)
+    ridges = exact_ridges(naive.rect(5, 2), norm)
     want = shapely.MultiLineString([
         [(0, 0), (0.2, 0.2)], [(0, 0.4), (0.2, 0.2)], [(1, 0), (0.8, 0.2)], [(1, 0.4), (0.8, 0.2)],
         [(0.2, 0.2), (0.8, 0.2)],
@@ -63,7 +63,7 @@ def test_rectangle_medial_axis(norm):
 def test_regular_polygon_spokes_rise_with_slope_k_sin_half_angle(n):
     # Interior angle phi = pi (n - 2) / n; along the bisector of a corner d = s sin(phi / 2).
     # The polygon is a float base rounded to the 2**-28 grid, so vertices move by 2**-29.
-    base = nc.regular_polygon(n)
+    base = naive.regular_polygon(n)
     ridges = exact_ridges(base, "l2")
     grid_tol = 8 * 2.0**-29  # a few vertex displacements, propagated through a bisector
     centre = np.array([0.5, 0.5])
@@ -81,7 +81,7 @@ def test_regular_polygon_spokes_rise_with_slope_k_sin_half_angle(n):
 def test_lshape_l2_network():
     # Reflex vertex (1/2, 1/2): two parabolic arcs from (1/2, 1/4) and (1/4, 1/2) to the
     # junction on the diagonal where x = |(x, x) - (1/2, 1/2)|, i.e. x = 1 - 1/sqrt(2).
-    ridges = exact_ridges(nc.lshape(), "l2")
+    ridges = exact_ridges(naive.lshape(), "l2")
     arcs = [r for r in ridges if any(f.kind == "vertex" for f in r.features)]
     assert len(arcs) == 2
     j = 1 - 1 / np.sqrt(2)
@@ -99,7 +99,7 @@ def test_lshape_l1_network():
     # In the reflex corner's quadrant the l1 distance to the corner (1/2, 1/2) is
     # 1 - x - y; it meets d = y on x + 2 y = 1 and d = x on 2 x + y = 1, both ending at the
     # junction (1/3, 1/3) on the diagonal (l2: 1 - 1/sqrt(2)) and at (1/2, 1/4), (1/4, 1/2).
-    ridges = exact_ridges(nc.lshape(), "l1")
+    ridges = exact_ridges(naive.lshape(), "l1")
     want = shapely.MultiLineString([
         [(0, 0), (1 / 3, 1 / 3)], [(1 / 3, 1 / 3), (0.5, 0.25)], [(1 / 3, 1 / 3), (0.25, 0.5)],
         [(0.5, 0.25), (0.75, 0.25)], [(0.75, 0.25), (1, 0)], [(0.75, 0.25), (1, 0.5)],
@@ -113,8 +113,8 @@ def test_lshape_l1_network():
 
 
 @pytest.mark.parametrize("norm", RIDGE_NORMS)
-@pytest.mark.parametrize("make", [nc.lshape, nc.square_with_hole, lambda: nc.minkowski(2), lambda: nc.regular_polygon(7),
-                                  nc.bow, lambda: nc.koch_quadratic(2)])
+@pytest.mark.parametrize("make", [naive.lshape, naive.square_with_hole, lambda: naive.minkowski(2), lambda: naive.regular_polygon(7),
+                                  naive.bow, lambda: parse_base("koch-quadratic:2")])
 def test_ridges_are_sound(norm, make):
     # Every ridge point is at the boundary distance from both of its features, and the
     # features' gradients differ there (a turning angle > 0).
@@ -133,8 +133,8 @@ def test_ridges_are_sound(norm, make):
 
 
 @pytest.mark.parametrize("norm", RIDGE_NORMS)
-@pytest.mark.parametrize("make", [nc.lshape, nc.square_with_hole, lambda: nc.minkowski(2), lambda: nc.regular_polygon(7),
-                                  nc.bow, lambda: nc.koch_quadratic(2)])
+@pytest.mark.parametrize("make", [naive.lshape, naive.square_with_hole, lambda: naive.minkowski(2), lambda: naive.regular_polygon(7),
+                                  naive.bow, lambda: parse_base("koch-quadratic:2")])
 def test_ridges_are_complete(norm, make):
     # Along a grid edge p-q, d is a minimum of convex pieces (affine, or cones at vertices),
     # so d(mid) > (d(p) + d(q)) / 2 only if a concave kink -- a ridge -- crosses p-q. Every
@@ -159,7 +159,7 @@ def test_ridges_are_complete(norm, make):
 
 
 def test_min_angle_prunes_polygonised_circle_spokes():
-    base = nc.regular_polygon(256)
+    base = naive.regular_polygon(256)
     all_ = exact_ridges(base, "l2")
     assert len(all_) >= 256
     # The spokes turn grad d by the exterior angle 2 pi / 256 only; what is left after the
@@ -171,11 +171,11 @@ def test_min_angle_prunes_polygonised_circle_spokes():
 
 def test_bad_input():
     with pytest.raises(InputError, match="norm"):
-        exact_ridges(nc.square(), "l3")
+        exact_ridges(naive.square(), "l3")
     with pytest.raises(InputError, match="Base"):
         exact_ridges(3.5)  # a spec string is a base now (meshes.as_base); a number is not
     with pytest.raises(InputError, match="max_step"):
-        exact_ridges(nc.square(), max_step=0.0)
+        exact_ridges(naive.square(), max_step=0.0)
     clash = Base("clash", np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1e-12], [1.0, 1.0], [0.0, 1.0]]))
     with pytest.raises(InputError, match="coincide"):
         exact_ridges(clash)
@@ -232,4 +232,4 @@ def test_thin_sliver_ridges_are_clipped_before_sampling():
         assert_allclose(r.distance, exact_distance(base, r.points, "l2"), rtol=0, atol=ROUNDOFF)
     # A max_step too small for the network is refused with the estimate, before sampling.
     with pytest.raises(InputError, match=r"samples at max_step = 1e-09, more than the limit"):
-        exact_ridges(nc.lshape(), "l2", max_step=1e-9)
+        exact_ridges(naive.lshape(), "l2", max_step=1e-9)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import naive_continuum as nc
-from continuum.exact_distance import exact_distance, nearest_segment
+import naive
+from continuum.exact_distance import exact_distance
 from continuum.exact_ridges import exact_ridges
 from continuum.geojson import network_nodes, ridges_to_geojson, write_geojson
 from continuum.valleys import valleys
@@ -17,7 +17,7 @@ from tolerances import ROUNDOFF
 
 def test_lshape_valley_is_the_reflex_corner_with_a_quadrant_wedge():
     for norm in ("l2", "l1"):
-        (v,) = valleys(nc.lshape(), norm)
+        (v,) = valleys(naive.lshape(), norm)
         assert_allclose(v.point, [0.5, 0.5], atol=0)
         assert v.vertex == 3
         assert_allclose(v.opening, np.pi / 2, rtol=ROUNDOFF)
@@ -26,10 +26,10 @@ def test_lshape_valley_is_the_reflex_corner_with_a_quadrant_wedge():
 
 
 def test_convex_bases_have_no_valleys_and_holes_do():
-    assert valleys(nc.square()) == []
-    assert valleys(nc.regular_polygon(9)) == []
+    assert valleys(naive.square()) == []
+    assert valleys(naive.regular_polygon(9)) == []
     # Every corner of a hole is reflex for the base around it.
-    vs = valleys(nc.square_with_hole())
+    vs = valleys(naive.square_with_hole())
     assert sorted(v.vertex for v in vs) == [4, 5, 6, 7]
     assert_allclose([v.opening for v in vs], np.pi / 2, rtol=ROUNDOFF)
 
@@ -38,7 +38,7 @@ def test_convex_bases_have_no_valleys_and_holes_do():
 def test_wedge_is_where_the_corner_is_nearest(rng, norm):
     # Inside the l2 wedge the distance is the distance to the corner (a cone), so h falls
     # into the valley from every direction of the wedge; just outside, a side is nearer.
-    base = nc.minkowski(2)
+    base = naive.minkowski(2)
     ord_ = {"l2": 2, "l1": 1}[norm]
     for v in valleys(base, norm)[::7]:
         ang = np.arctan2(*v.wedge[0][::-1]) + rng.uniform(0.05, 0.95, 20) * v.opening
@@ -49,14 +49,14 @@ def test_wedge_is_where_the_corner_is_nearest(rng, norm):
 
 
 def test_minkowski_valleys_count_matches_turns():
-    base = nc.minkowski(2)
+    base = naive.minkowski(2)
     assert len(valleys(base)) == len(base.reflex_vertices)
     with pytest.raises(InputError, match="norm"):
         valleys(base, "linf")
 
 
 def test_geojson_round_trip(tmp_path):
-    base = nc.lshape()
+    base = naive.lshape()
     ridges = exact_ridges(base)
     junctions, endpoints = network_nodes(ridges)
     # L-shape (l2): junctions at the two arm centres and on the diagonal; ends at the 5

@@ -5,7 +5,7 @@ import pytest
 import skfem
 from numpy.testing import assert_allclose
 
-import naive_fem
+import naive
 from continuum import _fem_kernels as K
 from continuum.errors import SolverError
 from continuum.p1 import P1Mesh
@@ -36,7 +36,7 @@ def test_edge_min_matches_naive_minimisation(rng, norm):
             e[rng.integers(2)] = 0.0  # axis-parallel edges: the l1 breakpoints degenerate
         got = K.edge_min(hj, hl, v[0], v[1], e[0], e[1], code)
         # Golden section to a 1e-21 bracket on a function of slope <= |e| + 2: only round-off differs.
-        assert_allclose(got, naive_fem.edge_min(hj, hl, v, e, norm), rtol=0, atol=1e-13)
+        assert_allclose(got, naive.edge_min(hj, hl, v, e, norm), rtol=0, atol=1e-13)
 
 
 @pytest.mark.parametrize("norm", NORMS)
@@ -48,7 +48,7 @@ def test_hopf_lax_sweeps_match_naive_jacobi(rng, norm):
     m = skfem.MeshTri(p, m.t)
     p1 = P1Mesh.from_mesh(m)
     sol = solve(m, norm, method="hopf-lax")
-    ref = naive_fem.hopf_lax_jacobi(m.p, m.t, p1.boundary, norm)
+    ref = naive.hopf_lax(m.p, m.t, p1.boundary, norm)
     # Same fixed point, reached in different orders: round-off of O(1) values only.
     assert_allclose(sol.h, ref, rtol=0, atol=1e-12)
 
@@ -77,16 +77,8 @@ def test_maximal_pile_is_feasible_and_below_hopf_lax(rng, norm):
     # Comparison principle: the maximal pile is a subsolution of the Hopf-Lax scheme.
     assert np.all(lp.h <= hl.h + 1e-6)
     # Every admissible pile lies below k * d (d in the dual metric of the slope bound).
-    d = square_distance(m.p, norm)
-    if norm == "l2":
-        d = naive_fem.l2_distance_to_boundary(_unit_square(), m.p.T)
+    d = square_distance(m.p, norm)  # the nodes stay inside the square (moved < 0.02, spacing 1/12)
     assert np.all(lp.h <= 2.0 * d + 1e-6)
-
-
-def _unit_square():
-    from meshes import parse_base
-
-    return parse_base("square")
 
 
 def _order(hs, errs):

@@ -25,8 +25,7 @@ import lattice
 import meshes
 from continuum.exact_distance import exact_distance
 from meshes.errors import InputError
-from naive_continuum import distance as naive_distance
-from naive_lattice import naive_full_pile, naive_rasterise
+import naive
 from test_hard_cases import C_L1, C_L2
 
 LONG = os.environ.get("SANDPILE_FUZZ") == "long"
@@ -209,7 +208,7 @@ def _raster_is_exact(rings, L):
         mask = lattice.rasterise(base, L, check=False)
     except InputError:
         assume(False)
-    np.testing.assert_array_equal(mask, naive_rasterise(base, L))
+    np.testing.assert_array_equal(mask, naive.rasterise(base, L))
 
 
 test_raster_matches_exact_rationals, test_raster_matches_exact_rationals_long = _twice(
@@ -243,7 +242,7 @@ def _dyadic_as_integer(pair, L):
     # TODO(geom): an exact raster of float bases (their vertices are rationals k / 2^e); then
     # assert equality with both twins.
     for twin, ref in ((_as_rational(fb), fb), (ib, ib)):
-        diff = mask != naive_rasterise(twin, L)
+        diff = mask != naive.rasterise(twin, L)
         if diff.any():
             i, j = np.nonzero(diff)
             centres = np.stack([(i + 0.5) / L, (j + 0.5) / L], 1)
@@ -256,7 +255,7 @@ test_dyadic_floats_rasterise_as_their_integer_twin, test_dyadic_floats_rasterise
 
 def _full_pile_of_mask(L, M, z, nb, data):
     mask = np.array(data.draw(st.lists(st.booleans(), min_size=L * M, max_size=L * M)), bool).reshape(L, M)
-    np.testing.assert_array_equal(lattice.full_pile(mask, z, nb), naive_full_pile(mask, z, nb))
+    np.testing.assert_array_equal(lattice.full_pile(mask, z, nb), naive.full_pile(mask, z, nb))
 
 
 test_full_pile_matches_the_dijkstra_twin, test_full_pile_matches_the_dijkstra_twin_long = _twice(
@@ -266,7 +265,7 @@ test_full_pile_matches_the_dijkstra_twin, test_full_pile_matches_the_dijkstra_tw
 
 def _full_pile_of_raster(rings, L, nb):
     mask = lattice.rasterise(_base(rings), L, check=False)
-    np.testing.assert_array_equal(lattice.full_pile(mask, 2, nb), naive_full_pile(mask, 2, nb))
+    np.testing.assert_array_equal(lattice.full_pile(mask, 2, nb), naive.full_pile(mask, 2, nb))
 
 
 test_full_pile_of_a_raster_matches_the_dijkstra_twin, test_full_pile_of_a_raster_matches_the_dijkstra_twin_long = \
@@ -282,7 +281,7 @@ DIST_TOL = 1e-14
 def _distance_is_brute_force(rings, norm, seed):
     base = _base(rings)
     pts = np.random.default_rng(seed).uniform(-0.1, 1.1, (40, 2))
-    np.testing.assert_allclose(exact_distance(base, pts, norm), naive_distance(base, pts, norm), rtol=0,
+    np.testing.assert_allclose(exact_distance(base, pts, norm), naive.exact_distance(base, pts, norm), rtol=0,
                                atol=DIST_TOL)
 
 
@@ -405,7 +404,7 @@ def _weakly_simple_base(case):
     assert sorted(map(tuple, (base.integer.pinches * n // base.integer.denominator).tolist())) == sorted(
         p for p, _ in pockets)
     mask = lattice.rasterise(base, 2 * n, check=False)  # 2n: no centre on a pinch (the grid is n)
-    np.testing.assert_array_equal(mask, naive_rasterise(base, 2 * n))
+    np.testing.assert_array_equal(mask, naive.rasterise(base, 2 * n))
 
 
 test_weakly_simple_polygons_are_pinched_bases, test_weakly_simple_polygons_are_pinched_bases_long = _twice(

@@ -16,7 +16,7 @@ import pytest
 from compare.sweep import parse_plan, read_table
 from compare.sweep.table import write_table
 from compare.sweep.tasks import read_result, run_task
-from naive_sweep import KINDS
+from stand_in_kinds import KINDS
 
 HERE = Path(__file__).resolve().parent
 PLAN = {"seed": 5, "noise": [{"n": [3, 300], "mode": "slow", "seeds": 8}]}  # 16 tasks of 0.2 s
@@ -26,7 +26,7 @@ SCRIPT = textwrap.dedent(
     import json, sys
     sys.path.insert(0, sys.argv[1])
     from compare.sweep import parse_plan, run_sweep
-    from naive_sweep import KINDS
+    from stand_in_kinds import KINDS
     plan = parse_plan(json.loads(sys.argv[2]), KINDS)
     run_sweep(plan, sys.argv[3], workers=1, kinds=KINDS, progress=False)
     """

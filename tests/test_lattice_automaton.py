@@ -5,17 +5,17 @@ import pytest
 
 import lattice
 import meshes
-import naive_lattice as nl
+import naive
 from tolerances import ROUNDOFF
 
 
 def masks():
     return {
-        "square": lattice.rasterise(nl.square(), 7),
-        "lshape": lattice.rasterise(nl.lshape(), 8),
-        "annulus": lattice.rasterise(nl.annulus(), 10),
-        "vicsek": lattice.rasterise(nl.vicsek(1), 9),
-        "diamond": lattice.rasterise(nl.diamond(), 9),
+        "square": lattice.rasterise(naive.square(), 7),
+        "lshape": lattice.rasterise(naive.lshape(), 8),
+        "annulus": lattice.rasterise(naive.annulus(), 10),
+        "vicsek": lattice.rasterise(naive.vicsek(1), 9),
+        "diamond": lattice.rasterise(naive.diamond(), 9),
     }
 
 
@@ -33,7 +33,7 @@ def check_invariants(res):
     assert np.all(inner[res.mask] == 0), "outflow only on sinks"
     # ... and only on sinks one step (of the run's move set) from the base: the perimeter sinks
     # that active_perimeter_fraction counts.
-    per = naive_perimeter_sinks(res.mask, res.params["neighbours"])
+    per = naive.perimeter_sinks(res.mask, res.params["neighbours"])
     assert np.all(per[res.outflow > 0]), "outflow on a sink no grain can step onto"
     s = res.series
     assert np.all(np.diff(s["grains"]) > 0)
@@ -45,23 +45,10 @@ def check_invariants(res):
         assert np.all(res.top_species[res.height == 0] == 0)
 
 
-def naive_perimeter_sinks(mask, neighbours):
-    """Padded grid of the sinks one step (4 or 8 neighbours) from a base site, by loops."""
-    L, M = mask.shape
-    out = np.zeros((L + 2, M + 2), bool)
-    steps = nl.ORDER[:neighbours]
-    for i in range(-1, L + 1):
-        for j in range(-1, M + 1):
-            if 0 <= i < L and 0 <= j < M and mask[i, j]:
-                continue
-            out[i + 1, j + 1] = any(0 <= i + di < L and 0 <= j + dj < M and mask[i + di, j + dj] for di, dj in steps)
-    return out
-
-
 @pytest.mark.parametrize("name", sorted(MASKS))
 @pytest.mark.parametrize("nb", [4, 8])
 def test_perimeter_sinks_match_naive(name, nb):
-    np.testing.assert_array_equal(lattice.perimeter_sinks(MASKS[name], nb), naive_perimeter_sinks(MASKS[name], nb))
+    np.testing.assert_array_equal(lattice.perimeter_sinks(MASKS[name], nb), naive.perimeter_sinks(MASKS[name], nb))
 
 
 def compare_with_twin(res, tw):
@@ -103,7 +90,7 @@ def test_kernel_matches_naive_twin(name, source, move, nb, batch, binary):
         z, mix = 2, None
     check_invariants(res)
     src = lattice.parse_source(source, mask)
-    tw = nl.naive_run(mask, z, mix=mix, source="rain" if src == -1 else src, move=move, neighbours=nb,
+    tw = naive.run(mask, z, mix=mix, source="rain" if src == -1 else src, move=move, neighbours=nb,
                       batch=batch, n_batches=-(-grains // batch), seed=7)
     compare_with_twin(res, tw)
     assert res.stop_reason == "grains" and res.grains_lost > 0
@@ -117,12 +104,12 @@ def test_first_contact_and_steady_match_twin(binary):
         lambda **k: lattice.run(mask, 1, **k))
     r1 = runner(source="centre", stop="first-contact", seed=3)
     check_invariants(r1)
-    t1 = nl.naive_run(mask, z, mix=mix, source=lattice.centre_site(mask), n_batches=10**6, seed=3, stop_first=True)
+    t1 = naive.run(mask, z, mix=mix, source=lattice.centre_site(mask), n_batches=10**6, seed=3, stop_first=True)
     compare_with_twin(r1, t1)
     assert r1.stop_reason == "first-contact" and r1.grains_lost == 1 and r1.first_contact == r1.grains_dropped
     r2 = runner(source="centre", stop="steady", window=30, seed=3)
     check_invariants(r2)
-    t2 = nl.naive_run(mask, z, mix=mix, source=lattice.centre_site(mask), n_batches=10**6, seed=3, window=30)
+    t2 = naive.run(mask, z, mix=mix, source=lattice.centre_site(mask), n_batches=10**6, seed=3, window=30)
     compare_with_twin(r2, t2)
     assert r2.stop_reason == "steady" == t2["stop"]
     # The last W grains were all lost, and the window is the stated one.
@@ -139,8 +126,8 @@ def test_budgets_stop_between_batches():
     check_invariants(r)
 
 
-@pytest.mark.parametrize("make,L", [(nl.square, 12), (nl.lshape, 12), (nl.annulus, 15), (lambda: nl.vicsek(2), 27),
-                                    (nl.diamond, 14), (nl.dumbbell, 20)])
+@pytest.mark.parametrize("make,L", [(naive.square, 12), (naive.lshape, 12), (naive.annulus, 15), (lambda: naive.vicsek(2), 27),
+                                    (naive.diamond, 14), (naive.dumbbell, 20)])
 @pytest.mark.parametrize("nb", [4, 8])
 def test_rain_reaches_the_full_pile_exactly(make, L, nb):
     mask = lattice.rasterise(make(), L)
@@ -200,7 +187,7 @@ def test_mix_extremes_give_one_species():
 
 
 def test_binary_observables():
-    mask = lattice.rasterise(nl.vicsek(2), 27)
+    mask = lattice.rasterise(naive.vicsek(2), 27)
     r = lattice.run_binary(mask, lattice.PAPER_Z, 0.5, source="rain", stop="grains=20000", seed=2)
     check_invariants(r)
     sec = r.section(13)
@@ -214,7 +201,7 @@ def test_binary_observables():
                                rtol=0, atol=ROUNDOFF)
     # Per distance, from the columns one by one and the Dijkstra twin's taxicab distance to a sink
     # (the identity above holds for any binning, so it cannot tell a wrong distance).
-    d = nl.naive_full_pile(mask, 1, 4)
+    d = naive.full_pile(mask, 1, 4)
     n = int(d.max())
     grains, ones, tops, top1 = (np.zeros(n + 1) for _ in range(4))
     for i, j in zip(*np.nonzero(mask)):
@@ -249,7 +236,7 @@ def test_binary_observables():
         (lambda m: lattice.run(m, 2, stop="grains=0"), "grains=G"),
         (lambda m: lattice.run(m, 2, stop="forever"), "stop rule"),
         (lambda m: lattice.run(m, 2, batch=0), "batch"),
-        (lambda m: lattice.run(nl.dumbbell(), 2, size=10), "neck narrower than a site"),
+        (lambda m: lattice.run(naive.dumbbell(), 2, size=10), "neck narrower than a site"),
     ],
 )
 def test_bad_input(call, match):
@@ -297,11 +284,11 @@ def test_kernel_matches_twin_on_random_masks(rng, case):
     kw = dict(source=src, move=move, neighbours=nb, batch=batch, stop="grains=300", seed=seed, series_every=64)
     if binary:
         res = lattice.run_binary(mask, z, mix, **kw)
-        tw = nl.naive_run(mask, [z[:2], z[2:]], mix=mix, source=src, move=move, neighbours=nb, batch=batch,
+        tw = naive.run(mask, [z[:2], z[2:]], mix=mix, source=src, move=move, neighbours=nb, batch=batch,
                           n_batches=-(-300 // batch), seed=seed)
     else:
         res = lattice.run(mask, z[0], **kw)
-        tw = nl.naive_run(mask, z[0], source=src, move=move, neighbours=nb, batch=batch,
+        tw = naive.run(mask, z[0], source=src, move=move, neighbours=nb, batch=batch,
                           n_batches=-(-300 // batch), seed=seed)
     check_invariants(res)
     compare_with_twin(res, tw)

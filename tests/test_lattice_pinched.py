@@ -5,66 +5,48 @@ import pytest
 import shapely
 
 import lattice
-import meshes
-import naive_lattice as nl
-
-
-def geos_raster(base, L):
-    """Strict containment by GEOS, exact: the integer form scaled by 2L against integer centres
-    ((2i+1) D, (2j+1) D), all integer-valued doubles far below 2**53."""
-    ig = base.integer
-    poly = shapely.Polygon(2 * L * ig.shell, [2 * L * h for h in ig.holes])
-    c = (2 * np.arange(L) + 1) * ig.denominator
-    X, Y = np.meshgrid(c, c, indexing="ij")
-    return shapely.contains_xy(poly, X.astype(float), Y.astype(float))
-
-
-@pytest.fixture(scope="module")
-def koch3():
-    return meshes.parse_base("koch-quadratic:3")
+import naive
 
 
 @pytest.mark.parametrize("L", [159, 212])
-def test_full_pile_on_the_papers_base_is_zc_times_taxicab_distance(koch3, L):
+def test_full_pile_on_the_papers_base_is_zc_times_taxicab_distance(koch_quadratic3, L):
     # L = 3 * 53 and 4 * 53: multiples of the denominator 53, so the raster is aligned with
     # the integer grid (every site is wholly on or off the base).
-    mask = lattice.rasterise(koch3, L)
-    np.testing.assert_array_equal(mask, geos_raster(koch3, L))
+    mask = lattice.rasterise(koch_quadratic3, L)
+    np.testing.assert_array_equal(mask, naive.rasterise(koch_quadratic3, L))
     z = 2
-    np.testing.assert_array_equal(lattice.full_pile(mask, z), nl.naive_full_pile(mask, z))
+    np.testing.assert_array_equal(lattice.full_pile(mask, z), naive.full_pile(mask, z))
     # Aligned raster: the sites cover exactly the base's area.
-    assert mask.sum() == round(koch3.area * L * L)
+    assert mask.sum() == round(koch_quadratic3.area * L * L)
 
 
-def test_no_centre_is_on_the_boundary_of_an_odd_denominator(koch3):
+def test_no_centre_is_on_the_boundary_of_an_odd_denominator(koch_quadratic3):
     # Centres (2i+1)/(2L) never equal k/53: (2i+1)*53 is odd and 2Lk even, for every L. So the
     # raster of koch-quadratic:3 is the same with boundary centres counted on or off.
     for L in (50, 64, 100, 189):
-        mask = lattice.rasterise(koch3, L, check=False)
+        mask = lattice.rasterise(koch_quadratic3, L, check=False)
         c = (np.arange(L) + 0.5) / L
         X, Y = np.meshgrid(c, c, indexing="ij")
-        poly = koch3.to_shapely()
+        poly = koch_quadratic3.to_shapely()
         on_edge = shapely.intersects_xy(poly.boundary, X, Y)
         assert not on_edge.any()
-        np.testing.assert_array_equal(mask, geos_raster(koch3, L))
+        np.testing.assert_array_equal(mask, naive.rasterise(koch_quadratic3, L))
 
 
 def test_centre_on_a_pinch_is_off_the_base():
     # Two holes of [0,4]^2 touching at (2, 2) = (1/2, 1/2): at L = 3 the centre of site (1, 1)
-    # is the pinch, a boundary point, so the site is a sink; everything else as GEOS says.
-    base = meshes.make_base(np.array([[0, 0], [4, 0], [4, 4], [0, 4]]),
-                            [np.array([[1, 1], [2, 1], [2, 2], [1, 2]]), np.array([[2, 2], [3, 2], [3, 3], [2, 3]])])
+    # is the pinch, a boundary point, so the site is a sink; everything else as the exact twin says.
+    base = naive.bow()
     np.testing.assert_array_equal(base.integer.pinches, [[2, 2]])
     for L in (3, 4, 5, 8, 12):
         mask = lattice.rasterise(base, L, check=False)
-        np.testing.assert_array_equal(mask, geos_raster(base, L))
-        np.testing.assert_array_equal(mask, nl.naive_rasterise(base, L))
+        np.testing.assert_array_equal(mask, naive.rasterise(base, L))
     assert not lattice.rasterise(base, 3, check=False)[1, 1]
 
 
 @pytest.mark.parametrize("source", ["centre", "point:0.2,0.5", "rain"])
-def test_single_species_and_binary_runs_on_the_papers_base(koch3, source):
-    mask = lattice.rasterise(koch3, 53)
+def test_single_species_and_binary_runs_on_the_papers_base(koch_quadratic3, source):
+    mask = lattice.rasterise(koch_quadratic3, 53)
     full = lattice.full_pile(mask, 2)
     res = lattice.run(mask, 2, source=source, stop="grains=4000", seed=3)
     assert res.height[~mask].sum() == 0 and (res.height <= full).all()

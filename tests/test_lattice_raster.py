@@ -5,9 +5,9 @@ import pytest
 
 import lattice
 import meshes
-import naive_lattice as nl
+import naive
 
-BASES = [nl.square, nl.lshape, nl.annulus, nl.diamond, nl.triangle, lambda: nl.vicsek(2)]
+BASES = [naive.square, naive.lshape, naive.annulus, naive.diamond, naive.triangle, lambda: naive.vicsek(2)]
 
 
 @pytest.mark.parametrize("make", BASES)
@@ -16,7 +16,7 @@ def test_rasterise_matches_exact_twin(make, L):
     base = make()
     got = lattice.rasterise(base, L, check=False)
     assert got.shape == (L, L) and got.dtype == bool
-    np.testing.assert_array_equal(got, nl.naive_rasterise(base, L))
+    np.testing.assert_array_equal(got, naive.rasterise(base, L))
 
 
 @pytest.mark.parametrize("make", BASES)
@@ -35,23 +35,23 @@ def test_float_path_agrees_off_the_boundary(make):
 def test_boundary_centres_are_off_the_base():
     # Square [0,1/2]^2 at L = 3: centres with x = 1/2 or y = 1/2 ((2i+1)/6 for i = 1) lie on
     # the boundary, so they are sinks; only site (0, 0) is on the base.
-    base = nl.integer_base("half", [[0, 0], [1, 0], [1, 1], [0, 1]], 2)
+    base = naive.integer_base("half", [[0, 0], [1, 0], [1, 1], [0, 1]], 2)
     m = lattice.rasterise(base, 3, check=False)
     assert m.sum() == 1 and m[0, 0]
 
 
 def test_neck_narrower_than_a_site_is_reported():
     # Two squares joined by a corridor 1/20 wide: whole at L = 20, split at L = 10.
-    base = nl.dumbbell()
+    base = naive.dumbbell()
     assert lattice.rasterise(base, 20).sum() > 0
     with pytest.raises(meshes.InputError, match=r"neck narrower than a site near \(0\.5, 0\.1"):
         lattice.rasterise(base, 10)
     # An arm narrower than a site that no centre hits: the raster is whole but misses it.
-    assert lattice.rasterise(nl.spike(), 40).sum() > 0
+    assert lattice.rasterise(naive.spike(), 40).sum() > 0
     with pytest.raises(meshes.InputError, match=r"part of the base near \(0\.[6-9]\d*, 0\.21\d*\) holds no site"):
-        lattice.rasterise(nl.spike(), 20)
+        lattice.rasterise(naive.spike(), 20)
     with pytest.raises(meshes.InputError, match="no site centre"):
-        lattice.rasterise(nl.integer_base("tiny", [[0, 0], [9, 0], [9, 1], [0, 1]], 9), 4)
+        lattice.rasterise(naive.integer_base("tiny", [[0, 0], [9, 0], [9, 1], [0, 1]], 9), 4)
 
 
 @pytest.mark.parametrize("make", BASES)
@@ -61,7 +61,7 @@ def test_full_pile_matches_dijkstra(make, neighbours, z_c):
     mask = lattice.rasterise(make(), 27, check=False)
     got = lattice.full_pile(mask, z_c, neighbours)
     assert got.dtype == np.int32
-    np.testing.assert_array_equal(got, nl.naive_full_pile(mask, z_c, neighbours))
+    np.testing.assert_array_equal(got, naive.full_pile(mask, z_c, neighbours))
 
 
 def test_full_pile_square_closed_form():
@@ -120,4 +120,4 @@ def test_wide_kernel_matches_exact_twin(L):
         out = np.zeros((L, L), np.uint8)
         edge = np.zeros((L, L), np.uint8)
         _kernels.raster_rows_wide(a[:, 0], a[:, 1], b[:, 0], b[:, 1], L, ig.denominator * big, out, edge)
-        np.testing.assert_array_equal((out == 1) & (edge == 0), nl.naive_rasterise(base, L))
+        np.testing.assert_array_equal((out == 1) & (edge == 0), naive.rasterise(base, L))

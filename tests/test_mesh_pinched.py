@@ -7,7 +7,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.sparse import coo_matrix
 
 import meshes
-import naive_continuum as nc
+import naive
 from meshes.quality import element_angles
 
 
@@ -39,8 +39,8 @@ def _check_pinches(base, mt):
     return min(out)
 
 
-@pytest.mark.parametrize("make, h", [(nc.bow, 0.05), (lambda: nc.koch_quadratic(2), 0.02),
-                                     (lambda: nc.koch_quadratic(3), 0.01)])
+@pytest.mark.parametrize("make, h", [(naive.bow, 0.05), (lambda: meshes.parse_base("koch-quadratic:2"), 0.02),
+                                     (lambda: meshes.parse_base("koch-quadratic:3"), 0.01)])
 def test_gmsh_keeps_each_pinch_one_node_shared_by_both_sides(make, h):
     base = make()
     mt = meshes.mesh(base, h, cache=False)
@@ -52,14 +52,14 @@ def test_gmsh_keeps_each_pinch_one_node_shared_by_both_sides(make, h):
     assert set(mt.boundaries) >= {"boundary", "shell", *(f"hole{k}" for k in range(len(base.holes)))}
 
 
-def test_refined_gmsh_mesh_of_the_papers_base():
-    base = nc.koch_quadratic(3)
+def test_refined_gmsh_mesh_of_the_papers_base(koch_quadratic3):
+    base = koch_quadratic3
     mt = meshes.mesh(base, 0.04, refine=True, cache=False)
     assert_allclose(meshes.mesh_quality(mt)["area"], base.area, rtol=1e-12)
     assert _check_pinches(base, mt) > 25
 
 
-@pytest.mark.parametrize("make, n", [(nc.bow, 8), (lambda: nc.koch_quadratic(3), 106)])
+@pytest.mark.parametrize("make, n", [(naive.bow, 8), (lambda: meshes.parse_base("koch-quadratic:3"), 106)])
 def test_grid_mesh_keeps_each_pinch_one_node(make, n):
     base = make()
     mt = meshes.grid_mesh(base, n)

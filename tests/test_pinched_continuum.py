@@ -6,19 +6,20 @@ import pytest
 import shapely
 from numpy.testing import assert_allclose
 
-import naive_continuum as nc
+import naive
 from continuum.exact_distance import exact_distance
 from continuum.exact_ridges import exact_ridges
 from continuum.l1_kinks import l1_valleys
 from continuum.valleys import valleys
+from meshes import parse_base
 from tolerances import EXACT_VS_SHAPELY, ROUNDOFF
 
-PINCHED = {"bow": nc.bow, "koch-quadratic:2": lambda: nc.koch_quadratic(2)}
+PINCHED = {"bow": naive.bow, "koch-quadratic:2": lambda: parse_base("koch-quadratic:2")}
 
 
 @pytest.mark.parametrize("level", [2, 3])
 def test_exact_distance_matches_shapely_on_the_ogc_polygon(level):
-    base = nc.koch_quadratic(level)
+    base = parse_base(f"koch-quadratic:{level}")
     poly = base.to_shapely()
     assert poly.is_valid and len(poly.interiors) == len(base.holes) > 0
     rng = np.random.default_rng(level)

@@ -10,8 +10,8 @@ from numpy.testing import assert_allclose
 from compare.sweep import KINDS, load_plan, parse_plan, read_table, summarise, task_seed, write_table
 from compare.sweep.tasks import RESULT, is_finished, read_result, run_task
 from meshes.errors import InputError
-from naive_sweep import KINDS as NOISE_KINDS
-from naive_sweep import noise
+from stand_in_kinds import KINDS as NOISE_KINDS
+from stand_in_kinds import noise
 
 
 def _plan(**group):

@@ -14,7 +14,7 @@ from compare.sweep import connect, parse_plan, read_table, run_sweep
 from compare.sweep.tasks import RESULT, run_task
 from meshes import parse_base
 from meshes.errors import InputError
-from naive_sweep import KINDS
+from stand_in_kinds import KINDS
 
 PLAN = {"seed": 11, "noise": [{"n": [1, 5, 50], "seeds": 4}, {"n": 7, "mode": "raise", "seeds": 2}]}
 

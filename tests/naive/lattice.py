@@ -1,120 +1,64 @@
-"""Slow, obviously-correct twins of the lattice kernels, and small exact test bases."""
+"""Slow, obviously correct twins of ``lattice``: ``rasterise``, ``full_pile``, ``perimeter_sinks``, ``run``.
+
+Plain loops (or numpy over sites, one edge at a time) in exact integer arithmetic; nothing
+here imports ``lattice``.
+"""
 
 from __future__ import annotations
 
 import heapq
 import math
-from fractions import Fraction
 
 import numpy as np
 
-import meshes
-
-# ---------------------------------------------------------------------------- test bases
+ORDER = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
 
 
-def integer_base(name, shell, denominator, holes=()):
-    """A ``meshes.Base`` from integer rings (shell CCW, holes CW), with its exact integer form."""
-    shell = np.asarray(shell, dtype=np.int64)
-    holes = tuple(np.asarray(h, dtype=np.int64) for h in holes)
-    return meshes.Base(
-        name,
-        shell / denominator,
-        tuple(h / denominator for h in holes),
-        integer=meshes.IntegerForm(shell, holes, denominator),
-    )
+def rasterise(base, L):
+    """Twin of ``lattice.rasterise``: sites whose centre is strictly inside the base.
 
-
-def _from_shapely(name, poly, denominator):
-    import shapely
-
-    poly = shapely.geometry.polygon.orient(shapely.simplify(poly, 0), 1.0)
-    shell = np.array(poly.exterior.coords[:-1])
-    holes = [np.array(h.coords[:-1]) for h in poly.interiors]
-    return integer_base(name, np.rint(shell), denominator, [np.rint(h) for h in holes])
-
-
-def vicsek(level):
-    """The Vicsek cross (centre + 4 arms of the plus) on the integer 3**level lattice."""
-    import shapely
-
-    cells = [(0, 0)]
-    for _ in range(level):
-        cells = [(3 * x + dx, 3 * y + dy) for x, y in cells for dx, dy in ((1, 1), (0, 1), (2, 1), (1, 0), (1, 2))]
-    poly = shapely.union_all([shapely.box(x, y, x + 1, y + 1) for x, y in cells])
-    return _from_shapely(f"vicsek-test:{level}", poly, 3**level)
-
-
-def square():
-    return integer_base("square-test", [[0, 0], [1, 0], [1, 1], [0, 1]], 1)
-
-
-def lshape():
-    return integer_base("lshape-test", [[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]], 2)
-
-
-def annulus():
-    return integer_base("annulus-test", [[0, 0], [5, 0], [5, 5], [0, 5]], 5, holes=[[[2, 2], [2, 3], [3, 3], [3, 2]]])
-
-
-def diamond():
-    """A slanted quadrilateral: every edge crosses rows at non-grid x."""
-    return integer_base("diamond-test", [[3, 0], [7, 2], [4, 7], [0, 3]], 7)
-
-
-def dumbbell():
-    """Two squares joined by a corridor 1/20 wide at y in (3/20, 4/20)."""
-    shell = [[0, 0], [8, 0], [8, 3], [12, 3], [12, 0], [20, 0], [20, 8], [12, 8], [12, 4], [8, 4], [8, 8], [0, 8]]
-    return integer_base("dumbbell-test", shell, 20)
-
-
-def spike():
-    """A square with an arm 1/40 wide along y in (8/40, 9/40) reaching x = 1."""
-    shell = [[0, 0], [20, 0], [20, 8], [40, 8], [40, 9], [20, 9], [20, 20], [0, 20]]
-    return integer_base("spike-test", shell, 40)
-
-
-def triangle():
-    return integer_base("triangle-test", [[0, 0], [13, 4], [5, 13]], 13)
-
-
-# ---------------------------------------------------------------------------- raster, full pile
-
-
-def _on_segment(px, py, ax, ay, bx, by):
-    cross = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
-    return cross == 0 and min(ax, bx) <= px <= max(ax, bx) and min(ay, by) <= py <= max(ay, by)
-
-
-def naive_rasterise(base, L):
-    """Point in polygon with exact fractions, per site; boundary centres are off the base."""
+    Exact: scaled by ``2 L D`` (``D`` the integer form's denominator) the centre of site
+    ``(i, j)`` is ``((2i+1) D, (2j+1) D)`` and a vertex ``(x, y) / D`` is ``(2L x, 2L y)``, all
+    integers. Per edge, for every centre at once: on the edge (zero cross product within the
+    edge's box) makes the site a sink; otherwise the crossing number of a ray towards -x
+    decides (the edge straddles the centre's row and the crossing is left of it). Products
+    of two coordinate differences stay below 2**62 in int64, else Python integers.
+    """
     ig = base.integer
-    rings = [[(Fraction(int(x), ig.denominator), Fraction(int(y), ig.denominator)) for x, y in r] for r in ig.rings]
-    mask = np.zeros((L, L), bool)
-    for i in range(L):
-        for j in range(L):
-            px, py = Fraction(2 * i + 1, 2 * L), Fraction(2 * j + 1, 2 * L)
-            inside, edge = False, False
-            for r in rings:
-                for k in range(len(r)):
-                    (ax, ay), (bx, by) = r[k], r[(k + 1) % len(r)]
-                    if _on_segment(px, py, ax, ay, bx, by):
-                        edge = True
-                    if (ay > py) != (by > py):
-                        xc = ax + (py - ay) * (bx - ax) / (by - ay)
-                        if px < xc:
-                            inside = not inside
-            mask[i, j] = inside and not edge
-    return mask
+    D = int(ig.denominator)
+    rings = [[(2 * L * int(x), 2 * L * int(y)) for x, y in r] for r in ig.rings]
+    big = max([abs(v) for r in rings for p in r for v in p] + [(2 * L + 1) * D])
+    dtype = np.int64 if big < 2**30 else object
+    c = np.array([(2 * i + 1) * D for i in range(L)], dtype=dtype)
+    px, py = np.meshgrid(c, c, indexing="ij")
+    inside = np.zeros((L, L), bool)
+    edge = np.zeros((L, L), bool)
+    for r in rings:
+        for k in range(len(r)):
+            (ax, ay), (bx, by) = r[k], r[(k + 1) % len(r)]
+            cross = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+            in_box = (min(ax, bx) <= px) & (px <= max(ax, bx)) & (min(ay, by) <= py) & (py <= max(ay, by))
+            edge |= np.asarray((cross == 0) & in_box, bool)
+            if ay == by:
+                continue  # a horizontal edge never straddles a row
+            straddles = (ay > py) != (by > py)
+            # px < ax + (py - ay) (bx - ax) / (by - ay), multiplied through by (by - ay):
+            left = (cross > 0) if by > ay else (cross < 0)
+            inside ^= np.asarray(straddles & left, bool)
+    return inside & ~edge
 
 
-def naive_full_pile(mask, z_c, neighbours=4):
-    """Dijkstra from all sinks over the padded grid with weights z_c and floor(z_c sqrt 2)."""
+def full_pile(mask, z_c, neighbours=4):
+    """Twin of ``lattice.full_pile``: Dijkstra from all sinks over the padded grid, with weights
+    ``z_c`` (axis steps) and ``floor(z_c sqrt 2)`` (diagonal steps, ``neighbours=8``).
+
+    ``full_pile(mask, 1)`` is the taxicab distance, in sites, from every site to the nearest sink.
+    """
     L, M = mask.shape
     wd = math.isqrt(2 * z_c * z_c)
-    steps = [(1, 0, z_c), (-1, 0, z_c), (0, 1, z_c), (0, -1, z_c)]
+    steps = [(di, dj, z_c) for di, dj in ORDER[:4]]
     if neighbours == 8:
-        steps += [(1, 1, wd), (1, -1, wd), (-1, 1, wd), (-1, -1, wd)]
+        steps += [(di, dj, wd) for di, dj in ORDER[4:]]
     dist = {}
     heap = []
     for i in range(-1, L + 1):
@@ -138,10 +82,21 @@ def naive_full_pile(mask, z_c, neighbours=4):
     return out
 
 
-# ---------------------------------------------------------------------------- the rolling grain
+def perimeter_sinks(mask, neighbours):
+    """Twin of ``lattice.perimeter_sinks``: the padded grid of the sinks one step (4 or 8
+    neighbours) from a base site, by loops."""
+    L, M = mask.shape
+    out = np.zeros((L + 2, M + 2), bool)
+    steps = ORDER[:neighbours]
+    for i in range(-1, L + 1):
+        for j in range(-1, M + 1):
+            if 0 <= i < L and 0 <= j < M and mask[i, j]:
+                continue
+            out[i + 1, j + 1] = any(0 <= i + di < L and 0 <= j + dj < M and mask[i + di, j + dj] for di, dj in steps)
+    return out
+
 
 M64 = (1 << 64) - 1
-ORDER = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
 
 
 class SplitMix64:
@@ -167,9 +122,10 @@ class SplitMix64:
         return x >> 32
 
 
-def naive_run(mask, z, *, mix=None, source="centre", move="down-side", neighbours=4, batch=1,
-              n_batches=100, seed=0, stop_first=False, window=0):
-    """The rolling-grain rule, one grain at a time, written for clarity.
+def run(mask, z, *, mix=None, source="centre", move="down-side", neighbours=4, batch=1,
+        n_batches=100, seed=0, stop_first=False, window=0):
+    """Twin of ``lattice.run`` and ``lattice.run_binary``: the rolling-grain rule, one grain at a
+    time, written for clarity.
 
     ``z`` is ``z_c`` (single species) or a 2x2 nested list (binary, then ``mix`` is the
     species-1 probability). ``source`` is ``(i, j)`` or ``"rain"``. Returns a dict with the

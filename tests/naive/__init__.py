@@ -1,0 +1,49 @@
+"""Slow, obviously correct twins of the library, one per API function, and hand-built test bases."""
+
+from .compare import ridge_sites
+from .continuum import edge_min, exact_distance, hopf_lax, seg_dist
+from .lattice import ORDER, SplitMix64, full_pile, perimeter_sinks, rasterise, run
+from .meshes import (
+    annulus,
+    bow,
+    diamond,
+    dumbbell,
+    integer_base,
+    lshape,
+    minkowski,
+    rect,
+    regular_polygon,
+    spike,
+    square,
+    square_with_hole,
+    triangle,
+    vicsek,
+)
+
+__all__ = [
+    "ORDER",
+    "SplitMix64",
+    "annulus",
+    "bow",
+    "diamond",
+    "dumbbell",
+    "edge_min",
+    "exact_distance",
+    "full_pile",
+    "hopf_lax",
+    "integer_base",
+    "lshape",
+    "minkowski",
+    "perimeter_sinks",
+    "rasterise",
+    "rect",
+    "regular_polygon",
+    "ridge_sites",
+    "run",
+    "seg_dist",
+    "spike",
+    "square",
+    "square_with_hole",
+    "triangle",
+    "vicsek",
+]

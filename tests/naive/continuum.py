@@ -1,0 +1,88 @@
+"""Slow, obviously correct twins of ``continuum``: the exact boundary distance and the Hopf-Lax scheme.
+
+Loops over points, segments, nodes and elements; nothing here imports ``continuum``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def seg_dist(p, a, b, norm):
+    """Twin of ``continuum._kernels.seg_dist``: the distance from point p to segment [a, b].
+
+    l2 by the clamped projection; l1 and linf over the breakpoint candidates written out
+    long-hand (no shared code with the kernels).
+    """
+    p, a, b = (np.asarray(v, dtype=float) for v in (p, a, b))
+    u = b - a
+    if norm == "l2":
+        L2 = float(u @ u)
+        t = 0.0 if L2 == 0 else min(1.0, max(0.0, float((p - a) @ u) / L2))
+        return math.dist(p, a + t * u)
+    # l1 and linf: the norm of a + t u - p is convex piecewise linear in t, so its minimum is
+    # at a breakpoint; enumerate every t where a component vanishes or two components have
+    # equal magnitude, and the endpoints.
+    w = a - p
+    cands = [0.0, 1.0]
+    for i in range(2):
+        if u[i] != 0:
+            cands.append(-w[i] / u[i])
+    for sgn in (1.0, -1.0):
+        den = u[0] - sgn * u[1]
+        if den != 0:
+            cands.append((sgn * w[1] - w[0]) / den)
+    ord_ = 1 if norm == "l1" else np.inf
+    return min(float(np.linalg.norm(w + t * u, ord=ord_)) for t in cands if 0.0 <= t <= 1.0)
+
+
+def exact_distance(base, points, norm="l2"):
+    """Twin of ``continuum.exact_distance``: the minimum over every segment of ``seg_dist``, point
+    by point; shape ``points.shape[:-1]``."""
+    pts = np.asarray(points, dtype=float)
+    flat = pts.reshape(-1, 2)
+    segs = base.segments
+    out = np.array([min(seg_dist(p, s[0], s[1], norm) for s in segs) for p in flat])
+    return out.reshape(pts.shape[:-1])
+
+
+def edge_min(hj, hl, v, e, norm):
+    """Twin of ``continuum._fem_kernels.edge_min``: min over s in [0, 1] of (1-s) hj + s hl + |v + s e| by golden-section search.
+
+    The function is convex (kinks included for l1), so the bracket always keeps the minimum;
+    100 steps shrink it to 0.618**100 ~ 1e-21.
+    """
+    def f(s):
+        w = np.asarray(v) + s * np.asarray(e)
+        return (1 - s) * hj + s * hl + (np.hypot(*w) if norm == "l2" else abs(w[0]) + abs(w[1]))
+
+    a, b = 0.0, 1.0
+    g = (np.sqrt(5) - 1) / 2
+    for _ in range(100):
+        c, d = b - g * (b - a), a + g * (b - a)
+        if f(c) <= f(d):
+            b = d
+        else:
+            a = c
+    return min(f(0.0), f(1.0), f(0.5 * (a + b)))
+
+
+def hopf_lax(p, tri, boundary, norm, iters=10_000):
+    """Twin of ``continuum.hopf_lax.hopf_lax`` (k = 1): Jacobi iteration of the Hopf-Lax update
+    from a large constant, every element around a node visited by a search of ``tri``."""
+    h = np.where(boundary, 0.0, 10.0)
+    for _ in range(iters):
+        new = h.copy()
+        for i in np.flatnonzero(~boundary):
+            best = h[i]
+            for e in np.flatnonzero((tri == i).any(axis=0)):
+                m = int(np.flatnonzero(tri[:, e] == i)[0])
+                j, k = tri[(m + 1) % 3, e], tri[(m + 2) % 3, e]
+                best = min(best, edge_min(h[j], h[k], p[:, j] - p[:, i], p[:, k] - p[:, j], norm))
+            new[i] = best
+        if np.array_equal(new, h):
+            break
+        h = new
+    return h
