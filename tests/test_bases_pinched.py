@@ -27,10 +27,10 @@ def _raw_ring(level):
 
 
 @pytest.mark.parametrize("fmt", ["csv", "wkt", "geojson", "ogc.wkt"])
-def test_file_bases_touching_at_points_are_read_like_the_family(tmp_path, fmt):
+def test_file_bases_touching_at_points_are_read_like_the_family(tmp_path, fmt, koch_quadratic2):
     # The raw self-touching ring of koch-quadratic:2 (csv, wkt, geojson), or its OGC form with
     # 8 holes touching the shell (ogc.wkt): the same base as the family builds.
-    want = meshes.parse_base("koch-quadratic:2")
+    want = koch_quadratic2
     ring = _raw_ring(2)
     path = tmp_path / f"k2.{fmt}"
     if fmt == "csv":
@@ -143,10 +143,10 @@ def test_corners_are_classified_by_their_interior_wedge(shell, holes, reflex, co
     assert len(base.reflex_vertices) + len(base.convex_vertices) == base.n_vertices
 
 
-def test_the_papers_base_has_no_reflex_pinch():
+def test_the_papers_base_has_no_reflex_pinch(koch_quadratic3):
     # In the raw self-touching ring each passage through a pinch goes round its own bump's
     # corner, so the raw ring's own turns classify every corner by its true wedge.
-    base = meshes.parse_base("koch-quadratic:3")
+    base = koch_quadratic3
     ring = _raw_ring(3)
     a = ring - np.roll(ring, 1, axis=0)
     b = np.roll(ring, -1, axis=0) - ring

@@ -48,10 +48,10 @@ def test_offset_against_naive_twins(lshape):
     assert_allclose(n[mask], L * d, rtol=0, atol=L * ROUNDOFF)
 
 
-def test_oblique_base_pile_never_below_the_l1_surface():
+def test_oblique_base_pile_never_below_the_l1_surface(disk):
     # A path of sites to a sink centre (outside) crosses the boundary, so n >= L d_1: no offset
     # can be negative, whatever the orientation of the edges.
-    base = meshes.parse_base("disk")
+    base = disk
     L = 48
     assert not cv.is_lattice_aligned(base, L)
     mask = lattice.rasterise(base, L)

@@ -10,8 +10,8 @@ from compare.claims import OUTFLOW_CORRELATION, OUTFLOW_KS
 from compare.outflow import continuum_outflow, outflow_comparison, perimeter_bins, perimeter_coordinate, steady_outflow
 
 
-def test_square_prediction_is_the_ray_length_triangle():
-    base = meshes.parse_base("square")
+def test_square_prediction_is_the_ray_length_triangle(square):
+    base = square
     edges = np.linspace(0, 4, 41)
     q = continuum_outflow(base, edges, oversample=4, size=64)
     # Ray from edge point u to the diagonal ridge: length min(u, 1-u); integrate per bin.
@@ -26,8 +26,8 @@ def test_square_prediction_is_the_ray_length_triangle():
     assert_allclose(q, exact, atol=2 * 0.5 / 256)
 
 
-def test_reflex_corner_collects_an_atom():
-    base = meshes.parse_base("lshape")
+def test_reflex_corner_collects_an_atom(lshape):
+    base = lshape
     s_corner = perimeter_coordinate(base, base.reflex_vertices)
     edges = perimeter_bins(base, 64, bin_sites=2)
     q = continuum_outflow(base, edges, oversample=4, size=64)
@@ -56,11 +56,11 @@ def test_lattice_outflow_correlates_with_prediction(spec, per_unit, L):
     assert o["outflow_ks"] < OUTFLOW_KS
 
 
-def test_outflow_distance_shrinks_with_L():
+def test_outflow_distance_shrinks_with_L(square):
     # Bins fixed in base units (1/16): the lattice's spreading of the drainage (a random walk of
     # O(sqrt(L)) sites) vanishes in base units, so the distance must drop; measured 0.119 -> 0.083
     # from L = 32 to 64 (seed 0), asserted with a margin for counting noise (~5 % per bin).
-    base = meshes.parse_base("square")
+    base = square
     d = []
     for L in (32, 64):
         lat = Lattice(base, L)

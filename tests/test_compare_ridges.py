@@ -26,8 +26,8 @@ def test_ridge_sites_match_naive_twin(rng, trial):
 
 
 @pytest.mark.parametrize("L", [10, 11, 32])
-def test_square_full_pile_ridges_are_the_diagonals(L):
-    mask = lattice.rasterise(meshes.parse_base("square"), L)
+def test_square_full_pile_ridges_are_the_diagonals(L, square):
+    mask = lattice.rasterise(square, L)
     r = ridge_sites(lattice.full_pile(mask, 2), mask)
     i, j = np.indices((L, L))
     assert_array_equal(r, (i == j) | (i + j == L - 1))
@@ -36,8 +36,8 @@ def test_square_full_pile_ridges_are_the_diagonals(L):
 
 
 @pytest.mark.parametrize("L", [10, 32])
-def test_square_metrics_against_exact_diagonals(L):
-    mask = lattice.rasterise(meshes.parse_base("square"), L)
+def test_square_metrics_against_exact_diagonals(L, square):
+    mask = lattice.rasterise(square, L)
     r = ridge_sites(lattice.full_pile(mask, 1), mask)
     diag = [np.array([[0.0, 0.0], [1.0, 1.0]]), np.array([[0.0, 1.0], [1.0, 0.0]])]
     m = ridge_metrics(cv.site_centres(L)[r], diag, L, tau=1.0)
@@ -128,10 +128,10 @@ def test_ridges_agree_on_minkowski(L):
 
 
 @pytest.mark.parametrize("L", [32, 64])
-def test_lattice_ridges_against_fem_ridges(L):
+def test_lattice_ridges_against_fem_ridges(L, lshape):
     from compare.ridges import fem_ridge_comparison
 
-    base = meshes.parse_base("lshape")
+    base = lshape
     mask = lattice.rasterise(base, L)
     r = ridge_sites(lattice.full_pile(mask, 2), mask)
     from compare import Lattice

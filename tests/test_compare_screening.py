@@ -5,7 +5,6 @@ import pytest
 from numpy.testing import assert_allclose
 
 import lattice
-import meshes
 from compare import Lattice
 from compare.claims import CONE_DOWN_EXCESS
 from compare.screening import cone_comparison, inscribed_cone, screening_study
@@ -61,8 +60,8 @@ def test_segregation_regions_and_fractions(rng):
     assert f["valley"] == 1.0 and 0 < f["ridge"] < 1
 
 
-def test_segregation_study_runs_and_reports_spread():
-    base = meshes.parse_base("vicsek:2")
+def test_segregation_study_runs_and_reports_spread(vicsek2):
+    base = vicsek2
     lat = Lattice(base, 27)
     seeds = (0, 1, 2)
     s = segregation_study(lat, seeds=seeds, grains_per_site=5)

@@ -1,6 +1,5 @@
 """Fitted orders of the FEM routes against the exact distance (slopes of log error against log h)."""
 
-import numpy as np
 import pytest
 
 import meshes
@@ -34,24 +33,24 @@ def test_hopf_lax_orders(spec, norm, h0, levels, linf_min, l2_min):
     assert fit["l2"] > l2_min, rows
 
 
-def test_maximal_pile_first_order_l2_and_ridges_on_lshape():
-    rows = convergence_study(meshes.parse_base("lshape"), "l2", ("lp",), levels=3, h0=0.1)
+def test_maximal_pile_first_order_l2_and_ridges_on_lshape(lshape):
+    rows = convergence_study(lshape, "l2", ("lp",), levels=3, h0=0.1)
     fit = fitted_orders(rows)["lp"]
     assert abs(fit["linf"] - 1.0) < ORDER_TOL, rows
     # The ridges are found within O(h): Hausdorff distance first order too.
     assert abs(fit["ridge_hausdorff"] - 1.0) < ORDER_TOL, rows
 
 
-def test_viscosity_order_at_least_one_half():
+def test_viscosity_order_at_least_one_half(lshape):
     # Vanishing viscosity with eps ~ h: the classical bound is |u_eps - d| = O(sqrt(eps)),
     # first order only where the solution is smooth; the reflex corner sets the rate.
-    rows = convergence_study(meshes.parse_base("lshape"), "l2", ("viscosity",), levels=3, h0=0.1, ridges=False)
+    rows = convergence_study(lshape, "l2", ("viscosity",), levels=3, h0=0.1, ridges=False)
     fit = fitted_orders(rows)["viscosity"]
     assert 0.5 - 0.1 < fit["linf"] and fit["l2"] > 0.75, rows
 
 
-def test_adaptive_refinement_beats_uniform():
-    r = adaptive_vs_uniform(meshes.parse_base("lshape"), "l2", h0=0.1, steps=5, uniform_levels=3)
+def test_adaptive_refinement_beats_uniform(lshape):
+    r = adaptive_vs_uniform(lshape, "l2", h0=0.1, steps=5, uniform_levels=3)
     # Uniform refinement: error ~ elements^(-1/2) (first order in h).
     assert abs(r["uniform_slope"] + 0.5) < ORDER_TOL / 2
     # Measured 3-5x fewer elements for the same L-infinity error; 2 is the claim tested.

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import meshes
 from compare.cli import main
 from continuum.exact_distance import exact_distance
 
@@ -16,14 +15,14 @@ def _main(argv):
 
 
 @pytest.mark.parametrize("norm", ["l2", "l1"])
-def test_exact_command_writes_fields_and_ridges(tmp_path, norm):
+def test_exact_command_writes_fields_and_ridges(tmp_path, norm, lshape):
     out = tmp_path / "lshape"
     assert _main(["continuum", "exact", "lshape", "--norm", norm, "--grid", "40", "--out", str(out)]) == 0
     f = np.load(out / "fields.npz")
     x, y, d = f["x"], f["y"], f["distance"]
     assert_allclose(x, (np.arange(40) + 0.5) / 40, rtol=0, atol=0)
     assert d.shape == (40, 40)
-    base = meshes.parse_base("lshape")
+    base = lshape
     X, Y = np.meshgrid(x, y, indexing="ij")
     inside = base.contains(np.stack([X, Y], -1))
     assert np.isnan(d[~inside]).all() and not np.isnan(d[inside]).any()

@@ -48,11 +48,11 @@ def test_grid_fem_ridges_meet_the_lattice_ridges(spec, L):
 
 
 @pytest.mark.parametrize("L", [32, 64, 128])
-def test_grid_fem_ridges_on_lshape(L):
+def test_grid_fem_ridges_on_lshape(L, lshape):
     # The crests between the reflex corner's wedge and the far sides have slope 1/2: they cross
     # the cells instead of running along their edges, so the FEM crest is a chain of edges of
     # the cells it crosses, within one cell of the exact one: sqrt(2)/2 + 1 (+1/16 sampling).
-    base = meshes.parse_base("lshape")
+    base = lshape
     f = fem_ridge_comparison(Lattice(base, L), lattice_ridges(base, L))
     assert f["fem_mesh"] == "grid" and on_grid_edges(f["fem_ridges"], L)
     assert f["fem_ridge_hausdorff"] <= RIDGE_HALF_DIAGONAL + 1
@@ -60,25 +60,25 @@ def test_grid_fem_ridges_on_lshape(L):
 
 
 @pytest.mark.parametrize("L", [104, 208])
-def test_grid_fem_ridges_on_minkowski_half_cells(L):
+def test_grid_fem_ridges_on_minkowski_half_cells(L, minkowski2):
     # Lattice sites are within sqrt(5) + 1/16 spacings of the exact l1 ridges both ways (weak
     # knight-direction crests, tests/test_compare_ridges.py); on cells of side a/2 the FEM crests
     # are within one such cell diagonal, sqrt(2)/2 spacings, of the exact ones (where they cross
     # the cells; exact where they are cell edges). Triangle inequality: sqrt(5) + 1/16 + sqrt(2)/2.
     # Measured 2.06 at both L; on cells of side a: 5.16 (L = 104), 2.97 (208); Gmsh 7.1, 10.6.
-    base = meshes.parse_base("minkowski:2")
+    base = minkowski2
     f = fem_ridge_comparison(Lattice(base, L), lattice_ridges(base, L), grid_sub=2)
     assert f["fem_mesh"] == "grid" and f["fem_nodes"] == meshes.grid_mesh(base, 2 * L).p.shape[1]
     assert f["fem_ridge_hausdorff"] <= np.sqrt(5) + 1 / 16 + np.sqrt(2) / 2
     assert f["fem_ridge_precision"] >= 0.95 and f["fem_ridge_recall"] >= 0.95
 
 
-def test_mesh_choice():
-    assert fem_mesh_kind(meshes.parse_base("vicsek:2"), 54) == "grid"
-    assert fem_mesh_kind(meshes.parse_base("vicsek:2"), 64) == "gmsh"  # not a multiple of 9
-    assert fem_mesh_kind(meshes.parse_base("vicsek:2"), 54, "l2") == "gmsh"
+def test_mesh_choice(vicsek2, square):
+    assert fem_mesh_kind(vicsek2, 54) == "grid"
+    assert fem_mesh_kind(vicsek2, 64) == "gmsh"  # not a multiple of 9
+    assert fem_mesh_kind(vicsek2, 54, "l2") == "gmsh"
     assert fem_mesh_kind(meshes.parse_base("disk:32"), 64) == "gmsh"
-    base = meshes.parse_base("square")
+    base = square
     f = fem_ridge_comparison(Lattice(base, 16), lattice_ridges(base, 16), mesh="gmsh")
     assert f["fem_mesh"] == "gmsh"
     with pytest.raises(meshes.InputError, match="mesh must be"):
@@ -87,11 +87,11 @@ def test_mesh_choice():
         fem_ridge_comparison(Lattice(base, 16), lattice_ridges(base, 16), grid_sub=0)
 
 
-def test_l1_convergence_grid_against_gmsh():
+def test_l1_convergence_grid_against_gmsh(lshape, vicsek2):
     # lshape, hopf-lax: on the grid the only kinks cutting cells are the slope-1/2 crests, and
     # nothing propagates from a crest, so the error is first order (measured exactly h/2, fitted
     # 1.00); on Gmsh meshes the valleys cut elements too and the fitted order drops to ~0.66.
-    base = meshes.parse_base("lshape")
+    base = lshape
     rows = convergence_study(base, "l1", ("hopf-lax",), 4, 0.1, ridges=False, mesh="grid")
     # The claim is exact: linf = h/2 at every level (the grid is structured, no mesh noise), to
     # round-off of O(1) heights; so the fitted order is 1 to round-off too.
@@ -100,7 +100,7 @@ def test_l1_convergence_grid_against_gmsh():
     grid = fitted_orders(rows)
     assert abs(grid["hopf-lax"]["linf"] - 1.0) < 1e-9
     # vicsek:2: every kink on the grid from n = 2D on: round-off at every level.
-    rows = convergence_study(meshes.parse_base("vicsek:2"), "l1", ("hopf-lax",), 3, 0.1, ridges=False, mesh="grid")
+    rows = convergence_study(vicsek2, "l1", ("hopf-lax",), 3, 0.1, ridges=False, mesh="grid")
     assert [r["h"] for r in rows] == [1 / 18, 1 / 36, 1 / 72]
     assert max(r["linf"] for r in rows) <= ROUNDOFF
     with pytest.raises(meshes.InputError, match="integer form"):
@@ -125,7 +125,7 @@ def test_cli_convergence_grid(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("h", [0.025, 0.0125, 0.00625])
-def test_gmsh_l1_error_sits_on_the_valleys(h):
+def test_gmsh_l1_error_sits_on_the_valleys(h, lshape):
     # Why l1 converges at ~0.6 on Gmsh meshes (README, continuum): the pile kinks convexly on
     # the axis lines x = 1/2, y = 1/2 through lshape's reflex corner (valleys, which are
     # characteristics), a P1 chord over a convex kink lies above it, and the scheme carries that
@@ -133,7 +133,7 @@ def test_gmsh_l1_error_sits_on_the_valleys(h):
     # valley line (within one element, h, of it).
     from continuum import exact_distance, solve
 
-    base = meshes.parse_base("lshape")
+    base = lshape
     m = meshes.mesh(base, h)
     e = solve(m, "l1").h - exact_distance(base, m.p.T, "l1")
     k = np.argmax(np.abs(e))

@@ -41,7 +41,7 @@ def test_oblique_ridges_are_bridged_and_thinned():
     assert hausdorff([x.points for x in r.ridges], diag, 1e-3) <= np.sqrt(2) / 32 + 0.5e-3
 
 
-def test_rectangle_network_and_no_valley_at_reflex_corner():
+def test_rectangle_network_and_no_valley_at_reflex_corner(lshape):
     import meshes
 
     b = meshes.parse_base("rect:1:0.5")
@@ -49,7 +49,7 @@ def test_rectangle_network_and_no_valley_at_reflex_corner():
     r = fem_ridges(sol)
     assert len(r.junctions) == 2 and len(r.endpoints) == 4 and len(r.ridges) == 5
     assert_allclose(np.sort(r.junctions[:, 0]), [0.25, 0.75], atol=0.03)  # within ~1.5 h
-    lsh = meshes.parse_base("lshape")
+    lsh = lshape
     sol = solve(meshes.mesh(lsh, 0.02), "l2")
     pts = fem_ridges(sol).points()
     # The reflex corner is a valley (convex kink): no crest edge within 2 h of it.
@@ -109,12 +109,12 @@ def test_bad_angle():
 
 
 @pytest.mark.parametrize("norm", ["l2", "l1"])
-def test_vicsek_ridges_end_at_convex_corners(norm):
+def test_vicsek_ridges_end_at_convex_corners(norm, vicsek3):
     import meshes
     from scipy.spatial import cKDTree
 
     # Every ridge of a polygon's pile ends at a convex vertex. vicsek:3 has 104 of them.
-    b = meshes.parse_base("vicsek:3")
+    b = vicsek3
     sol = solve(meshes.mesh(b, 0.00625), norm)
     r = fem_ridges(sol)
     tol = 2 * sol.p1.h_max  # the last marked edge stops within an element or two of the corner

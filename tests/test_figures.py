@@ -30,10 +30,10 @@ def test_bases_show_draws_in_every_picture_format(tmp_path, suffix, magic):
 
 
 @pytest.mark.parametrize("suffix", [".geojson", ".wkt"])
-def test_bases_show_exports_the_polygon_and_file_reads_it_back(tmp_path, suffix):
+def test_bases_show_exports_the_polygon_and_file_reads_it_back(tmp_path, suffix, vicsek2):
     out = tmp_path / f"v{suffix}"
     assert main(["bases", "show", "vicsek:2", "--out", str(out)]) == 0
-    ref = meshes.parse_base("vicsek:2")
+    ref = vicsek2
     back = meshes.parse_base(f"file:{out}")
     # Normalised coordinates written at full double precision: read back exactly, vertex for vertex.
     assert_allclose(back.shell, ref.shell, rtol=0, atol=0)
@@ -45,8 +45,8 @@ def test_bases_show_exports_the_polygon_and_file_reads_it_back(tmp_path, suffix)
         assert ring[0] == ring[-1]  # RFC 7946: closed rings
 
 
-def test_binary_top_view_has_a_legend_of_every_colour_and_the_perimeter(tmp_path):
-    base = meshes.parse_base("vicsek:2")
+def test_binary_top_view_has_a_legend_of_every_colour_and_the_perimeter(tmp_path, vicsek2):
+    base = vicsek2
     mask = lattice.rasterise(base, 27)
     top = np.where(mask, 1, 0)
     top[13, 13] = 2
@@ -57,8 +57,8 @@ def test_binary_top_view_has_a_legend_of_every_colour_and_the_perimeter(tmp_path
     assert "<!-- perimeter -->" in svg
 
 
-def test_height_maps_draw_the_perimeter(tmp_path):
-    base = meshes.parse_base("vicsek:2")
+def test_height_maps_draw_the_perimeter(tmp_path, vicsek2):
+    base = vicsek2
     mask = lattice.rasterise(base, 27)
     h = lattice.full_pile(mask, 2)
     views.plot_top(tmp_path / "h.svg", base, h, mask, None, "heights")
@@ -70,10 +70,10 @@ def test_height_maps_draw_the_perimeter(tmp_path):
     assert "perimeter" in svg and "off the base" in svg
 
 
-def test_binary_figure_and_ridge_panels_have_legends(tmp_path):
+def test_binary_figure_and_ridge_panels_have_legends(tmp_path, vicsek2):
     from compare.segregation import segregation_study
 
-    base = meshes.parse_base("vicsek:2")
+    base = vicsek2
     s = segregation_study(compare.Lattice(base, 27), seeds=(0,), grains_per_site=4.0)
     figures.plot_binary(tmp_path / "b.svg", base, s["example"], 27)
     svg = _svg_text(tmp_path / "b.svg")

@@ -92,35 +92,35 @@ def test_topology_equals_skfems_own(spec):
     assert np.array_equal(np.sort(perm[ref.boundary_facets()]), np.sort(m.boundary_facets()))
 
 
-def test_l1_pile_exact_on_the_grid():
+def test_l1_pile_exact_on_the_grid(vicsek3):
     # Every kink of vicsek:3's l1 pile is a grid line or diagonal at n = 2D (arms are odd
     # multiples of 1/D wide, so their midlines are grid lines from n = 2D on): P1-exact.
     from continuum import solve
     from continuum.fem_error import fem_errors
 
-    base = meshes.parse_base("vicsek:3")
+    base = vicsek3
     err = fem_errors(solve(grid_mesh(base, 2 * base.integer.denominator), "l1"), base)
     assert err["linf"] <= ROUNDOFF
 
 
-def test_refusals():
+def test_refusals(vicsek3, square, minkowski2):
     with pytest.raises(InputError, match="n = 54 or 81 would do"):
-        grid_mesh(meshes.parse_base("vicsek:3"), 60)
+        grid_mesh(vicsek3, 60)
     with pytest.raises(InputError, match="n = 27 would do"):
-        grid_mesh(meshes.parse_base("vicsek:3"), 10)
+        grid_mesh(vicsek3, 10)
     with pytest.raises(InputError, match="no integer form"):
         grid_mesh(meshes.parse_base("disk:16"), 16)
     with pytest.raises(InputError, match="positive integer"):
-        grid_mesh(meshes.parse_base("square"), 2.0)
+        grid_mesh(square, 2.0)
     with pytest.raises(InputError, match="positive integer"):
-        grid_mesh(meshes.parse_base("square"), 0)
+        grid_mesh(square, 0)
     with pytest.raises(InputError, match="triangles"):
-        grid_mesh(meshes.parse_base("square"), 4096)
+        grid_mesh(square, 4096)
     with pytest.raises(InputError, match="meshes.Base"):
         grid_mesh(4, 4)  # a spec string is a base (meshes.as_base); a number is not
-    assert grid_mesh("square", 4).t.shape == grid_mesh(meshes.parse_base("square"), 4).t.shape
+    assert grid_mesh("square", 4).t.shape == grid_mesh(square, 4).t.shape
     tri = meshes.make_base(np.array([[0, 0], [4, 0], [0, 4]]), name="tri")
     with pytest.raises(GeometryError, match="oblique edge"):
         grid_mesh(tri, 4)
     assert not grid_aligned(tri) and not grid_aligned(meshes.parse_base("disk:16"))
-    assert grid_aligned(meshes.parse_base("minkowski:2")) and grid_aligned(holed())
+    assert grid_aligned(minkowski2) and grid_aligned(holed())

@@ -111,16 +111,16 @@ def test_star_with_every_other_vertex_reflex(norm):
 
 
 @pytest.mark.parametrize("k", [1e-3, 1e3])
-def test_extreme_slopes_scale_exactly(k):
-    b = meshes.parse_base("lshape")
+def test_extreme_slopes_scale_exactly(k, lshape):
+    b = lshape
     _, err_k = _check(b, 0.05, "l2", k=k, c=C["lshape"])
     _, err_1 = _check(b, 0.05, "l2", k=1.0, c=C["lshape"])
     # The routes solve k = 1 and scale: errors scale with k to round-off.
     np.testing.assert_allclose(err_k["linf"], k * err_1["linf"], rtol=1e-12)
 
 
-def test_very_coarse_mesh():
-    b = meshes.parse_base("square")
+def test_very_coarse_mesh(square):
+    b = square
     m = meshes.mesh(b, 1.0)
     sol = solve(m, "l2")
     assert np.all(np.isfinite(sol.h))
@@ -155,8 +155,8 @@ def test_sliver_elements():
         solve(skfem.MeshTri(p, m.t), "l2")
 
 
-def test_solver_failures_are_errors():
-    m = meshes.mesh(meshes.parse_base("lshape"), 0.05)
+def test_solver_failures_are_errors(lshape):
+    m = meshes.mesh(lshape, 0.05)
     with pytest.raises(SolverError, match="sweeps did not converge"):
         solve(m, "l2", method="hopf-lax", max_sweeps=1)
     with pytest.raises(SolverError, match="Newton"):
@@ -174,7 +174,7 @@ def test_minkowski_3():
 
 
 @pytest.mark.slow
-def test_million_nodes():
+def test_million_nodes(square):
     # h = 0.0014 on the square: about 5.9e5 nodes, 1.2e6 elements.
-    sol, err = _check(meshes.parse_base("square"), 0.0014)
+    sol, err = _check(square, 0.0014)
     assert sol.nodes > 5e5

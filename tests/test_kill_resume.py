@@ -134,9 +134,8 @@ def test_lattice_cli_run_killed_and_resumed_equals_uninterrupted(tmp_path):
     assert ma == mb
 
 
-def test_lattice_sweep_killed_mid_task_and_resumed_equals_uninterrupted(tmp_path):
+def test_lattice_sweep_killed_mid_task_and_resumed_equals_uninterrupted(tmp_path, square):
     import lattice
-    import meshes
 
     plan_file = tmp_path / "plan.toml"
     plan_file.write_text("seed = 9\n[[lattice]]\n" + "".join(
@@ -152,7 +151,7 @@ def test_lattice_sweep_killed_mid_task_and_resumed_equals_uninterrupted(tmp_path
     rows = read_table(out / "results.csv")
     assert len(rows) == 1
     for row in rows:  # each equals a direct, uninterrupted lattice.run with the task's seed
-        ref = lattice.run(meshes.parse_base("square"), 2, size=56, seed=row["seed"])
+        ref = lattice.run(square, 2, size=56, seed=row["seed"])
         assert (np.load(out / "tasks" / row["id"] / "height.npy") == ref.height).all()
         m = ref.metrics()
         for k in ("volume", "moves", "grains_dropped", "grains_lost", "active_perimeter_fraction", "first_contact"):
@@ -166,14 +165,14 @@ def _mesh_temps(tmp):
     return sorted(p.name for p in Path(tmp).glob("sandpile-mesh-*"))
 
 
-def test_uncached_meshes_leave_no_temporary_folder(tmp_path, monkeypatch):
+def test_uncached_meshes_leave_no_temporary_folder(tmp_path, monkeypatch, square):
     import tempfile
 
     import meshes
     from meshes import gmsh_mesh
 
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    m = meshes.mesh(meshes.parse_base("square"), 0.2, cache=False)
+    m = meshes.mesh(square, 0.2, cache=False)
     assert m.t.shape[1] > 0 and _mesh_temps(tmp_path) == []
 
     def broken(base, opt, path):
@@ -183,7 +182,7 @@ def test_uncached_meshes_leave_no_temporary_folder(tmp_path, monkeypatch):
     monkeypatch.setattr(gmsh_mesh, "_gmsh_build", broken)
     for call in (meshes.mesh, gmsh_mesh.mesh_file):
         with pytest.raises(meshes.GeometryError):
-            call(meshes.parse_base("square"), 0.2, cache=False)
+            call(square, 0.2, cache=False)
         assert _mesh_temps(tmp_path) == []
 
 

@@ -17,17 +17,17 @@ def _notch():
                             name="notch")
 
 
-def test_lshape_valleys_closed_form():
+def test_lshape_valleys_closed_form(lshape):
     # The reflex corner (1/2, 1/2); the valleys continue its sides, x = 1/2 down and y = 1/2
     # left, until the bottom (left) side is as near as the corner: t = 1/2 - t, t = 1/4.
-    vs = l1_valleys(meshes.parse_base("lshape"))
+    vs = l1_valleys(lshape)
     assert len(vs) == 2
     ends = sorted(tuple(v.points[1]) for v in vs)
     assert_allclose(ends, [(0.25, 0.5), (0.5, 0.25)], rtol=0, atol=END_TOL)
     for v in vs:
         assert (v.corner == [0.5, 0.5]).all() and v.vertex == 3
         assert_allclose(v.length, 0.25, rtol=0, atol=END_TOL)
-    assert axis_crests(meshes.parse_base("lshape")) == []  # its axis crests are flat (y = 1/4 in the arm)
+    assert axis_crests(lshape) == []  # its axis crests are flat (y = 1/4 in the arm)
 
 
 @pytest.mark.parametrize("base", [meshes.parse_base("koch:2"), _notch(), meshes.parse_base("vicsek:2")],
@@ -65,10 +65,10 @@ def test_notch_has_the_valley_the_rounded_wedge_misses():
     assert down.length > 0.1
 
 
-def test_valley_meshes_converge_at_first_order_on_lshape():
+def test_valley_meshes_converge_at_first_order_on_lshape(lshape):
     # Measured (5 levels, h = 0.1 ... 0.00625, hopf-lax, l1): gmsh 0.66, gmsh-valleys 0.97.
     # Order 1 within the Gmsh meshes' scatter FEM_ORDER_TOL, and the plain Gmsh mesh outside it.
-    base = meshes.parse_base("lshape")
+    base = lshape
     kw = dict(norm="l1", methods=("hopf-lax",), levels=5, h0=0.1, ridges=False)
     plain = convergence_study(base, mesh="gmsh", **kw)
     valley = convergence_study(base, mesh="gmsh-valleys", **kw)

@@ -260,10 +260,10 @@ def test_down_freezes_at_first_contact_down_side_keeps_growing():
     assert grown["down"] < 0.01 and grown["down-side"] > 0.10
 
 
-def test_center_of_symmetric_fractal_is_its_middle():
-    mask = lattice.rasterise(meshes.parse_base("vicsek:3"), 81)
+def test_center_of_symmetric_fractal_is_its_middle(vicsek3, minkowski2):
+    mask = lattice.rasterise(vicsek3, 81)
     assert lattice.centre_site(mask) == (40, 40)
-    mask = lattice.rasterise(meshes.parse_base("minkowski:2"), 160)
+    mask = lattice.rasterise(minkowski2, 160)
     assert lattice.centre_site(mask) == (79, 79)
 
 
@@ -295,10 +295,10 @@ def test_kernel_matches_twin_on_random_masks(rng, case):
 
 
 @pytest.mark.slow
-def test_anchor_minkowski_centre_down_side_grows_logarithmically():
+def test_anchor_minkowski_centre_down_side_grows_logarithmically(minkowski2):
     # The measured anchor (notes): minkowski:2, L = 160, z_c = 2, centre, down-side: volume
     # 34 % -> 36 % of the full pile between 1e6 and 4e6 grains; rain reaches the full pile.
-    mask = lattice.rasterise(meshes.parse_base("minkowski:2"), 160)
+    mask = lattice.rasterise(minkowski2, 160)
     F = lattice.full_pile(mask, 2).sum()
     r = lattice.run(mask, 2, stop="grains=4000000", seed=1, series_every=1_000_000)
     check_invariants(r)

@@ -6,11 +6,10 @@ import numpy as np
 import pytest
 
 import lattice
-import meshes
 from compare.cli import main
 
 
-def test_run_writes_fields_metrics_and_png(tmp_path, capsys):
+def test_run_writes_fields_metrics_and_png(tmp_path, capsys, square):
     out = tmp_path / "r"
     code = main(["lattice", "run", "square", "--size", "12", "--zc", "2", "--source", "rain", "--stop", "steady",
                  "--seed", "3", "--out", str(out)])
@@ -18,7 +17,7 @@ def test_run_writes_fields_metrics_and_png(tmp_path, capsys):
     f = np.load(out / "fields.npz")
     m = json.loads((out / "metrics.json").read_text())
     assert (out / "top.png").stat().st_size > 0
-    mask = lattice.rasterise(meshes.parse_base("square"), 12)
+    mask = lattice.rasterise(square, 12)
     np.testing.assert_array_equal(f["mask"], mask)
     # Rain to steady on the square reaches the full pile exactly.
     np.testing.assert_array_equal(f["height"], lattice.full_pile(mask, 2))

@@ -83,8 +83,8 @@ def _targets_distance(m, pts):
     return np.sqrt(((c[:, None, :] - pts[None, :, :]) ** 2).sum(-1)).min(axis=1)
 
 
-def test_refinement_only_where_asked():
-    base = meshes.parse_base("lshape")
+def test_refinement_only_where_asked(lshape):
+    base = lshape
     h = 0.05
     plain = meshes.mesh(base, h)
     fine = meshes.mesh(base, h, refine=True)
@@ -107,8 +107,8 @@ def test_refinement_only_where_asked():
     assert near_f > 4 * near_p
 
 
-def test_refinement_extra_points_and_curves():
-    base = meshes.parse_base("square")
+def test_refinement_extra_points_and_curves(square):
+    base = square
     h = 0.1
     curve = np.array([[0.2, 0.5], [0.8, 0.5]])
     m = meshes.mesh(base, h, curves=[curve], h_min=0.01)
@@ -121,7 +121,7 @@ def test_refinement_extra_points_and_curves():
     assert m2.t.shape[1] < m.t.shape[1]
 
 
-def test_cache_reuses_and_keys_on_options(tmp_path):
+def test_cache_reuses_and_keys_on_options(tmp_path, vicsek2):
     base = meshes.parse_base("vicsek:1")
     p1 = gmsh_mesh.mesh_file(base, 0.1)
     assert p1.parent == tmp_path / "cache" and p1.suffix == ".msh"
@@ -129,7 +129,7 @@ def test_cache_reuses_and_keys_on_options(tmp_path):
     assert gmsh_mesh.mesh_file(base, 0.1) == p1 and p1.stat().st_mtime_ns == mtime
     assert gmsh_mesh.mesh_file(base, 0.1, refine=True) != p1
     assert gmsh_mesh.mesh_file(base, 0.05) != p1
-    assert gmsh_mesh.mesh_file(meshes.parse_base("vicsek:2"), 0.1) != p1
+    assert gmsh_mesh.mesh_file(vicsek2, 0.1) != p1
     assert p1.read_text().startswith("$MeshFormat\n4.1 ")
 
 
@@ -154,13 +154,13 @@ def test_packaged_meshes(name, spec):
         ({"h": 0.1, "refine": True, "radius": (0.2, 0.1)}, "refinement radii must increase"),
     ],
 )
-def test_bad_mesh_requests(kwargs, msg):
+def test_bad_mesh_requests(kwargs, msg, lshape):
     with pytest.raises(meshes.InputError) as err:
-        meshes.mesh(meshes.parse_base("lshape"), **kwargs)
+        meshes.mesh(lshape, **kwargs)
     assert msg in str(err.value)
 
 
-def test_gmsh_failure_becomes_geometry_error(monkeypatch):
+def test_gmsh_failure_becomes_geometry_error(monkeypatch, square):
     import gmsh
 
     def boom(dim):
@@ -168,7 +168,7 @@ def test_gmsh_failure_becomes_geometry_error(monkeypatch):
 
     monkeypatch.setattr(gmsh.model.mesh, "generate", boom)
     with pytest.raises(meshes.GeometryError, match=r"Gmsh failed to mesh 'square': simulated Gmsh failure"):
-        meshes.mesh(meshes.parse_base("square"), 0.1, cache=False)
+        meshes.mesh(square, 0.1, cache=False)
 
 
 def test_unknown_packaged_mesh():
@@ -176,8 +176,8 @@ def test_unknown_packaged_mesh():
         gmsh_mesh.packaged_mesh("nope")
 
 
-def test_damaged_cache_entry_is_remeshed():
-    base = meshes.parse_base("square")
+def test_damaged_cache_entry_is_remeshed(square):
+    base = square
     path = gmsh_mesh.mesh_file(base, 0.2)
     path.write_text("$MeshFormat\n4.1 0 8\n$EndMeshFormat\ngarbage\n")
     m = meshes.mesh(base, 0.2)

@@ -42,11 +42,10 @@ def test_mesh_command_bad_input(argv, message, capsys, tmp_path, monkeypatch):
     assert not (tmp_path / "x.msh").exists()
 
 
-def test_mesh_prints_area_and_pinch_nodes(tmp_path, capsys):
-    import meshes
+def test_mesh_prints_area_and_pinch_nodes(tmp_path, capsys, koch_quadratic2):
     from compare.cli import main
 
-    base = meshes.parse_base("koch-quadratic:2")
+    base = koch_quadratic2
     assert main(["mesh", "koch-quadratic:2", "--h", "0.05", "--out", str(tmp_path / "k.msh")]) == 0
     out = capsys.readouterr().out
     n = len(base.pinches)

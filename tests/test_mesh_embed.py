@@ -67,8 +67,8 @@ def test_embedded_lines_are_unions_of_mesh_edges(spec, lines):
     assert np.hypot(*(e[:, 0] - e[:, 1]).T).sum() < 0.99 * np.hypot(*(b - a))
 
 
-def test_embedding_is_in_the_cache_key_and_checked():
-    base = meshes.parse_base("lshape")
+def test_embedding_is_in_the_cache_key_and_checked(lshape):
+    base = lshape
     opt = {"h": 0.1}
     seg = embedded_segments(base, [np.array([[0.5, 0.5], [0.5, 0.25]])])
     assert cache_key(base, opt) != cache_key(base, {**opt, "embed": seg})

@@ -145,7 +145,7 @@ def test_cli_pile_sweep_matches_full_pile(tmp_path, capsys):
     assert all(r["error"].startswith("InputError: size 4 too small for base 'vicsek:2'") for r in failed)
 
 
-def test_lattice_tasks_identical_for_one_and_two_workers(clients, tmp_path):
+def test_lattice_tasks_identical_for_one_and_two_workers(clients, tmp_path, vicsek2, lshape):
     from compare.sweep import KINDS as BUILTIN
 
     plan = parse_plan({"seed": 3, "lattice": [{"base": "vicsek:2", "size": 27, "z_c": [1, 2], "seeds": 3}],
@@ -154,7 +154,7 @@ def test_lattice_tasks_identical_for_one_and_two_workers(clients, tmp_path):
     r1 = run_sweep(plan, tmp_path / "w1", client=clients[1], kinds=BUILTIN, progress=False)
     r2 = run_sweep(plan, tmp_path / "w2", client=clients[2], kinds=BUILTIN, progress=False)
     assert r1.failed == 0 and r1.table.read_bytes() == r2.table.read_bytes()
-    base = parse_base("vicsek:2")
+    base = vicsek2
     rows = [r for r in read_table(r1.table) if r["kind"] == "lattice"]
     assert len(rows) == 6 and len({r["seed"] for r in rows}) == 6
     for row in rows:  # the sweep adds nothing to a run: same as calling lattice.run with the task's seed
@@ -165,12 +165,12 @@ def test_lattice_tasks_identical_for_one_and_two_workers(clients, tmp_path):
     rows = [r for r in read_table(r1.table) if r["kind"] == "binary"]
     assert len(rows) == 4
     for row in rows:
-        ref = lattice.run_binary(parse_base("lshape"), [5, 4, 3, 3], row["mix"], size=16, seed=row["seed"])
+        ref = lattice.run_binary(lshape, [5, 4, 3, 3], row["mix"], size=16, seed=row["seed"])
         assert row["species1_fraction"] == ref.metrics()["species1_fraction"] and row["moves"] == ref.moves
         assert (np.load(r1.out / "tasks" / row["id"] / "top_species.npy") == ref.top_species).all()
 
 
-def test_continuum_tasks_match_a_direct_solve(clients, tmp_path):
+def test_continuum_tasks_match_a_direct_solve(clients, tmp_path, disk):
     import continuum
     from compare.sweep import KINDS as BUILTIN
 
@@ -178,7 +178,7 @@ def test_continuum_tasks_match_a_direct_solve(clients, tmp_path):
     res = run_sweep(plan, tmp_path / "c", client=clients[2], kinds=BUILTIN, progress=False)
     assert res.failed == 0
     rows = read_table(res.table)
-    base = parse_base("disk")
+    base = disk
     for row in rows:
         m = __import__("meshes").mesh(base, 0.2 * 0.5 ** row["level"])
         sol = continuum.solve(m, "l2", 1.0, "hopf-lax")

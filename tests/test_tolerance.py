@@ -104,8 +104,8 @@ def test_reliability_table(request, name, norm, tol):
     check(name, norm, tol)
 
 
-def test_k_scales_heights_and_estimate():
-    base = meshes.parse_base("lshape")
+def test_k_scales_heights_and_estimate(lshape):
+    base = lshape
     a = solve(base, "l2", 1.0, tol=1e-2)
     b = solve(base, "l2", 3.0, tol=1e-2)
     np.testing.assert_allclose(b.h, 3.0 * a.h, rtol=0, atol=ROUNDOFF)
@@ -113,8 +113,8 @@ def test_k_scales_heights_and_estimate():
     assert b.seconds > 0 and b.info["levels"][-1]["estimate"] == b.info["estimate"]
 
 
-def test_bad_tolerance_and_mixed_arguments():
-    base = meshes.parse_base("square")
+def test_bad_tolerance_and_mixed_arguments(square):
+    base = square
     for tol in (0.0, -1e-3, 1.5, float("nan")):
         with pytest.raises(InputError, match="tolerance"):
             solve(base, tol=tol)
@@ -128,18 +128,18 @@ def test_bad_tolerance_and_mixed_arguments():
         solve(base, method="lp", tol=1e-2)
 
 
-def test_max_nodes_stops_with_the_estimate():
+def test_max_nodes_stops_with_the_estimate(lshape):
     from continuum.errors import SolverError
 
     with pytest.raises(SolverError, match="not reached within 5,000 nodes"):
-        solve(meshes.parse_base("lshape"), tol=1e-4, max_nodes=5_000)
+        solve(lshape, tol=1e-4, max_nodes=5_000)
 
 
 # --- the ordered solver ------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("norm", ["l2", "l1"])
-def test_ordered_solver_reaches_the_sweeps_fixed_point(rng, norm):
+def test_ordered_solver_reaches_the_sweeps_fixed_point(rng, norm, lshape):
     # A jittered tensor mesh (obtuse elements, so the ordered pass alone is not the fixed
     # point) and a Gmsh mesh refined red-green: the same fixed point as value-ordered sweeps.
     import skfem
@@ -149,7 +149,7 @@ def test_ordered_solver_reaches_the_sweeps_fixed_point(rng, norm):
     p = m.p.copy()
     inner = (p[0] > 0) & (p[0] < 1) & (p[1] > 0) & (p[1] < 1)
     p[:, inner] += rng.uniform(-0.015, 0.015, size=(2, int(inner.sum())))
-    g = meshes.mesh(meshes.parse_base("lshape"), 0.1)
+    g = meshes.mesh(lshape, 0.1)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         g = g.refined(np.arange(0, g.t.shape[1], 3))
@@ -162,10 +162,10 @@ def test_ordered_solver_reaches_the_sweeps_fixed_point(rng, norm):
 
 
 @pytest.mark.parametrize("norm", ["l2", "l1"])
-def test_ordered_pass_is_an_upper_bound(norm):
+def test_ordered_pass_is_an_upper_bound(norm, lshape):
     # The pass alone is a supersolution: above the fixed point at every node (strictly at
     # some: red-green refinement leaves right angles, where the update is not causal).
-    mesh = meshes.mesh(meshes.parse_base("lshape"), 0.1)
+    mesh = meshes.mesh(lshape, 0.1)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         mesh = mesh.refined(np.arange(0, mesh.t.shape[1], 3))
@@ -186,10 +186,10 @@ def test_ordered_pass_is_an_upper_bound(norm):
 
 
 @pytest.mark.parametrize("norm", ["l2", "l1"])
-def test_corner_sources_remove_the_cone_overestimate(norm):
+def test_corner_sources_remove_the_cone_overestimate(norm, lshape):
     # Without sources the scheme lies above k d in the reflex corner's cone (0.22 h on lshape at
     # h = 0.05, l2); with the corner as a source it can only go down, and the cone is exact.
-    base = meshes.parse_base("lshape")
+    base = lshape
     mesh = meshes.mesh(base, 0.05)
     fixed = P1Mesh.from_mesh(mesh).boundary
     plain, _ = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm)
@@ -266,7 +266,7 @@ def test_hopf_lax_lies_above_kd_only_in_reflex_corner_cones(name, h):
     assert far.sum() > 0.3 * far.size and e[far].max() <= ROUNDOFF
 
 
-def test_previous_level_is_no_upper_bound_for_the_next():
+def test_previous_level_is_no_upper_bound_for_the_next(square):
     # Why each level starts from the ordered pass and not from the last level: interpolated onto
     # the refined mesh, the coarse pile lies below the fine one across the ridges (the chord
     # under a concave kink; measured 3.9e-3 on square at h = 0.0125), and the monotone
@@ -275,7 +275,7 @@ def test_previous_level_is_no_upper_bound_for_the_next():
 
     from continuum.tolerance import _boundary_nodes
 
-    m = dataclasses.replace(meshes.mesh(meshes.parse_base("square"), 0.05), _boundaries=None).refined().refined()
+    m = dataclasses.replace(meshes.mesh(square, 0.05), _boundaries=None).refined().refined()
     fixed, bfac = _boundary_nodes(m)
     u, _ = hopf_lax_ordered(m.p, m.t, fixed, "l2")
     fine = m.refined()

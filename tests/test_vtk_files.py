@@ -74,7 +74,7 @@ def _pvd_files(path):
     return [(float(d.get("timestep")), d.get("part"), d.get("file")) for d in root.find("Collection")]
 
 
-def test_convergence_and_adapt_write_pvd_series(tmp_path):
+def test_convergence_and_adapt_write_pvd_series(tmp_path, lshape):
     import meshio
 
     out = tmp_path / "conv"
@@ -93,8 +93,7 @@ def test_convergence_and_adapt_write_pvd_series(tmp_path):
     import json
 
     import continuum
-    import meshes
 
     for doc in (json.loads((out / "ridges.geojson").read_text()),
-                continuum.ridges_to_geojson(continuum.exact_ridges(meshes.parse_base("lshape"), "l2"))):
+                continuum.ridges_to_geojson(continuum.exact_ridges(lshape, "l2"))):
         assert "not WGS84" in doc["properties"]["units"] and doc["properties"]["crs"] is None
