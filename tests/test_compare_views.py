@@ -1,11 +1,10 @@
 """The 3-D view (compare.pile3d) and the growth animation (compare.growth): bounded, headless, faithful."""
 
 import numpy as np
-import pytest
 
 import lattice
 from compare import Lattice
-from compare.growth import FrameRecorder, animated_run, growth_animation
+from compare.growth import animated_run, growth_animation
 from compare.pile3d import _block_any, downsample_step, pile_rgb, plot_pile3d, write_pile3d
 
 
@@ -32,9 +31,13 @@ def test_pile3d_png(tmp_path):
     lat = Lattice("vicsek:2", 27)
     r = lat.run_binary((5, 4, 3, 3), source="centre", stop="grains=2000")
     info = write_pile3d(tmp_path / "p.png", lat.full_pile(2), lat.mask, title="full")
-    assert info == {"step": 1, "shape": [27, 27], "panels": 1} and (tmp_path / "p.png").stat().st_size > 0
+    assert info == {"step": 1, "shape": [27, 27], "panels": 1}
     plot_pile3d(tmp_path / "b.png", r.height, r.mask, top_species=r.top_species)
-    assert (tmp_path / "b.png").stat().st_size > 0
+    from PIL import Image
+
+    for name in ("p.png", "b.png"):  # a PNG with a picture in it: more than background and one colour
+        with Image.open(tmp_path / name) as im:
+            assert im.format == "PNG" and len(set(im.convert("RGB").getdata())) > 2
 
 
 def test_animated_run_is_the_run_and_frames_match_it(tmp_path):

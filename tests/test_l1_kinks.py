@@ -61,8 +61,13 @@ def test_valleys_are_convex_kinks_while_the_corner_is_nearest(base):
 def test_notch_has_the_valley_the_rounded_wedge_misses():
     # The notch's 45-degree side rounds to x in continuum.valleys; the ray straight down from
     # the corner is a valley too (the cone |x - c|_1 against the side's (1, -1) slope).
+    # Down the ray c - (0, t) from c = (0.55, 0.45) the corner is at l1 distance t and the bottom
+    # side y = x / 10 at (0.45 - t) - 0.055 (its l1 distance is vertical: slope 1/10 < 1); the
+    # valley ends where they tie, t = (0.45 - 0.055) / 2. The other sides are farther there.
     (down,) = [v for v in l1_valleys(_notch()) if (v.direction == [0, -1]).all()]
-    assert down.length > 0.1
+    assert_allclose(down.length, (0.45 - 0.055) / 2, rtol=0, atol=ROUNDOFF)
+    end = down.points[-1]
+    assert_allclose(exact_distance(_notch(), end, "l1"), down.length, rtol=0, atol=ROUNDOFF)
 
 
 def test_valley_meshes_converge_at_first_order_on_lshape(lshape):

@@ -6,6 +6,7 @@ import shapely
 
 import lattice
 import naive
+from test_lattice_automaton import check_invariants, compare_with_twin
 
 
 @pytest.mark.parametrize("L", [159, 212])
@@ -46,11 +47,15 @@ def test_centre_on_a_pinch_is_off_the_base():
 
 @pytest.mark.parametrize("source", ["centre", "point:0.2,0.5", "rain"])
 def test_single_species_and_binary_runs_on_the_papers_base(koch_quadratic3, source):
+    # Grain for grain as the naive twin, on a raster with sites either side of every pinch.
     mask = lattice.rasterise(koch_quadratic3, 53)
-    full = lattice.full_pile(mask, 2)
+    src = lattice.parse_source(source, mask)
+    src = "rain" if src == -1 else src
     res = lattice.run(mask, 2, source=source, stop="grains=4000", seed=3)
-    assert res.height[~mask].sum() == 0 and (res.height <= full).all()
-    assert res.height.sum() + res.grains_lost == res.grains_dropped
+    check_invariants(res)
+    compare_with_twin(res, naive.run(mask, 2, source=src, n_batches=4000, seed=3))
     res2 = lattice.run_binary(mask, source=source, stop="grains=4000", seed=3)
-    assert res2.height[~mask].sum() == 0 and res2.height.sum() + res2.grains_lost == res2.grains_dropped
+    check_invariants(res2)
+    z = res2.params["z"]
+    compare_with_twin(res2, naive.run(mask, [z[:2], z[2:]], mix=res2.params["mix"], source=src, n_batches=4000, seed=3))
     assert set(np.unique(res2.top_species[res2.height > 0])) <= {1, 2}

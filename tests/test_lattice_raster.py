@@ -43,11 +43,11 @@ def test_boundary_centres_are_off_the_base():
 def test_neck_narrower_than_a_site_is_reported():
     # Two squares joined by a corridor 1/20 wide: whole at L = 20, split at L = 10.
     base = naive.dumbbell()
-    assert lattice.rasterise(base, 20).sum() > 0
+    np.testing.assert_array_equal(lattice.rasterise(base, 20), naive.rasterise(base, 20))
     with pytest.raises(meshes.InputError, match=r"neck narrower than a site near \(0\.5, 0\.1"):
         lattice.rasterise(base, 10)
     # An arm narrower than a site that no centre hits: the raster is whole but misses it.
-    assert lattice.rasterise(naive.spike(), 40).sum() > 0
+    np.testing.assert_array_equal(lattice.rasterise(naive.spike(), 40), naive.rasterise(naive.spike(), 40))
     with pytest.raises(meshes.InputError, match=r"part of the base near \(0\.[6-9]\d*, 0\.21\d*\) holds no site"):
         lattice.rasterise(naive.spike(), 20)
     with pytest.raises(meshes.InputError, match="no site centre"):

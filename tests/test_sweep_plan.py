@@ -42,7 +42,10 @@ def test_seeds_depend_on_identity_not_position():
 
 def test_duplicate_tasks_are_merged():
     plan = parse_plan({"noise": [{"n": [1, 2]}, {"n": 2}]}, NOISE_KINDS)
-    assert len(plan) == 2
+    # The second group's n = 2 is the first group's task (same identity): one task, not two.
+    ref = parse_plan({"noise": [{"n": [1, 2]}]}, NOISE_KINDS)
+    assert [(t.id, t.seed, t.params) for t in plan.tasks] == [(t.id, t.seed, t.params) for t in ref.tasks]
+    assert sorted(t.params["n"] for t in plan.tasks) == [1, 2]
 
 
 @pytest.mark.parametrize(
