@@ -97,10 +97,19 @@ def test_kink_meshes_converge_at_first_order_on_the_notch():
         convergence_study(_notch(), "l1", ("hopf-lax",), 1, 0.1, mesh="gmsh-kinks", mesher=meshes.mesh)
 
 
-def test_cli_convergence_gmsh_valleys(tmp_path):
+def test_cli_convergence_gmsh_valleys(tmp_path, lshape):
+    import csv
+
     from compare.cli import main
 
     out = tmp_path / "conv"
     assert main(["continuum", "convergence", "lshape", "--norm", "l1", "--method", "hopf-lax", "--levels", "1",
                  "--mesh", "gmsh-valleys", "--out", str(out)]) == 0
     assert "l1 valleys embedded" in (out / "convergence.md").read_text()
+    # The CLI's row is the library's study on the same mesh (default h0 = 0.1): same nodes, same error.
+    (ref,) = convergence_study(lshape, "l1", ("hopf-lax",), 1, 0.1, ridges=False, mesh="gmsh-valleys")
+    with open(out / "convergence.csv") as fh:
+        (row,) = csv.DictReader(fh)
+    assert int(row["nodes"]) == ref["nodes"]
+    # The CSV writes floats as %.6e: 7 significant digits, a relative rounding of at most 5e-7.
+    assert_allclose([float(row["h"]), float(row["linf"])], [ref["h"], ref["linf"]], rtol=5e-7, atol=0)
