@@ -17,7 +17,8 @@ def test_inscribed_cone_touches_the_nearest_sink():
     cone = inscribed_cone(lat, 3, (10, 10))
     # Taxicab distance 11 to the ring of sinks: apex 3 * 11, one grain-step z per site outwards,
     # and the cone reaches height z on the sites next to the sinks straight out from the apex.
-    assert cone[10, 10] == 33 and cone[0, 10] == 3 and cone[0, 0] == 0
+    i, j = np.indices(mask.shape)
+    np.testing.assert_array_equal(cone, np.maximum(0, 3 * (11 - np.abs(i - 10) - np.abs(j - 10))))
     assert np.all(cone <= lattice.full_pile(mask, 3))
 
 

@@ -74,7 +74,8 @@ def test_hole_whose_vertices_are_all_reflex(norm):
     sol, _ = _check(frame, 0.02, norm, c=C[f"frame-{norm}"])
     import networkx as nx
 
-    assert len(nx.cycle_basis(fem_ridges(sol).graph)) >= 1
+    # The frame is an annulus and its ridge network a deformation retract of it: one independent cycle.
+    assert len(nx.cycle_basis(fem_ridges(sol).graph)) == 1
 
 
 UNIT = np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])
