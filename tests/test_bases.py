@@ -9,6 +9,7 @@ import shapely
 from numpy.testing import assert_allclose
 
 import meshes
+import naive
 from meshes.families import vicsek_vertex_count
 from tolerances import ROUNDOFF
 
@@ -46,25 +47,30 @@ def _check_normalised(base):
         assert base.integer.shell.max() == base.integer.denominator
 
 
-def _integer_area(base):
-    s = 0
-    for r in base.integer.rings:
-        x, y = r[:, 0], r[:, 1]
-        s += int(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-    return Fraction(s, 2 * base.integer.denominator**2)
-
-
 @pytest.mark.parametrize("level", LEVELS)
 def test_vicsek_counts_and_area(level):
     base = meshes.parse_base(f"vicsek:{level}")
     _check_normalised(base)
     assert base.integer.denominator == 3**level
     assert base.n_vertices == vicsek_vertex_count(level)
-    assert _integer_area(base) == Fraction(5, 9) ** level  # exact on the 3^L grid
+    assert naive.area(base.integer.rings, base.integer.denominator) == Fraction(5, 9) ** level  # exact on the 3^L grid
     assert_allclose(base.area, (5 / 9) ** level, rtol=ROUNDOFF)
     # 4 * 5^L cell edges less the 5^L - 1 shared ones counted twice (A_L = 5 A_{L-1} + 4).
     assert_allclose(base.perimeter, (2 * 5**level + 2) / 3**level, rtol=ROUNDOFF)
     assert base.similarity_dimension == pytest.approx(math.log(5) / math.log(3), rel=1e-15)
+
+
+@pytest.mark.parametrize("family", ["vicsek", "minkowski"])
+@pytest.mark.parametrize("level", [1, 2, 3])
+def test_families_are_their_hand_built_twins(family, level):
+    # The same point set as the tests' independent construction (union of cells, turtle walk),
+    # on the same integer grid.
+    base = meshes.parse_base(f"{family}:{level}")
+    twin = getattr(naive, family)(level)
+    assert base.integer.denominator == twin.integer.denominator
+    assert naive.area(base.integer.rings, base.integer.denominator) == naive.area(twin.integer.rings,
+                                                                                 twin.integer.denominator)
+    assert base.to_shapely().symmetric_difference(twin.to_shapely()).area == 0
 
 
 def _area_over_perimeter2(area_initiator, perim_initiator, area_growth, perim_factor, level):
@@ -81,7 +87,7 @@ def test_minkowski_counts_and_area(level):
     # Outward excursion sum_k 4^-k on both sides of the unit initiator.
     bbox = Fraction(1) + 2 * (1 - Fraction(1, 4**level)) / 3
     assert Fraction(base.integer.denominator, 4**level) == bbox
-    assert _integer_area(base) == 1 / bbox**2  # the generator adds and removes equal areas
+    assert naive.area(base.integer.rings, base.integer.denominator) == 1 / bbox**2  # the generator adds and removes equal areas
     assert_allclose(base.perimeter, 4 * 2**level / float(bbox), rtol=ROUNDOFF)
     assert base.similarity_dimension == pytest.approx(1.5, rel=1e-14)
 
@@ -124,12 +130,6 @@ def _raw_koch_quadratic(level, bump):
                                     meshes.families.koch_quadratic_generator(bump), level)
 
 
-def _shoelace_fraction(ring, den):
-    x, y = [int(v) for v in ring[:, 0]], [int(v) for v in ring[:, 1]]
-    n = len(x)
-    return Fraction(sum(x[k] * y[(k + 1) % n] - x[(k + 1) % n] * y[k] for k in range(n)), 2 * den * den)
-
-
 @pytest.mark.parametrize("level, holes", [(0, 0), (1, 0), (2, 8), (3, 72), (4, 464)])
 def test_koch_quadratic_default_bump_builds_with_pinches(level, holes):
     # The paper's base: bump 1/3 touches itself at isolated points from level 2 on. The normal
@@ -145,8 +145,8 @@ def test_koch_quadratic_default_bump_builds_with_pinches(level, holes):
     lo, side = ring.min(axis=0), (ring.max(axis=0) - ring.min(axis=0)).max()
     assert side == base.integer.denominator
     # (1) the shoelace of the raw ring, exact: pockets run clockwise and subtract themselves
-    raw_area = _shoelace_fraction(ring - lo, side)
-    ours = sum(_shoelace_fraction(r, side) for r in base.integer.rings)
+    raw_area = naive.area([ring - lo], side)
+    ours = naive.area(base.integer.rings, side)
     assert ours == raw_area
     assert_allclose(base.area, float(raw_area), rtol=10 * ROUNDOFF)
     # (2) GEOS's own repair of the raw ring is the same point set
@@ -176,7 +176,7 @@ def test_koch_quadratic_inward_bumps(level, bump):
     assert base.n_vertices == 4 * 5**level
     ring, _ = _raw_koch_quadratic(level, bump)
     lo, side = ring.min(axis=0), (ring.max(axis=0) - ring.min(axis=0)).max()
-    assert sum(_shoelace_fraction(r, side) for r in base.integer.rings) == _shoelace_fraction(ring - lo, side)
+    assert naive.area(base.integer.rings, side) == naive.area([ring - lo], side)
     d = base.similarity_dimension
     assert_allclose(3 * (1 / 3) ** d + 2 * abs(float(Fraction(bump))) ** d, 1.0, rtol=ROUNDOFF)
 

@@ -217,7 +217,7 @@ test_raster_matches_exact_rationals, test_raster_matches_exact_rationals_long = 
 
 def _as_rational(base):
     """``base`` with an exact integer form of its own float64 vertices (each is k / 2^e): what the
-    naive Fraction raster needs. The float raster must agree with it exactly."""
+    exact naive raster needs. The float raster must agree with it exactly."""
     from fractions import Fraction
     from types import SimpleNamespace
 

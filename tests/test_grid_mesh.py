@@ -5,6 +5,7 @@ import pytest
 import skfem
 
 import meshes
+import naive
 from meshes import GeometryError, InputError, grid_mesh
 from meshes.grid_mesh import grid_aligned
 from tolerances import ROUNDOFF
@@ -17,15 +18,6 @@ def holed():
     shell = np.array([[0, 0], [6, 0], [6, 6], [0, 6]])
     holes = [np.array([[1, 1], [1, 3], [3, 3], [3, 1]]), np.array([[4, 4], [4, 5], [5, 5], [5, 4]])]
     return meshes.make_base(shell, holes, name="holed")
-
-
-def integer_area2(base):
-    """Twice the area in integer units (shoelace in int64: exact)."""
-    s = 0
-    for r in base.integer.rings:
-        x, y = r[:, 0], r[:, 1]
-        s += int(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-    return s
 
 
 def triangle_areas(m):
@@ -42,7 +34,7 @@ def test_cells_tile_the_base_exactly(spec, mult):
     m = grid_mesh(base, n)
     # Exact: 4 triangles per cell, and the cells' count is the integer area times (n/d)^2.
     assert m.t.shape[1] % 4 == 0
-    assert 2 * (m.t.shape[1] // 4) == integer_area2(base) * mult**2
+    assert 2 * (m.t.shape[1] // 4) == 2 * naive.area(base.integer.rings) * mult**2
     area = np.abs(triangle_areas(m))
     # Every triangle is a quarter cell, 1/(4 n^2), up to the round-off of coordinates k/n.
     assert np.allclose(area, 0.25 / n**2, rtol=ROUNDOFF * n, atol=0)

@@ -5,6 +5,7 @@ from .continuum import edge_min, exact_distance, hopf_lax, seg_dist
 from .lattice import ORDER, SplitMix64, full_pile, perimeter_sinks, rasterise, run
 from .meshes import (
     annulus,
+    area,
     bow,
     diamond,
     dumbbell,
@@ -24,6 +25,7 @@ __all__ = [
     "ORDER",
     "SplitMix64",
     "annulus",
+    "area",
     "bow",
     "diamond",
     "dumbbell",

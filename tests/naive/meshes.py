@@ -7,9 +7,22 @@ shapes chosen for the cases they exercise.
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 
 from meshes import Base, IntegerForm
+
+
+def area(rings, denominator=1):
+    """Twin of ``Base.area`` for integer rings: the shoelace sum in Python integers, exact, as a
+    ``Fraction`` of ``denominator**2`` (shell counter-clockwise, holes clockwise subtract)."""
+    s = 0
+    for r in rings:
+        x, y = [int(v) for v in r[:, 0]], [int(v) for v in r[:, 1]]
+        n = len(x)
+        s += sum(x[k] * y[(k + 1) % n] - x[(k + 1) % n] * y[k] for k in range(n))
+    return Fraction(s, 2 * int(denominator) ** 2)
 
 
 def integer_base(name, shell, denominator, holes=()):
