@@ -161,11 +161,19 @@ def test_ridges_are_complete(norm, make):
 def test_min_angle_prunes_polygonised_circle_spokes():
     base = naive.regular_polygon(256)
     all_ = exact_ridges(base, "l2")
-    assert len(all_) >= 256
+    # Float base: vertices rounded to the 2**-28 grid (moved by 2**-29), ends within a few moves.
+    grid_tol = 8 * 2.0**-29
+
+    def spokes_at_each_vertex(ridges):
+        ends = np.array([[r.points[0], r.points[-1]] for r in ridges]).reshape(-1, 2)
+        return np.array([(np.hypot(*(ends - v).T) <= grid_tol).sum() for v in base.shell])
+
+    # One spoke (a bisector of two adjacent sides) ends at every vertex.
+    np.testing.assert_array_equal(spokes_at_each_vertex(all_), 1)
     # The spokes turn grad d by the exterior angle 2 pi / 256 only; what is left after the
     # pruning are the short bisectors of non-adjacent sides near the centre.
     kept = exact_ridges(base, "l2", min_angle=2 * np.pi / 256 + 1e-6)
-    assert len(kept) < len(all_) - 200
+    assert kept and not spokes_at_each_vertex(kept).any()
     assert all(np.abs(r.points - 0.5).max() < 1e-3 for r in kept)
 
 
