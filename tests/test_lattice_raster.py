@@ -21,15 +21,14 @@ def test_rasterise_matches_exact_twin(make, L):
 
 @pytest.mark.parametrize("make", BASES)
 def test_float_path_agrees_off_the_boundary(make):
-    # Without the integer form the float scanline must agree with shapely's strict
-    # containment on every centre (none of these centres is within 1e-9 of an edge).
+    # Without the integer form the float scanline must agree with the exact raster of the
+    # integer form on every centre, here even those on an edge (lshape's x = 1/2 at L = 31, exact
+    # in float) or 6e-17 from one (triangle): deterministic, though the float path promises
+    # agreement only beyond round-off (see test_fuzz_pipeline's dyadic case).
     base = make()
     fbase = meshes.Base(base.name, base.shell, base.holes)
     L = 31
-    got = lattice.rasterise(fbase, L, check=False)
-    c = (np.arange(L) + 0.5) / L
-    X, Y = np.meshgrid(c, c, indexing="ij")
-    np.testing.assert_array_equal(got, fbase.contains(np.stack([X, Y], -1)))
+    np.testing.assert_array_equal(lattice.rasterise(fbase, L, check=False), naive.rasterise(base, L))
 
 
 def test_boundary_centres_are_off_the_base():
