@@ -23,7 +23,7 @@ def test_rasterise_matches_exact_twin(make, L):
 def test_float_path_agrees_off_the_boundary(make):
     # Without the integer form the float scanline must agree with the exact raster of the
     # integer form on every centre, here even those on an edge (lshape's x = 1/2 at L = 31, exact
-    # in float) or 6e-17 from one (triangle): deterministic, though the float path promises
+    # in float) or within round-off of one (triangle): deterministic, though the float path promises
     # agreement only beyond round-off (see test_fuzz_pipeline's dyadic case).
     base = make()
     fbase = meshes.Base(base.name, base.shell, base.holes)
