@@ -5,7 +5,6 @@ import pytest
 from numpy.testing import assert_allclose
 
 import lattice
-import meshes
 from compare import Lattice
 from compare.claims import CONE_DOWN_EXCESS
 from compare.screening import cone_comparison, inscribed_cone, screening_study
@@ -18,7 +17,8 @@ def test_inscribed_cone_touches_the_nearest_sink():
     cone = inscribed_cone(lat, 3, (10, 10))
     # Taxicab distance 11 to the ring of sinks: apex 3 * 11, one grain-step z per site outwards,
     # and the cone reaches height z on the sites next to the sinks straight out from the apex.
-    assert cone[10, 10] == 33 and cone[0, 10] == 3 and cone[0, 0] == 0
+    i, j = np.indices(mask.shape)
+    np.testing.assert_array_equal(cone, np.maximum(0, 3 * (11 - np.abs(i - 10) - np.abs(j - 10))))
     assert np.all(cone <= lattice.full_pile(mask, 3))
 
 
@@ -61,8 +61,8 @@ def test_segregation_regions_and_fractions(rng):
     assert f["valley"] == 1.0 and 0 < f["ridge"] < 1
 
 
-def test_segregation_study_runs_and_reports_spread():
-    base = meshes.parse_base("vicsek:2")
+def test_segregation_study_runs_and_reports_spread(vicsek2):
+    base = vicsek2
     lat = Lattice(base, 27)
     seeds = (0, 1, 2)
     s = segregation_study(lat, seeds=seeds, grains_per_site=5)

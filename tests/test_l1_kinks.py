@@ -17,17 +17,17 @@ def _notch():
                             name="notch")
 
 
-def test_lshape_valleys_closed_form():
+def test_lshape_valleys_closed_form(lshape):
     # The reflex corner (1/2, 1/2); the valleys continue its sides, x = 1/2 down and y = 1/2
     # left, until the bottom (left) side is as near as the corner: t = 1/2 - t, t = 1/4.
-    vs = l1_valleys(meshes.parse_base("lshape"))
+    vs = l1_valleys(lshape)
     assert len(vs) == 2
     ends = sorted(tuple(v.points[1]) for v in vs)
     assert_allclose(ends, [(0.25, 0.5), (0.5, 0.25)], rtol=0, atol=END_TOL)
     for v in vs:
         assert (v.corner == [0.5, 0.5]).all() and v.vertex == 3
         assert_allclose(v.length, 0.25, rtol=0, atol=END_TOL)
-    assert axis_crests(meshes.parse_base("lshape")) == []  # its axis crests are flat (y = 1/4 in the arm)
+    assert axis_crests(lshape) == []  # its axis crests are flat (y = 1/4 in the arm)
 
 
 @pytest.mark.parametrize("base", [meshes.parse_base("koch:2"), _notch(), meshes.parse_base("vicsek:2")],
@@ -61,14 +61,19 @@ def test_valleys_are_convex_kinks_while_the_corner_is_nearest(base):
 def test_notch_has_the_valley_the_rounded_wedge_misses():
     # The notch's 45-degree side rounds to x in continuum.valleys; the ray straight down from
     # the corner is a valley too (the cone |x - c|_1 against the side's (1, -1) slope).
+    # Down the ray c - (0, t) from c = (0.55, 0.45) the corner is at l1 distance t and the bottom
+    # side y = x / 10 at (0.45 - t) - 0.055 (its l1 distance is vertical: slope 1/10 < 1); the
+    # valley ends where they tie, t = (0.45 - 0.055) / 2. The other sides are farther there.
     (down,) = [v for v in l1_valleys(_notch()) if (v.direction == [0, -1]).all()]
-    assert down.length > 0.1
+    assert_allclose(down.length, (0.45 - 0.055) / 2, rtol=0, atol=ROUNDOFF)
+    end = down.points[-1]
+    assert_allclose(exact_distance(_notch(), end, "l1"), down.length, rtol=0, atol=ROUNDOFF)
 
 
-def test_valley_meshes_converge_at_first_order_on_lshape():
+def test_valley_meshes_converge_at_first_order_on_lshape(lshape):
     # Measured (5 levels, h = 0.1 ... 0.00625, hopf-lax, l1): gmsh 0.66, gmsh-valleys 0.97.
     # Order 1 within the Gmsh meshes' scatter FEM_ORDER_TOL, and the plain Gmsh mesh outside it.
-    base = meshes.parse_base("lshape")
+    base = lshape
     kw = dict(norm="l1", methods=("hopf-lax",), levels=5, h0=0.1, ridges=False)
     plain = convergence_study(base, mesh="gmsh", **kw)
     valley = convergence_study(base, mesh="gmsh-valleys", **kw)
@@ -92,10 +97,19 @@ def test_kink_meshes_converge_at_first_order_on_the_notch():
         convergence_study(_notch(), "l1", ("hopf-lax",), 1, 0.1, mesh="gmsh-kinks", mesher=meshes.mesh)
 
 
-def test_cli_convergence_gmsh_valleys(tmp_path):
+def test_cli_convergence_gmsh_valleys(tmp_path, lshape):
+    import csv
+
     from compare.cli import main
 
     out = tmp_path / "conv"
     assert main(["continuum", "convergence", "lshape", "--norm", "l1", "--method", "hopf-lax", "--levels", "1",
                  "--mesh", "gmsh-valleys", "--out", str(out)]) == 0
     assert "l1 valleys embedded" in (out / "convergence.md").read_text()
+    # The CLI's row is the library's study on the same mesh (default h0 = 0.1): same nodes, same error.
+    (ref,) = convergence_study(lshape, "l1", ("hopf-lax",), 1, 0.1, ridges=False, mesh="gmsh-valleys")
+    with open(out / "convergence.csv") as fh:
+        (row,) = csv.DictReader(fh)
+    assert int(row["nodes"]) == ref["nodes"]
+    # The CSV writes floats as %.6e: 7 significant digits, a relative rounding of at most 5e-7.
+    assert_allclose([float(row["h"]), float(row["linf"])], [ref["h"], ref["linf"]], rtol=5e-7, atol=0)
