@@ -7,7 +7,6 @@ triangle of area 0.5).
 
 import json
 
-import numpy as np
 import pytest
 
 import meshes

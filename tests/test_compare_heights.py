@@ -6,7 +6,7 @@ from numpy.testing import assert_allclose
 
 import meshes
 from compare import Lattice
-from compare.heights import REGIONS, fit_order, height_comparison, height_convergence
+from compare.heights import fit_order, height_comparison, height_convergence
 from tolerances import ROUNDOFF
 
 

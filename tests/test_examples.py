@@ -5,7 +5,6 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from compare.sweep import KINDS, parse_plan
 from compare.sweep.stats import convergence_orders
