@@ -11,60 +11,58 @@ import numpy as np
 from meshes._jit import njit
 
 # ---------------------------------------------------------------------------- rasterisation
+#
+# The three scanline kernels share one row loop and differ only in how a segment's crossing
+# with a row is located: exactly in int64 (``raster_rows_int``), exactly with 96-bit products
+# (``raster_rows_wide``), or in float64 (``raster_rows_float``). The helpers below are small
+# enough for LLVM to inline, so the shared code costs no calls in the hot loop.
 
 
 @njit
-def raster_rows_int(ax, ay, bx, by, L, D, out, edge):
-    """Exact scanline rasterisation of integer segments (already scaled by ``2L``).
+def _mark_run(a, b, L, D, j, edge):
+    """Mark the centres ``(2i+1) D`` in ``[a, b]`` of row ``j``: a horizontal segment on the
+    row is boundary at every centre it covers."""
+    for i in range(L):
+        X = (2 * i + 1) * D
+        if a <= X <= b:
+            edge[i, j] = 1
 
-    Site (i, j) has scaled centre ``((2i+1)D, (2j+1)D)``. ``out[i, j]`` gets 1 when the centre
-    is strictly inside (crossing parity, half-open rule), ``edge[i, j]`` 1 when it lies on a
-    segment. All arithmetic is int64 and exact while scaled coordinates stay below 2**30.
-    """
-    m = ax.shape[0]
-    par = np.zeros(L + 1, np.uint8)
-    for j in range(L):
-        Y = (2 * j + 1) * D
-        par[:] = 0
-        for s in range(m):
-            x0, y0, x1, y1 = ax[s], ay[s], bx[s], by[s]
-            lo = min(y0, y1)
-            hi = max(y0, y1)
-            if Y < lo or Y > hi:
-                continue
-            if y0 == y1:
-                # Horizontal segment on the row: every centre on it is a boundary point.
-                a = min(x0, x1)
-                b = max(x0, x1)
-                for i in range(L):
-                    X = (2 * i + 1) * D
-                    if a <= X <= b:
-                        edge[i, j] = 1
-                continue
-            dy = y1 - y0
-            num = x0 * dy + (Y - y0) * (x1 - x0)  # crossing x = num / dy
-            den = dy
-            if den < 0:
-                num = -num
-                den = -den
-            dd = D * den
-            if num % dd == 0:
-                q = num // dd
-                if q % 2 == 1 and 0 <= (q - 1) // 2 < L:
-                    edge[(q - 1) // 2, j] = 1
-            if (y0 > Y) != (y1 > Y):
-                # Columns with (2i+1) D den < num are left of the crossing: i < ceil(num/dd) // 2.
-                q = -((-num) // dd)
-                k = q // 2
-                if k > L:
-                    k = L
-                if k > 0:
-                    par[0] ^= 1
-                    par[k] ^= 1
-        acc = 0
-        for i in range(L):
-            acc ^= par[i]
-            out[i, j] = acc
+
+@njit
+def _flip(par, k, L):
+    """A crossing with ``k`` centres to its left toggles the parity of columns ``0 .. k-1``:
+    recorded as two toggles of the difference array ``par`` (summed by :func:`_fill_row`)."""
+    if k > L:
+        k = L
+    if k > 0:
+        par[0] ^= 1
+        par[k] ^= 1
+
+
+@njit
+def _fill_row(par, L, j, out):
+    """Row ``j`` of ``out`` from the toggles of :func:`_flip`: a centre is inside when an odd
+    number of crossings lies to its right (prefix XOR of ``par``)."""
+    acc = 0
+    for i in range(L):
+        acc ^= par[i]
+        out[i, j] = acc
+
+
+@njit
+def _crossing_int(x0, y0, x1, y1, Y, D):
+    """``(q, exact)`` for the crossing of a segment with the row ``y = Y``: ``q = ceil(xc / D)``
+    and ``exact`` when ``xc / D`` is an integer (then, if odd, the crossing is a centre).
+    int64, exact while scaled coordinates stay below 2**30."""
+    dy = y1 - y0
+    num = x0 * dy + (Y - y0) * (x1 - x0)  # crossing x = num / dy
+    den = dy
+    if den < 0:
+        num = -num
+        den = -den
+    dd = D * den
+    # Columns with (2i+1) D den < num are left of the crossing: i < ceil(num/dd) // 2.
+    return -((-num) // dd), num % dd == 0
 
 
 # Exact products of integers below 2**47 in int64 pairs: a value is ``hi * 2**48 + lo`` with
@@ -102,10 +100,46 @@ def _cmp_wide(h1, l1, h2, l2):
 
 
 @njit
-def raster_rows_wide(ax, ay, bx, by, L, D, out, edge):
-    """:func:`raster_rows_int` for scaled coordinates up to 2**46: the crossing abscissa
+def _crossing_wide(x0, y0, x1, y1, Y, D, L):
+    """:func:`_crossing_int` for scaled coordinates up to 2**46: the crossing abscissa
     ``num / (D den)`` needs products up to 2**93, so it is estimated in float64 (error far
-    below one column) and then fixed exactly with 96-bit products (:func:`_mul_wide`)."""
+    below one column) and then fixed exactly with 96-bit products (:func:`_mul_wide`).
+    Crossings far outside the row are clamped to ``q = -2`` or ``2L + 3`` (never a centre)."""
+    dy = y1 - y0
+    # num = x0 dy + (Y - y0)(x1 - x0), den = dy, both negated when dy < 0.
+    h1, l1 = _mul_wide(x0, dy)
+    h2, l2 = _mul_wide(Y - y0, x1 - x0)
+    nh, nl = _add_wide(h1, l1, h2, l2)
+    den = dy
+    if den < 0:
+        nh, nl = (-nh - 1, _M48 + 1 - nl) if nl != 0 else (-nh, 0)
+        den = -den
+    # q = ceil(num / (D den)): the float estimate is within 1e-6 of the truth (both
+    # terms of num / (D den) are below 2L in size), so a few exact steps settle it.
+    qf = (x0 + (Y - y0) * ((x1 - x0) / dy)) / D
+    if qf < -2.0:
+        return -2, False
+    if qf > 2.0 * L + 3.0:
+        return 2 * L + 3, False
+    q = int(np.ceil(qf))
+    while True:  # smallest q with q D den >= num
+        th, tl = _mul_wide(q * D, den)
+        if _cmp_wide(th, tl, nh, nl) < 0:
+            q += 1
+            continue
+        ph, pl = _mul_wide((q - 1) * D, den)
+        if _cmp_wide(ph, pl, nh, nl) >= 0:
+            q -= 1
+            continue
+        break
+    th, tl = _mul_wide(q * D, den)
+    return q, _cmp_wide(th, tl, nh, nl) == 0
+
+
+@njit
+def _raster_rows_exact(ax, ay, bx, by, L, D, out, edge, wide):
+    """The row loop of :func:`raster_rows_int` (``wide`` False) and :func:`raster_rows_wide`
+    (``wide`` True): one kernel, so the two exact rules cannot drift apart."""
     m = ax.shape[0]
     par = np.zeros(L + 1, np.uint8)
     for j in range(L):
@@ -113,60 +147,37 @@ def raster_rows_wide(ax, ay, bx, by, L, D, out, edge):
         par[:] = 0
         for s in range(m):
             x0, y0, x1, y1 = ax[s], ay[s], bx[s], by[s]
-            lo = min(y0, y1)
-            hi = max(y0, y1)
-            if Y < lo or Y > hi:
+            if Y < min(y0, y1) or Y > max(y0, y1):
                 continue
             if y0 == y1:
-                a = min(x0, x1)
-                b = max(x0, x1)
-                for i in range(L):
-                    X = (2 * i + 1) * D
-                    if a <= X <= b:
-                        edge[i, j] = 1
+                _mark_run(min(x0, x1), max(x0, x1), L, D, j, edge)
                 continue
-            dy = y1 - y0
-            # num = x0 dy + (Y - y0)(x1 - x0), den = dy, both negated when dy < 0.
-            h1, l1 = _mul_wide(x0, dy)
-            h2, l2 = _mul_wide(Y - y0, x1 - x0)
-            nh, nl = _add_wide(h1, l1, h2, l2)
-            den = dy
-            if den < 0:
-                nh, nl = (-nh - 1, _M48 + 1 - nl) if nl != 0 else (-nh, 0)
-                den = -den
-            # q = ceil(num / (D den)): the float estimate is within 1e-6 of the truth (both
-            # terms of num / (D den) are below 2L in size), so a few exact steps settle it.
-            qf = (x0 + (Y - y0) * ((x1 - x0) / dy)) / D
-            if qf < -2.0:
-                q = -2
-            elif qf > 2.0 * L + 3.0:
-                q = 2 * L + 3
+            if wide:
+                q, exact = _crossing_wide(x0, y0, x1, y1, Y, D, L)
             else:
-                q = int(np.ceil(qf))
-                while True:  # smallest q with q D den >= num
-                    th, tl = _mul_wide(q * D, den)
-                    if _cmp_wide(th, tl, nh, nl) < 0:
-                        q += 1
-                        continue
-                    ph, pl = _mul_wide((q - 1) * D, den)
-                    if _cmp_wide(ph, pl, nh, nl) >= 0:
-                        q -= 1
-                        continue
-                    break
-                th, tl = _mul_wide(q * D, den)
-                if _cmp_wide(th, tl, nh, nl) == 0 and q % 2 == 1 and 0 <= (q - 1) // 2 < L:
-                    edge[(q - 1) // 2, j] = 1
+                q, exact = _crossing_int(x0, y0, x1, y1, Y, D)
+            if exact and q % 2 == 1 and 0 <= (q - 1) // 2 < L:
+                edge[(q - 1) // 2, j] = 1
             if (y0 > Y) != (y1 > Y):
-                k = q // 2
-                if k > L:
-                    k = L
-                if k > 0:
-                    par[0] ^= 1
-                    par[k] ^= 1
-        acc = 0
-        for i in range(L):
-            acc ^= par[i]
-            out[i, j] = acc
+                _flip(par, q // 2, L)
+        _fill_row(par, L, j, out)
+
+
+@njit
+def raster_rows_int(ax, ay, bx, by, L, D, out, edge):
+    """Exact scanline rasterisation of integer segments (already scaled by ``2L``).
+
+    Site (i, j) has scaled centre ``((2i+1)D, (2j+1)D)``. ``out[i, j]`` gets 1 when the centre
+    is strictly inside (crossing parity, half-open rule), ``edge[i, j]`` 1 when it lies on a
+    segment. All arithmetic is int64 and exact while scaled coordinates stay below 2**30.
+    """
+    _raster_rows_exact(ax, ay, bx, by, L, D, out, edge, False)
+
+
+@njit
+def raster_rows_wide(ax, ay, bx, by, L, D, out, edge):
+    """:func:`raster_rows_int` for scaled coordinates up to 2**46 (:func:`_crossing_wide`)."""
+    _raster_rows_exact(ax, ay, bx, by, L, D, out, edge, True)
 
 
 @njit
@@ -194,16 +205,8 @@ def raster_rows_float(ax, ay, bx, by, L, out, edge):
             if t == np.floor(t) and 0 <= t < L:
                 edge[int(t), j] = 1
             if (y0 > Y) != (y1 > Y):
-                k = int(np.ceil(t)) if t > 0 else 0
-                if k > L:
-                    k = L
-                if k > 0:
-                    par[0] ^= 1
-                    par[k] ^= 1
-        acc = 0
-        for i in range(L):
-            acc ^= par[i]
-            out[i, j] = acc
+                _flip(par, int(np.ceil(t)) if t > 0 else 0, L)
+        _fill_row(par, L, j, out)
 
 
 # ---------------------------------------------------------------------------- full pile
