@@ -28,6 +28,7 @@ commonest pair whose own distances hold at both of its ends.
 from __future__ import annotations
 
 import weakref
+from typing import NamedTuple
 
 import numpy as np
 import shapely
@@ -150,6 +151,175 @@ def default_grid(base: Base) -> int:
     return int(np.clip(np.ceil(4 * max(x1 - x0, y1 - y0) / shortest), 512, 2048))
 
 
+class _Samples(NamedTuple):
+    """The active piece at every grid sample: ``d = g . x + c``, its ``kind`` (2 at a vertex),
+    feature ``feat`` and nearest segment ``arg`` (see :func:`_pieces`)."""
+
+    P: np.ndarray
+    inside: np.ndarray
+    d: np.ndarray
+    g: np.ndarray
+    c: np.ndarray
+    kind: np.ndarray
+    feat: np.ndarray
+    arg: np.ndarray
+
+
+def _sample(base, grid):
+    """Samples on the shifted grid (see ``_SHIFT``) with their pieces; ``(samples, h, nx, ny)``."""
+    x0, y0, x1, y1 = base.bounds
+    h = max(x1 - x0, y1 - y0) / grid
+    nx, ny = int(np.ceil((x1 - x0) / h)), int(np.ceil((y1 - y0) / h))
+    X, Y = np.meshgrid(x0 + (np.arange(nx) + _SHIFT) * h, y0 + (np.arange(ny) + _SHIFT) * h, indexing="ij")
+    P = np.column_stack([X.ravel(), Y.ravel()])
+    inside = shapely.contains_xy(_prepared(base), P[:, 0], P[:, 1])
+    return _Samples(P, inside, *_pieces(base, P)), h, nx, ny
+
+
+def _edge_hits(base, s, h, nx, ny):
+    """Ridge points on the grid edges, ``(a, b, x)``: the edge's end samples (``a``'s piece
+    minimal at ``a``) and the exact point where their pieces meet, kept where the jump of the
+    gradient along the edge is concave and :func:`_on_ridge` holds there."""
+    P, d, g, c = s.P, s.d, s.g, s.c
+    ids = np.arange(nx * ny).reshape(nx, ny)
+    hits = []
+    for a_ids, b_ids in ((ids[:-1, :], ids[1:, :]), (ids[:, :-1], ids[:, 1:])):
+        a, b = a_ids.ravel(), b_ids.ravel()
+        e = P[b] - P[a]
+        jump = np.einsum("ij,ij->i", g[b] - g[a], e)
+        ok = s.inside[a] & s.inside[b] & (jump < -_JUMP_TOL * h)
+        a, b, e, jump = a[ok], b[ok], e[ok], jump[ok]
+        # Along the edge A - B starts <= 0 at a (A is minimal there) and grows like -jump.
+        t = (d[a] - (np.einsum("ij,ij->i", g[b], P[a]) + c[b])) / jump
+        ok = (t >= 0) & (t <= 1)
+        a, b = a[ok], b[ok]
+        x = P[a] + t[ok, None] * e[ok]
+        nrm = g[a] - g[b]
+        nrm /= np.hypot(nrm[:, 0], nrm[:, 1])[:, None]
+        on = _on_ridge(base, x, g[a], c[a], g[b], c[b], nrm)
+        hits.append((a[on], b[on], x[on]))
+    return tuple(np.concatenate([t[k] for t in hits]) for k in range(3))
+
+
+def _pair_groups(s, a, b):
+    """One group id per unordered piece pair of the hits, and the hits' samples ordered so that
+    ``lo``'s piece key is the lexicographically smaller: ``(lo, hi, group)``."""
+    g, c = s.g, s.c
+    ka = np.round(np.column_stack([g[a], c[a]]), _KEY_DIGITS)
+    kb = np.round(np.column_stack([g[b], c[b]]), _KEY_DIGITS)
+    differ = ka != kb
+    first = np.argmax(differ, axis=1)
+    rows = np.arange(len(ka))
+    swap = differ.any(axis=1) & (ka[rows, first] > kb[rows, first])  # lexicographic ka > kb
+    lo = np.where(swap, b, a)
+    hi = np.where(swap, a, b)
+    key = np.column_stack([np.where(swap[:, None], kb, ka), np.where(swap[:, None], ka, kb)])
+    _, group = np.unique(key, axis=0, return_inverse=True)
+    return lo, hi, group.ravel()
+
+
+def _runs(s, x, lo, hi, group, h):
+    """Split every group's points along its line where they are more than 1.5 h apart. A run is
+    ``(i, j, first point, last point, direction, group, reps)`` with ``reps`` the sample pairs of
+    its feature pairs, commonest first, and ``(i, j)`` the first of them."""
+    g = s.g
+    fid = np.where(s.kind > 0, -1 - s.feat, s.feat)  # one integer per feature: vertices negative
+    runs = []
+    by_group = np.argsort(group, kind="stable")
+    bounds = np.flatnonzero(np.diff(group[by_group])) + 1
+    for gi, sel in enumerate(np.split(by_group, bounds)):
+        i, j = lo[sel[0]], hi[sel[0]]
+        tdir = np.array([-(g[i, 1] - g[j, 1]), g[i, 0] - g[j, 0]])
+        tdir /= np.hypot(*tdir)
+        t = x[sel] @ tdir
+        order = np.argsort(t)
+        t, pts = t[order], x[sel][order]
+        cuts = np.flatnonzero(np.diff(t) > 1.5 * h) + 1
+        for seg in np.split(np.arange(len(t)), cuts):
+            # Tag the run with the feature pair most of its samples saw (ties flip labels).
+            pairs = np.column_stack([fid[lo[sel[order[seg]]]], fid[hi[sel[order[seg]]]]])
+            u, first, cnt = np.unique(pairs, axis=0, return_index=True, return_counts=True)
+            reps = [(lo[sel[order[seg[f]]]], hi[sel[order[seg[f]]]]) for f in first[np.argsort(-cnt)]]
+            i, j = reps[0]
+            runs.append((i, j, pts[seg[0]], pts[seg[-1]], tdir, gi, reps))
+    return runs
+
+
+def _extend(base, start, sign, T, args, h):
+    """Outward from ``start`` (all runs at once, direction ``sign * T``): step by h while still
+    on the ridge (a stretch no grid edge crossed), then bisect the last step and snap."""
+    lo_s = np.zeros(len(start))
+    going = np.ones(len(start), dtype=bool)
+    for _ in range(_MAX_STEPS):
+        idx = np.flatnonzero(going)
+        if len(idx) == 0:
+            break
+        sub = tuple(a[idx] for a in args)
+        going[idx] = _on_ridge(base, start[idx] + sign * (lo_s[idx] + h)[:, None] * T[idx], *sub)
+        lo_s = np.where(going, lo_s + h, lo_s)
+    hi_s = lo_s + h
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (lo_s + hi_s)
+        ok = _on_ridge(base, start + sign * mid[:, None] * T, *args)
+        lo_s = np.where(ok, mid, lo_s)
+        hi_s = np.where(ok, hi_s, mid)
+    return _snap(base, start + sign * lo_s[:, None] * T, sign * T, args[4], *args[:4])
+
+
+def _merge_overlaps(runs, ends, T):
+    """Indices of the runs kept after merging the runs of one line that the extension made
+    overlap (a gap with no grid crossing between two detected stretches): the first run of a
+    chain keeps its features and takes the chain's far end (``ends[1]`` is updated in place)."""
+    line = np.array([r[5] for r in runs])
+    t0 = np.einsum("ij,ij->i", ends[0], T)
+    t1 = np.einsum("ij,ij->i", ends[1], T)
+    keep = []
+    for ln in np.unique(line):
+        idx = np.flatnonzero(line == ln)
+        idx = idx[np.argsort(t0[idx])]
+        cur = idx[0]
+        for k in idx[1:]:
+            if t0[k] <= t1[cur] + _ON_TOL:
+                if t1[k] > t1[cur]:
+                    ends[1][cur], t1[cur] = ends[1][k], t1[k]
+            else:
+                keep.append(cur)
+                cur = k
+        keep.append(cur)
+    return np.sort(np.array(keep))
+
+
+def _tagged(base, s, runs, ends, keep, I, J):
+    """The kept runs as :class:`Ridge` objects, each tagged with the commonest feature pair whose
+    own distances hold at both ends (where features tie over a region the samples' labels flip
+    between them); zero-length runs are dropped."""
+    kind, feat, arg = s.kind, s.feat, s.arg
+    dist = exact_distance(base, np.stack([ends[0][keep], ends[1][keep]], axis=1), "l1")  # one batched call
+    ang = turning_angle(s.g[I[keep]], s.g[J[keep]])
+    verts = np.concatenate(base.rings)
+    segs = segment_index(base).segs
+
+    def feature(i):
+        return Feature("vertex" if kind[i] else "segment", int(feat[i]))
+
+    def fdist(i, x):
+        if kind[i]:
+            return np.abs(x - verts[feat[i]]).sum(axis=1)
+        return np.array([_kernels.seg_dist_l1(*p, *segs[arg[i]]) for p in x])
+
+    out = []
+    for n, k in enumerate(keep):
+        p0, p1 = ends[0][k], ends[1][k]
+        if np.hypot(*(p1 - p0)) == 0.0:
+            continue
+        pts = np.array([p0, p1])
+        reps = runs[k][6]
+        i, j = next(((i, j) for i, j in reps[:8] if all(np.abs(fdist(f, pts) - dist[n]).max() <= _ON_TOL for f in (i, j))),
+                    reps[0])
+        out.append(Ridge(pts, (feature(i), feature(j)), dist[n], np.full(2, ang[n]), "l1"))
+    return out
+
+
 def ridges_l1(base: Base, grid: int | None = None) -> list[Ridge]:
     """Ridges of the l1 distance (concave kinks), one straight segment per piece pair and run.
 
@@ -171,142 +341,20 @@ def ridges_l1(base: Base, grid: int | None = None) -> list[Ridge]:
         grid = default_grid(base)
     if not (isinstance(grid, (int, np.integer)) and grid >= 8):
         raise InputError(f"ridges_l1: grid must be an integer >= 8, got {grid!r}")
-    x0, y0, x1, y1 = base.bounds
-    h = max(x1 - x0, y1 - y0) / grid
-    nx, ny = int(np.ceil((x1 - x0) / h)), int(np.ceil((y1 - y0) / h))
-    X, Y = np.meshgrid(x0 + (np.arange(nx) + _SHIFT) * h, y0 + (np.arange(ny) + _SHIFT) * h, indexing="ij")
-    P = np.column_stack([X.ravel(), Y.ravel()])
-    inside = shapely.contains_xy(_prepared(base), P[:, 0], P[:, 1])
-    d, g, c, kind, feat, arg = _pieces(base, P)
-
-    ids = np.arange(nx * ny).reshape(nx, ny)
-
-    hits = []
-    for a_ids, b_ids in ((ids[:-1, :], ids[1:, :]), (ids[:, :-1], ids[:, 1:])):
-        a, b = a_ids.ravel(), b_ids.ravel()
-        e = P[b] - P[a]
-        jump = np.einsum("ij,ij->i", g[b] - g[a], e)
-        ok = inside[a] & inside[b] & (jump < -_JUMP_TOL * h)
-        a, b, e, jump = a[ok], b[ok], e[ok], jump[ok]
-        # Along the edge A - B starts <= 0 at a (A is minimal there) and grows like -jump.
-        s = (d[a] - (np.einsum("ij,ij->i", g[b], P[a]) + c[b])) / jump
-        ok = (s >= 0) & (s <= 1)
-        a, b = a[ok], b[ok]
-        x = P[a] + s[ok, None] * e[ok]
-        nrm = g[a] - g[b]
-        nrm /= np.hypot(nrm[:, 0], nrm[:, 1])[:, None]
-        on = _on_ridge(base, x, g[a], c[a], g[b], c[b], nrm)
-        hits.append((a[on], b[on], x[on]))
-    a = np.concatenate([t[0] for t in hits])
-    b = np.concatenate([t[1] for t in hits])
-    x = np.concatenate([t[2] for t in hits])
+    s, h, nx, ny = _sample(base, grid)
+    a, b, x = _edge_hits(base, s, h, nx, ny)
     if len(a) == 0:
         return []
-
-    # Unordered piece pair -> group id.
-    ka = np.round(np.column_stack([g[a], c[a]]), _KEY_DIGITS)
-    kb = np.round(np.column_stack([g[b], c[b]]), _KEY_DIGITS)
-    differ = ka != kb
-    first = np.argmax(differ, axis=1)
-    rows = np.arange(len(ka))
-    swap = differ.any(axis=1) & (ka[rows, first] > kb[rows, first])  # lexicographic ka > kb
-    lo = np.where(swap, b, a)
-    hi = np.where(swap, a, b)
-    key = np.column_stack([np.where(swap[:, None], kb, ka), np.where(swap[:, None], ka, kb)])
-    _, group = np.unique(key, axis=0, return_inverse=True)
-    group = group.ravel()
-    fid = np.where(kind > 0, -1 - feat, feat)  # one integer per feature: vertices negative
-
-    runs = []
-    by_group = np.argsort(group, kind="stable")
-    bounds = np.flatnonzero(np.diff(group[by_group])) + 1
-    for gi, sel in enumerate(np.split(by_group, bounds)):
-        i, j = lo[sel[0]], hi[sel[0]]
-        tdir = np.array([-(g[i, 1] - g[j, 1]), g[i, 0] - g[j, 0]])
-        tdir /= np.hypot(*tdir)
-        t = x[sel] @ tdir
-        order = np.argsort(t)
-        t, pts = t[order], x[sel][order]
-        cuts = np.flatnonzero(np.diff(t) > 1.5 * h) + 1
-        for seg in np.split(np.arange(len(t)), cuts):
-            # Tag the run with the feature pair most of its samples saw (ties flip labels).
-            pairs = np.column_stack([fid[lo[sel[order[seg]]]], fid[hi[sel[order[seg]]]]])
-            u, first, cnt = np.unique(pairs, axis=0, return_index=True, return_counts=True)
-            reps = [(lo[sel[order[seg[f]]]], hi[sel[order[seg[f]]]]) for f in first[np.argsort(-cnt)]]
-            i, j = reps[0]
-            runs.append((i, j, pts[seg[0]], pts[seg[-1]], tdir, gi, reps))
+    lo, hi, group = _pair_groups(s, a, b)
+    runs = _runs(s, x, lo, hi, group, h)
     if not runs:
         return []
-
-    # Outward from both ends of every run, all runs at once: step by h while still on the
-    # ridge (a stretch no grid edge crossed), then bisect the last step.
     I = np.array([r[0] for r in runs])
     J = np.array([r[1] for r in runs])
     T = np.array([r[4] for r in runs])
     N = np.column_stack([T[:, 1], -T[:, 0]])
-    args = (g[I], c[I], g[J], c[J], N)
-    ends = []
-    for start, sign in ((np.array([r[2] for r in runs]), -1.0), (np.array([r[3] for r in runs]), 1.0)):
-        lo_s = np.zeros(len(runs))
-        going = np.ones(len(runs), dtype=bool)
-        for _ in range(_MAX_STEPS):
-            idx = np.flatnonzero(going)
-            if len(idx) == 0:
-                break
-            sub = tuple(a[idx] for a in args)
-            going[idx] = _on_ridge(base, start[idx] + sign * (lo_s[idx] + h)[:, None] * T[idx], *sub)
-            lo_s = np.where(going, lo_s + h, lo_s)
-        hi_s = lo_s + h
-        for _ in range(_BISECTIONS):
-            mid = 0.5 * (lo_s + hi_s)
-            ok = _on_ridge(base, start + sign * mid[:, None] * T, *args)
-            lo_s = np.where(ok, mid, lo_s)
-            hi_s = np.where(ok, hi_s, mid)
-        ends.append(_snap(base, start + sign * lo_s[:, None] * T, sign * T, N, *args[:4]))
-
-    def feature(i):
-        return Feature("vertex" if kind[i] else "segment", int(feat[i]))
-
-    # Runs of one line that the extension made overlap (a gap with no grid crossing between
-    # two detected stretches) are one ridge: merge them, keeping the first run's features.
-    line = np.array([r[5] for r in runs])
-    t0 = np.einsum("ij,ij->i", ends[0], T)
-    t1 = np.einsum("ij,ij->i", ends[1], T)
-    keep = []
-    for ln in np.unique(line):
-        idx = np.flatnonzero(line == ln)
-        idx = idx[np.argsort(t0[idx])]
-        cur = idx[0]
-        for k in idx[1:]:
-            if t0[k] <= t1[cur] + _ON_TOL:
-                if t1[k] > t1[cur]:
-                    ends[1][cur], t1[cur] = ends[1][k], t1[k]
-            else:
-                keep.append(cur)
-                cur = k
-        keep.append(cur)
-    keep = np.sort(np.array(keep))
-
-    dist = exact_distance(base, np.stack([ends[0][keep], ends[1][keep]], axis=1), "l1")  # one batched call
-    ang = turning_angle(g[I[keep]], g[J[keep]])
-    verts = np.concatenate(base.rings)
-    segs = segment_index(base).segs
-
-    def fdist(i, x):
-        if kind[i]:
-            return np.abs(x - verts[feat[i]]).sum(axis=1)
-        return np.array([_kernels.seg_dist_l1(*p, *segs[arg[i]]) for p in x])
-
-    out = []
-    for n, k in enumerate(keep):
-        p0, p1 = ends[0][k], ends[1][k]
-        if np.hypot(*(p1 - p0)) == 0.0:
-            continue
-        pts = np.array([p0, p1])
-        # Tag with the commonest feature pair whose own distances hold at both ends (where
-        # features tie over a region the samples' labels flip between them).
-        reps = runs[k][6]
-        i, j = next(((i, j) for i, j in reps[:8] if all(np.abs(fdist(f, pts) - dist[n]).max() <= _ON_TOL for f in (i, j))),
-                    reps[0])
-        out.append(Ridge(pts, (feature(i), feature(j)), dist[n], np.full(2, ang[n]), "l1"))
-    return out
+    args = (s.g[I], s.c[I], s.g[J], s.c[J], N)
+    ends = [_extend(base, np.array([r[2] for r in runs]), -1.0, T, args, h),
+            _extend(base, np.array([r[3] for r in runs]), 1.0, T, args, h)]
+    keep = _merge_overlaps(runs, ends, T)
+    return _tagged(base, s, runs, ends, keep, I, J)
