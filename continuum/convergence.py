@@ -72,22 +72,41 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
         ``linf_nodes`` are defined in :mod:`continuum.fem_error`.
     """
     base = as_base(base)
-    from continuum.fem_error import fem_errors, ridge_hausdorff
-    from continuum.fem_ridges import fem_ridges
-    from continuum.solve import METHODS, solve
-    from continuum.warmup import warm_up
+    from continuum.solve import METHODS
 
     if levels < 1:
         raise InputError(f"levels must be >= 1, got {levels}")
     for m in methods:
         if m not in METHODS:
             raise InputError(f"method {m!r} is not one of {', '.join(METHODS)}")
+    sizes, mesher = _sizes_and_mesher(base, mesh, h0, levels, refine, mesher)
+    rows = []
+    for level, h in enumerate(sizes):
+        msh = mesher(base, h, refine)
+        for method in methods:
+            where = f"  level {level + 1}/{levels} h={h:.4g} {method}"
+            if max_nodes and msh.p.shape[1] > max_nodes.get(method, np.inf):
+                if progress:
+                    print(f"{where}: skipped ({msh.p.shape[1]} nodes > {max_nodes[method]})", file=sys.stderr,
+                          flush=True)
+                continue
+            row, sol = _study_row(base, msh, h, norm, k, method, angle, ridges, on_solve, level)
+            rows.append(row)
+            if progress:
+                print(f"{where}: {sol.nodes} nodes, linf {row['linf']:.3g}, {row['solve_seconds']:.2f} s",
+                      file=sys.stderr, flush=True)
+    return rows
+
+
+def _sizes_and_mesher(base, mesh, h0, levels, refine, mesher):
+    """The levels' edge lengths and the ``mesher(base, h, refine)`` of a mesh kind (see
+    :func:`convergence_study`): kept apart so that the study loop reads the same for all kinds."""
     if mesh not in MESHES:
         raise InputError(f"mesh must be one of {', '.join(MESHES)}, got {mesh!r}")
+    import meshes
+
     sizes = [h0 / 2**level for level in range(levels)]
     if mesh == "grid":
-        import meshes
-
         if refine or mesher is not None:
             raise InputError("mesh='grid' takes neither refine nor mesher (the grid is uniform)")
         if base.integer is None:
@@ -99,7 +118,6 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
         def mesher(b, h, r):
             return meshes.grid_mesh(b, int(round(1.0 / h)))
     elif mesh in ("gmsh-valleys", "gmsh-kinks"):
-        import meshes
         from continuum.l1_kinks import axis_crests, l1_valleys
 
         if mesher is not None:
@@ -109,35 +127,31 @@ def convergence_study(base, norm: str = "l2", methods=("hopf-lax", "lp", "viscos
         def mesher(b, h, r):
             return meshes.mesh(b, h, refine=r, embed=lines)
     elif mesher is None:
-        import meshes
 
         def mesher(b, h, r):
             return meshes.mesh(b, h, refine=r)
+    return sizes, mesher
 
-    rows = []
-    for level, h in enumerate(sizes):
-        msh = mesher(base, h, refine)
-        for method in methods:
-            if max_nodes and msh.p.shape[1] > max_nodes.get(method, np.inf):
-                if progress:
-                    print(f"  level {level + 1}/{levels} h={h:.4g} {method}: skipped ({msh.p.shape[1]} nodes "
-                          f"> {max_nodes[method]})", file=sys.stderr, flush=True)
-                continue
-            warm_up(method, norm)  # compilation is not part of the timing
-            sol, seconds = _timed_solve(solve, msh, norm, k, method)
-            if on_solve is not None:
-                on_solve(level, method, sol)
-            err = fem_errors(sol, base)
-            rh = float("nan")
-            if ridges:
-                rh = ridge_hausdorff(fem_ridges(sol, angle), base, norm, angle, step=h / 4)
-            rows.append({"method": method, "norm": norm, "h": h, "nodes": sol.nodes, "linf": err["linf"],
-                         "linf_nodes": err["linf_nodes"],
-                         "l2": err["l2"], "ridge_hausdorff": rh, "solve_seconds": seconds})
-            if progress:
-                print(f"  level {level + 1}/{levels} h={h:.4g} {method}: {sol.nodes} nodes, "
-                      f"linf {err['linf']:.3g}, {seconds:.2f} s", file=sys.stderr, flush=True)
-    return rows
+
+def _study_row(base, msh, h, norm, k, method, angle, ridges, on_solve, level):
+    """One solve of the study, timed apart from its warm-up and error measurement: ``(row, sol)``.
+    ``on_solve`` sees the solution before its errors are measured."""
+    from continuum.fem_error import fem_errors, ridge_hausdorff
+    from continuum.fem_ridges import fem_ridges
+    from continuum.solve import solve
+    from continuum.warmup import warm_up
+
+    warm_up(method, norm)  # compilation is not part of the timing
+    sol, seconds = _timed_solve(solve, msh, norm, k, method)
+    if on_solve is not None:
+        on_solve(level, method, sol)
+    err = fem_errors(sol, base)
+    rh = float("nan")
+    if ridges:
+        rh = ridge_hausdorff(fem_ridges(sol, angle), base, norm, angle, step=h / 4)
+    row = {"method": method, "norm": norm, "h": h, "nodes": sol.nodes, "linf": err["linf"],
+           "linf_nodes": err["linf_nodes"], "l2": err["l2"], "ridge_hausdorff": rh, "solve_seconds": seconds}
+    return row, sol
 
 
 #: Solves faster than this are repeated (up to :data:`REPEATS` times in all) and the fastest

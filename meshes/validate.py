@@ -255,30 +255,9 @@ def make_base(
     rings = [_as_ring(shell, "shell")] + [_as_ring(h, f"hole {i}") for i, h in enumerate(holes)]
     integer = all(np.issubdtype(r.dtype, np.integer) for r in rings)
     labels = ["shell"] + [f"hole {i}" for i in range(len(rings) - 1)]
-    # Cleaning keeps the bounding box (it drops repeated and straight vertices only).
-    lo = rings[0].min(axis=0) if len(rings[0]) else np.zeros(2, rings[0].dtype)
-    span = rings[0].max(axis=0) - lo if len(rings[0]) else np.zeros(2, rings[0].dtype)
-    if integer:
-        rings = [_clean(r, lab, repairs, _Where(lo, max(int(span.max()), 1))) for r, lab in zip(rings, labels)]
-        side = int((rings[0].max(axis=0) - lo).max())
-        rings = [r - lo for r in rings]
-        where = _Where(lo, side, shifted=True)
-    else:
-        # Floats are validated after normalising: dividing by the side may merge vertices one
-        # ulp apart (and close a slit, refused then like any spike or overlap), and the
-        # normalised polygon is the one every consumer uses.
-        rings = [r.astype(np.float64) for r in rings]
-        side = float(span.max()) if len(rings[0]) else 0.0
-        if side == 0:
-            raise GeometryError(f"shell: needs at least 3 distinct vertices, got {min(len(rings[0]), 1)}")
-        where = _Where(lo, side, normalised=True)
-        rings = [_clean((r - lo) / side, lab, repairs, where) for r, lab in zip(rings, labels)]
+    rings, lo, side, where = _cleaned(rings, labels, integer, repairs)
     check_vertex_budget(sum(len(r) for r in rings), f"base {name!r}")
-    for k, (r, lab) in enumerate(zip(rings, labels)):
-        want_ccw = k == 0
-        if (_signed_area2(r) > 0) != want_ccw:
-            rings[k] = r[::-1].copy()
-            repairs.append(f"{lab}: reversed to {'counter-clockwise' if want_ccw else 'clockwise'}")
+    _orient(rings, labels, repairs)
     # Orientation first (a crossing ring is refused below, whatever its signed area said).
     rings, pinches, valid = normal_form(rings, labels, where)
     labels = ["shell"] + [f"hole {i}" for i in range(len(rings) - 1)]
@@ -289,20 +268,7 @@ def make_base(
         if len(rings) > 1:  # a message naming the hole, where one applies
             _check_holes(rings, labels, where)
         raise
-    int_form = None
-    if integer:
-        int_rings = [np.ascontiguousarray(r, dtype=np.int64) for r in rings]
-        pinches = np.ascontiguousarray(pinches, dtype=np.int64)
-        int_form = IntegerForm(shell=int_rings[0], holes=tuple(int_rings[1:]), denominator=side, pinches=pinches)
-        flt = [r.astype(np.float64) / float(side) for r in int_rings]
-        flt_pinches = pinches.astype(np.float64) / float(side)
-        # The float form is what meshing and shapely see: it must stay valid after the division.
-        _check_geos(flt, _Where(lo, side, normalised=True), " after scaling to the unit square")
-    else:
-        flt = [np.ascontiguousarray(r) for r in rings]
-        flt_pinches = np.ascontiguousarray(pinches, dtype=np.float64)
-    for r in (int_form.rings + (int_form.pinches,) if int_form else ()) + tuple(flt) + (flt_pinches,):
-        r.setflags(write=False)
+    int_form, flt, flt_pinches = _forms(rings, pinches, integer, lo, side)
     return Base(
         name=name,
         shell=flt[0],
@@ -312,3 +278,58 @@ def make_base(
         repairs=tuple(repairs) if report_repairs else (),
         pinches=flt_pinches,
     )
+
+
+def _cleaned(rings, labels, integer, repairs):
+    """Clean the rings (:func:`_clean`) and move them to the origin: ``(rings, lo, side, where)``.
+
+    Integer rings are cleaned exactly and only shifted (``side`` becomes the integer form's
+    denominator); float rings are also divided by ``side``, the longer side of the bounding box.
+    Cleaning keeps the bounding box (it drops repeated and straight vertices only).
+    """
+    lo = rings[0].min(axis=0) if len(rings[0]) else np.zeros(2, rings[0].dtype)
+    span = rings[0].max(axis=0) - lo if len(rings[0]) else np.zeros(2, rings[0].dtype)
+    if integer:
+        rings = [_clean(r, lab, repairs, _Where(lo, max(int(span.max()), 1))) for r, lab in zip(rings, labels)]
+        side = int((rings[0].max(axis=0) - lo).max())
+        return [r - lo for r in rings], lo, side, _Where(lo, side, shifted=True)
+    # Floats are validated after normalising: dividing by the side may merge vertices one
+    # ulp apart (and close a slit, refused then like any spike or overlap), and the
+    # normalised polygon is the one every consumer uses.
+    rings = [r.astype(np.float64) for r in rings]
+    side = float(span.max()) if len(rings[0]) else 0.0
+    if side == 0:
+        raise GeometryError(f"shell: needs at least 3 distinct vertices, got {min(len(rings[0]), 1)}")
+    where = _Where(lo, side, normalised=True)
+    return [_clean((r - lo) / side, lab, repairs, where) for r, lab in zip(rings, labels)], lo, side, where
+
+
+def _orient(rings, labels, repairs) -> None:
+    """Shell counter-clockwise, holes clockwise: reverse (in place in ``rings``) and report."""
+    for k, (r, lab) in enumerate(zip(rings, labels)):
+        want_ccw = k == 0
+        if (_signed_area2(r) > 0) != want_ccw:
+            rings[k] = r[::-1].copy()
+            repairs.append(f"{lab}: reversed to {'counter-clockwise' if want_ccw else 'clockwise'}")
+
+
+def _forms(rings, pinches, integer, lo, side):
+    """``(integer form or None, float rings, float pinches)`` of the normal form, read-only.
+
+    The float form of an integer base is its rings over the denominator, and is what meshing
+    and shapely see: it must stay valid after the division, so it is checked again.
+    """
+    int_form = None
+    if integer:
+        int_rings = [np.ascontiguousarray(r, dtype=np.int64) for r in rings]
+        pinches = np.ascontiguousarray(pinches, dtype=np.int64)
+        int_form = IntegerForm(shell=int_rings[0], holes=tuple(int_rings[1:]), denominator=side, pinches=pinches)
+        flt = [r.astype(np.float64) / float(side) for r in int_rings]
+        flt_pinches = pinches.astype(np.float64) / float(side)
+        _check_geos(flt, _Where(lo, side, normalised=True), " after scaling to the unit square")
+    else:
+        flt = [np.ascontiguousarray(r) for r in rings]
+        flt_pinches = np.ascontiguousarray(pinches, dtype=np.float64)
+    for r in (int_form.rings + (int_form.pinches,) if int_form else ()) + tuple(flt) + (flt_pinches,):
+        r.setflags(write=False)
+    return int_form, flt, flt_pinches
