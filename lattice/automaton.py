@@ -146,8 +146,9 @@ def _as_mask(base_or_mask, size):
     return rasterise(base, size), base.name
 
 
-def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, batch, stop, window,
-              max_moves, max_seconds, seed, series_every, checkpoint, checkpoint_every, progress):
+def _check_options(move, neighbours, batch, seed, stop, window, n_sites, max_moves, max_seconds):
+    """Refuse bad run options, in the order the public docstring lists them; returns
+    :func:`_parse_stop`'s ``(stop_first, window, max_grains)``."""
     if move not in _MOVES:
         raise InputError(f"unknown move set {move!r}: expected down-side or down")
     if neighbours not in (4, 8):
@@ -156,35 +157,37 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
         raise InputError(f"batch must be a positive integer, got {batch!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise InputError(f"seed must be an integer in [0, 2**64), got {seed!r}")
-    L, M = mask.shape
-    n_sites = int(mask.sum())
-    stop_first, win, max_grains = _parse_stop(stop, window, n_sites)
+    parsed = _parse_stop(stop, window, n_sites)
     for what, v in (("max_moves", max_moves), ("max_seconds", max_seconds)):
         if v is not None and not (v > 0):
             raise InputError(f"{what} must be positive, got {v!r}")
     if stop == "budget" and max_moves is None and max_seconds is None:
         raise InputError("stop 'budget' needs max_moves or max_seconds")
-    k_series = n_sites if series_every is None else int(series_every)
-    if k_series < 1:
-        raise InputError(f"series_every must be a positive integer, got {series_every!r}")
-    src = parse_source(source, mask)
-    W = M + 2
-    src_flat = RAIN if src == RAIN else (src[0] + 1) * W + src[1] + 1
-    if binary:
-        zmat = zmat_or_zc
-        if not (isinstance(mix, (int, float, np.integer, np.floating)) and 0.0 <= float(mix) <= 1.0):
-            raise InputError(f"mix must be a number in [0, 1], got {mix!r}")
-        zo = np.zeros((3, 3), np.int64)
-        zo[1:, 1:] = zmat
-        zo[1, 0], zo[2, 0] = zmat[0, 0], zmat[1, 1]  # a bare column counts as the grain's own species
-        zcode = zmat.ravel().tolist()
-        mix_thr = np.uint64(int(round(float(mix) * 2**32)))
-    else:
-        zmat = None
-        zo = np.full((3, 3), zmat_or_zc, np.int64)
-        zcode = int(zmat_or_zc)
-        mix_thr = np.uint64(0)
-    zd = np.vectorize(diagonal_threshold, otypes=[np.int64])(zo)
+    return parsed
+
+
+def _thresholds(zmat_or_zc, binary, mix):
+    """The kernel's threshold tables: ``(zmat, zo, zcode, mix_thr)``.
+
+    ``zo[a, b]`` is the threshold of a species-``a`` grain on a species-``b`` top (row and
+    column 0: a bare column, which counts as the grain's own species; single species: all
+    ``z_c``); ``zcode`` is what ``params`` records and ``mix_thr`` the feed's 32-bit threshold.
+    """
+    if not binary:
+        return None, np.full((3, 3), zmat_or_zc, np.int64), int(zmat_or_zc), np.uint64(0)
+    zmat = zmat_or_zc
+    if not (isinstance(mix, (int, float, np.integer, np.floating)) and 0.0 <= float(mix) <= 1.0):
+        raise InputError(f"mix must be a number in [0, 1], got {mix!r}")
+    zo = np.zeros((3, 3), np.int64)
+    zo[1:, 1:] = zmat
+    zo[1, 0], zo[2, 0] = zmat[0, 0], zmat[1, 1]  # a bare column counts as the grain's own species
+    return zmat, zo, zmat.ravel().tolist(), np.uint64(int(round(float(mix) * 2**32)))
+
+
+def _check_size(mask, zo, neighbours, batch, binary, n_sites):
+    """Refuse runs that would not fit in memory, overflow int32 heights, or make a batch too long
+    to interrupt; all bounded by the full pile (the largest stable pile), computed once here."""
+    L, M = mask.shape
     fp = full_pile_padded(mask, int(zo.max()), neighbours)
     fmax = int(fp.max())
     volume = int(fp.sum(dtype=np.int64))
@@ -198,6 +201,36 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
         raise InputError(f"batch {batch:,}: one batch makes at least {batch - volume:,} moves in one uninterruptible "
                          f"kernel call (every grain beyond the full pile's {volume:,} rolls off), more than the limit "
                          f"{MAX_BATCH_MOVES:,} (about 3 s): use a batch of at most {volume + MAX_BATCH_MOVES:,}")
+
+
+def _grids(mask, neighbours):
+    """The kernel's geometry: ``(sink, sites, dirs, offs, cnt_tab)`` on the padded flat grid."""
+    sel_dir, cnt_tab = _tables(neighbours)
+    # Unsigned offsets (two's complement) so that flat indices are uint64: numba then skips the
+    # negative-index wraparound test on every array access of the hot loop.
+    dirs = _dirs(mask.shape[1], neighbours).astype(np.uint64)
+    offs = dirs[sel_dir]
+    sink = pad(mask).ravel()
+    # int32 site indices while they fit (4 bytes a base site, not 8).
+    sites = np.flatnonzero(sink == 0).astype(np.int32 if len(sink) < 2**31 else np.int64)
+    return sink, sites, dirs, offs, cnt_tab
+
+
+def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, batch, stop, window,
+              max_moves, max_seconds, seed, series_every, checkpoint, checkpoint_every, progress):
+    L, M = mask.shape
+    n_sites = int(mask.sum())
+    stop_first, win, max_grains = _check_options(move, neighbours, batch, seed, stop, window, n_sites, max_moves,
+                                                 max_seconds)
+    k_series = n_sites if series_every is None else int(series_every)
+    if k_series < 1:
+        raise InputError(f"series_every must be a positive integer, got {series_every!r}")
+    src = parse_source(source, mask)
+    W = M + 2
+    src_flat = RAIN if src == RAIN else (src[0] + 1) * W + src[1] + 1
+    zmat, zo, zcode, mix_thr = _thresholds(zmat_or_zc, binary, mix)
+    zd = np.vectorize(diagonal_threshold, otypes=[np.int64])(zo)
+    _check_size(mask, zo, neighbours, batch, binary, n_sites)
     params = {
         "base": name, "shape": [L, M], ("z" if binary else "z_c"): zcode, "species": 2 if binary else 1, "mix": float(mix) if binary else None,
         "source": source, "move": move, "neighbours": neighbours, "batch": int(batch), "stop": stop,
@@ -205,14 +238,7 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     }
     st = State(mask, zmat, neighbours, batch, src, seed)
     st.series_k = k_series
-    sel_dir, cnt_tab = _tables(neighbours)
-    # Unsigned offsets (two's complement) so that flat indices are uint64: numba then skips the
-    # negative-index wraparound test on every array access of the hot loop.
-    dirs = _dirs(M, neighbours).astype(np.uint64)
-    offs = dirs[sel_dir]
-    sink = pad(mask).ravel()
-    # int32 site indices while they fit (4 bytes a base site, not 8).
-    sites = np.flatnonzero(sink == 0).astype(np.int32 if len(sink) < 2**31 else np.int64)
+    sink, sites, dirs, offs, cnt_tab = _grids(mask, neighbours)
     ckpt = Path(checkpoint) if checkpoint is not None else None
     seconds, reason = 0.0, None
     if ckpt is not None and ckpt.exists():
@@ -355,26 +381,30 @@ _DOC_PARAMS = """
 """
 
 
+#: The options run and run_binary share, forwarded to :func:`_simulate` by name.
+_RUN_OPTIONS = ("source", "move", "neighbours", "batch", "stop", "window", "max_moves", "max_seconds", "seed",
+                "series_every", "checkpoint", "checkpoint_every", "progress")
+
+
+def _run_options(args: dict) -> dict:
+    """The shared options out of a public wrapper's ``locals()``: one list for both wrappers."""
+    return {k: args[k] for k in _RUN_OPTIONS}
+
+
 def run(base, z_c: int = 2, *, size=None, source="centre", move="down-side", neighbours=4, batch=1, stop="steady",
         window=None, max_moves=None, max_seconds=None, seed=0, series_every=None, checkpoint=None,
         checkpoint_every=60.0, progress=None) -> LatticeResult:
+    options = _run_options(locals())
     mask, name = _as_mask(base, size)
-    z = check_zc(z_c)
-    return _simulate(mask, z, binary=False, mix=None, name=name, source=source, move=move, neighbours=neighbours,
-                     batch=batch, stop=stop, window=window, max_moves=max_moves, max_seconds=max_seconds, seed=seed,
-                     series_every=series_every, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
-                     progress=progress)
+    return _simulate(mask, check_zc(z_c), binary=False, mix=None, name=name, **options)
 
 
 def run_binary(base, z=PAPER_Z, mix: float = 0.5, *, size=None, source="centre", move="down-side", neighbours=4,
                batch=1, stop="steady", window=None, max_moves=None, max_seconds=None, seed=0, series_every=None,
                checkpoint=None, checkpoint_every=60.0, progress=None) -> LatticeResult:
+    options = _run_options(locals())
     mask, name = _as_mask(base, size)
-    zmat = _check_z(z)
-    return _simulate(mask, zmat, binary=True, mix=mix, name=name, source=source, move=move, neighbours=neighbours,
-                     batch=batch, stop=stop, window=window, max_moves=max_moves, max_seconds=max_seconds, seed=seed,
-                     series_every=series_every, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
-                     progress=progress)
+    return _simulate(mask, _check_z(z), binary=True, mix=mix, name=name, **options)
 
 
 run.__doc__ = f"""Single-species rolling-grain pile (the model in :mod:`lattice.automaton`).
