@@ -119,6 +119,85 @@ def _options(base: Base, h, refine, h_min, radius, points, curves, embed=None) -
     }
 
 
+def _geometry(base: Base, opt: dict):
+    """The base as Gmsh geometry: ``(surface, ring_lines, embedded lines, refinement point tags)``.
+
+    One geometry point per location: at a pinch the rings that touch share it, so the pinch is
+    one mesh node on both sides. Embedded segments and refinement targets reuse these points too.
+    """
+    import gmsh
+
+    geo = gmsh.model.geo
+    h = opt["h"]
+    point_tag: dict[tuple[float, float], int] = {}
+
+    def point(x, y):
+        key = (float(x), float(y))
+        if key not in point_tag:
+            point_tag[key] = geo.addPoint(key[0], key[1], 0.0, h)
+        return point_tag[key]
+
+    loops, ring_lines = [], []
+    for ring in base.rings:
+        pts = [point(x, y) for x, y in ring]
+        n = len(pts)
+        lines = [geo.addLine(pts[i], pts[(i + 1) % n]) for i in range(n)]
+        loops.append(geo.addCurveLoop(lines))
+        ring_lines.append(lines)
+    surface = geo.addPlaneSurface(loops)
+    embedded = [geo.addLine(*(point(x, y) for x, y in seg)) for seg in opt.get("embed", ())]
+    target_tags = []
+    if opt["refined"]:
+        # Targets that are polygon vertices (or embedded points) reuse their geometry point; the
+        # others get a new point each.
+        for x, y in opt["targets"]:
+            tag = point_tag.get((float(x), float(y)))
+            target_tags.append(tag if tag is not None else geo.addPoint(float(x), float(y), 0.0, h))
+    return surface, ring_lines, embedded, target_tags
+
+
+def _size_options(opt: dict, target_tags) -> None:
+    """Uniform size ``h`` (no size from points, curvature or boundary) and, when refined, the
+    Distance + Threshold background field of the module docstring."""
+    import gmsh
+
+    h = opt["h"]
+    opt_set = gmsh.option.setNumber
+    opt_set("Mesh.MeshSizeMax", h)
+    opt_set("Mesh.MeshSizeFromPoints", 0)
+    opt_set("Mesh.MeshSizeFromCurvature", 0)
+    opt_set("Mesh.MeshSizeExtendFromBoundary", 0)
+    opt_set("Mesh.Algorithm", 6)  # Frontal-Delaunay: the best angles of Gmsh's 2-D algorithms
+    opt_set("Mesh.MshFileVersion", 4.1)
+    opt_set("Mesh.Binary", 0)
+    opt_set("Mesh.SaveAll", 0)
+    if opt["refined"]:
+        field = gmsh.model.mesh.field
+        dist = field.add("Distance")
+        field.setNumbers(dist, "PointsList", target_tags)
+        thr = field.add("Threshold")
+        field.setNumber(thr, "InField", dist)
+        field.setNumber(thr, "SizeMin", opt["h_min"])
+        field.setNumber(thr, "SizeMax", h)
+        field.setNumber(thr, "DistMin", opt["radius"][0])
+        field.setNumber(thr, "DistMax", opt["radius"][1])
+        field.setAsBackgroundMesh(thr)
+
+
+def _generate(base: Base) -> None:
+    """Mesh the surface; a Gmsh error (raised, or only logged) becomes a :class:`GeometryError`."""
+    import gmsh
+
+    try:
+        gmsh.model.mesh.generate(2)
+    except Exception as exc:  # Gmsh raises a bare Exception carrying its last error
+        log = [m for m in gmsh.logger.get() if m.startswith("Error")]
+        raise GeometryError(f"Gmsh failed to mesh {base.name!r}: {log[-1] if log else exc}") from None
+    errors = [m for m in gmsh.logger.get() if m.startswith("Error")]
+    if errors:
+        raise GeometryError(f"Gmsh failed to mesh {base.name!r}: {errors[-1]}")
+
+
 def _gmsh_build(base: Base, opt: dict, path: Path) -> None:
     import gmsh
 
@@ -127,74 +206,15 @@ def _gmsh_build(base: Base, opt: dict, path: Path) -> None:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.logger.start()
         gmsh.model.add("base")
-        geo = gmsh.model.geo
-        h = opt["h"]
-        loops, ring_lines = [], []
-        # One geometry point per location: at a pinch the rings that touch share it, so the
-        # pinch is one mesh node on both sides. Embedded segments and refinement targets reuse
-        # these points too.
-        point_tag: dict[tuple[float, float], int] = {}
-        for ring in base.rings:
-            pts = []
-            for x, y in ring:
-                key = (float(x), float(y))
-                if key not in point_tag:
-                    point_tag[key] = geo.addPoint(key[0], key[1], 0.0, h)
-                pts.append(point_tag[key])
-            n = len(pts)
-            lines = [geo.addLine(pts[i], pts[(i + 1) % n]) for i in range(n)]
-            loops.append(geo.addCurveLoop(lines))
-            ring_lines.append(lines)
-        surface = geo.addPlaneSurface(loops)
-        embedded = []
-        for seg in opt.get("embed", ()):
-            ends = []
-            for x, y in seg:
-                key = (float(x), float(y))
-                if key not in point_tag:
-                    point_tag[key] = geo.addPoint(key[0], key[1], 0.0, h)
-                ends.append(point_tag[key])
-            embedded.append(geo.addLine(*ends))
-        target_tags = []
-        if opt["refined"]:
-            # Targets that are polygon vertices (or embedded points) reuse their geometry point.
-            for x, y in opt["targets"]:
-                tag = point_tag.get((float(x), float(y)))
-                target_tags.append(tag if tag is not None else geo.addPoint(float(x), float(y), 0.0, h))
-        geo.synchronize()
+        surface, ring_lines, embedded, target_tags = _geometry(base, opt)
+        gmsh.model.geo.synchronize()
         if embedded:
             gmsh.model.mesh.embed(1, embedded, 2, surface)
         gmsh.model.addPhysicalGroup(2, [surface], name="domain")
         for k, lines in enumerate(ring_lines):
             gmsh.model.addPhysicalGroup(1, lines, tag=k + 1, name="shell" if k == 0 else f"hole{k - 1}")
-        opt_set = gmsh.option.setNumber
-        opt_set("Mesh.MeshSizeMax", h)
-        opt_set("Mesh.MeshSizeFromPoints", 0)
-        opt_set("Mesh.MeshSizeFromCurvature", 0)
-        opt_set("Mesh.MeshSizeExtendFromBoundary", 0)
-        opt_set("Mesh.Algorithm", 6)  # Frontal-Delaunay: the best angles of Gmsh's 2-D algorithms
-        opt_set("Mesh.MshFileVersion", 4.1)
-        opt_set("Mesh.Binary", 0)
-        opt_set("Mesh.SaveAll", 0)
-        if opt["refined"]:
-            field = gmsh.model.mesh.field
-            dist = field.add("Distance")
-            field.setNumbers(dist, "PointsList", target_tags)
-            thr = field.add("Threshold")
-            field.setNumber(thr, "InField", dist)
-            field.setNumber(thr, "SizeMin", opt["h_min"])
-            field.setNumber(thr, "SizeMax", h)
-            field.setNumber(thr, "DistMin", opt["radius"][0])
-            field.setNumber(thr, "DistMax", opt["radius"][1])
-            field.setAsBackgroundMesh(thr)
-        try:
-            gmsh.model.mesh.generate(2)
-        except Exception as exc:  # Gmsh raises a bare Exception carrying its last error
-            log = [m for m in gmsh.logger.get() if m.startswith("Error")]
-            raise GeometryError(f"Gmsh failed to mesh {base.name!r}: {log[-1] if log else exc}") from None
-        errors = [m for m in gmsh.logger.get() if m.startswith("Error")]
-        if errors:
-            raise GeometryError(f"Gmsh failed to mesh {base.name!r}: {errors[-1]}")
+        _size_options(opt, target_tags)
+        _generate(base)
         tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp.msh")
         try:
             gmsh.write(str(tmp))
