@@ -30,11 +30,6 @@ def seg_dist2_l2(px, py, ax, ay, bx, by):
 
 
 @njit
-def seg_dist_l2(px, py, ax, ay, bx, by):
-    return np.sqrt(seg_dist2_l2(px, py, ax, ay, bx, by))
-
-
-@njit
 def seg_key(norm, px, py, ax, ay, bx, by):
     """What the search minimises: the squared distance for l2, the distance otherwise."""
     if norm == 0:
@@ -83,11 +78,9 @@ def seg_dist_linf(px, py, ax, ay, bx, by):
 
 @njit
 def seg_dist(norm, px, py, ax, ay, bx, by):
-    if norm == 0:
-        return seg_dist_l2(px, py, ax, ay, bx, by)
-    if norm == 1:
-        return seg_dist_l1(px, py, ax, ay, bx, by)
-    return seg_dist_linf(px, py, ax, ay, bx, by)
+    """The distance itself: :func:`seg_key`, square-rooted for l2 (one dispatch on the norm)."""
+    key = seg_key(norm, px, py, ax, ay, bx, by)
+    return np.sqrt(key) if norm == 0 else key
 
 
 @njit
