@@ -7,7 +7,7 @@ import contextlib
 import math
 from pathlib import Path
 
-__all__ = ["OutOfTime", "add_budget", "add_out_dir", "add_out_file", "angle_deg", "check_mesh_options", "check_writable", "fraction",
+__all__ = ["OutOfTime", "add_budget", "add_command", "add_group", "add_out_dir", "add_out_file", "angle_deg", "check_mesh_options", "check_writable", "fraction",
            "nonneg_int", "output_dir", "output_file", "positive_float", "positive_int", "time_budget"]
 
 #: Characters the atomic writers add to an output's name for their temporary sibling
@@ -136,6 +136,24 @@ def output_dir(s: str) -> Path:
     if p.exists() and not p.is_dir():
         raise argparse.ArgumentTypeError(f"output folder {s!r} is an existing file")
     _check_parents(p, s, "output folder")
+    return p
+
+
+def add_group(subparsers, name: str, help: str, description: str, commands) -> argparse._SubParsersAction:
+    """The parser of a command with subcommands (``sandpile NAME {a,b}``); returns its subparsers.
+
+    The chosen subcommand lands in ``args.NAME_command``: the main parser names a failing
+    command from that (``sandpile NAME a``), so every group must follow the one convention.
+    """
+    p = subparsers.add_parser(name, help=help, description=description)
+    return p.add_subparsers(dest=f"{name}_command", required=True, parser_class=type(p),
+                            metavar="{" + ",".join(commands) + "}")
+
+
+def add_command(sub, name: str, func, help: str, description: str) -> argparse.ArgumentParser:
+    """A subcommand's parser, set to run ``func(args)``."""
+    p = sub.add_parser(name, help=help, description=description)
+    p.set_defaults(func=func)
     return p
 
 

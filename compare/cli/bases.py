@@ -6,7 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
-from compare.cli._args import output_file
+from compare.cli._args import add_command, add_group, output_file
 from compare.outputs import check_out_file
 from compare.views import FORMATS
 from meshes.export import BASE_FORMATS
@@ -18,22 +18,18 @@ __all__ = ["register", "run"]
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("bases", help="list the base families, or show one base",
-                              description="The named families of bases and their properties.")
-    sub = p.add_subparsers(dest="bases_command", required=True, parser_class=type(p), metavar="{list,show}")
-    ls = sub.add_parser("list", help="the families and their spec syntax",
-                        description="Every base family with its spec syntax (SPEC of every other command) "
-                        "and an example.")
-    ls.set_defaults(func=run)
-    sh = sub.add_parser("show", help="print a base's numbers; draw or export it with --out",
-                        description="Print vertex counts, area, perimeter, reflex corners and dimensions; with "
-                        "--out X.png|.svg|.pdf draw the polygon with its reflex corners marked, with "
-                        "--out X.geojson|.wkt export the polygon (base units; 'file:X' reads it back).")
+    sub = add_group(subparsers, "bases", "list the base families, or show one base",
+                    "The named families of bases and their properties.", ("list", "show"))
+    add_command(sub, "list", run, "the families and their spec syntax",
+                "Every base family with its spec syntax (SPEC of every other command) and an example.")
+    sh = add_command(sub, "show", run, "print a base's numbers; draw or export it with --out",
+                     "Print vertex counts, area, perimeter, reflex corners and dimensions; with "
+                     "--out X.png|.svg|.pdf draw the polygon with its reflex corners marked, with "
+                     "--out X.geojson|.wkt export the polygon (base units; 'file:X' reads it back).")
     sh.add_argument("spec", metavar="SPEC", help="the base, e.g. vicsek:3, minkowski:2, koch-quadratic:3:1/4, file:PATH")
     sh.add_argument("--out", metavar="FILE",
                     help="a picture (.png, .svg, .pdf) or the polygon (.geojson, .wkt) of the base")
     sh.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
-    sh.set_defaults(func=run)
 
 
 def _describe(base) -> list[str]:

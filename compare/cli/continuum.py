@@ -8,11 +8,11 @@ __all__ = ["register"]
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("continuum", help="the continuum pile: FEM solves, convergence studies, exact references",
-                              description="The critical-slope pile |grad h| = k, h = 0 on the boundary.")
-    sub = p.add_subparsers(dest="continuum_command", required=True, parser_class=type(p),
-                           metavar="{solve,convergence,exact}")
     from compare.cli import continuum_convergence, continuum_solve
+    from compare.cli._args import add_group
+
+    sub = add_group(subparsers, "continuum", "the continuum pile: FEM solves, convergence studies, exact references",
+                    "The critical-slope pile |grad h| = k, h = 0 on the boundary.", ("solve", "convergence", "exact"))
 
     continuum_solve.register(sub)
     continuum_convergence.register(sub)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import time
 
-from compare.cli._args import add_out_dir, fraction, nonneg_int, positive_float, positive_int
+from compare.cli._args import add_command, add_group, add_out_dir, fraction, nonneg_int, positive_float, positive_int
 
 __all__ = ["register", "run"]
 
@@ -22,13 +22,12 @@ def _common(p):
 
 
 def register(subparsers) -> None:
-    p = subparsers.add_parser("lattice", help="the rolling-grain lattice automaton",
-                              description="The rolling-grain automaton (run) and its exact largest pile (full).")
-    sub = p.add_subparsers(dest="lattice_command", required=True, parser_class=type(p), metavar="{run,full}")
-    r = sub.add_parser("run", help="run the automaton; writes DIR/fields.npz, fields.vti, metrics.json, top.png",
-                       description="Drop grains and roll them. Progress on stderr. A run killed before it "
-                       "finishes resumes from DIR.checkpoint.npz when started again with the same options; "
-                       "Ctrl-C and SIGTERM write it first and print the command that resumes.")
+    sub = add_group(subparsers, "lattice", "the rolling-grain lattice automaton",
+                    "The rolling-grain automaton (run) and its exact largest pile (full).", ("run", "full"))
+    r = add_command(sub, "run", run, "run the automaton; writes DIR/fields.npz, fields.vti, metrics.json, top.png",
+                    "Drop grains and roll them. Progress on stderr. A run killed before it "
+                    "finishes resumes from DIR.checkpoint.npz when started again with the same options; "
+                    "Ctrl-C and SIGTERM write it first and print the command that resumes.")
     _common(r)
     r.add_argument("--zc", "--z-c", dest="zc", type=int, default=None, metavar="Z",
                    help="critical slope z_c in grains per site, single species (default 2)")
@@ -57,15 +56,13 @@ def register(subparsers) -> None:
     r.add_argument("--animate", type=positive_int, nargs="?", const=0, default=None, metavar="N",
                    help="also write DIR/growth.gif: the top view every N grains (default N: the number of base "
                    "sites; at most 60 frames, thinned as the run goes on); sets --series-every to N")
-    r.set_defaults(func=run)
-    f = sub.add_parser("full", help="the exact largest stable pile; writes DIR/fields.npz, fields.vti, metrics.json, top.png",
-                       description="The largest stable pile, z_c x the taxicab distance to the nearest sink "
-                       "(8 neighbours: steps z_c and floor(z_c sqrt 2)), in O(sites); no randomness. "
-                       "DIR/fields.npz holds height and mask.")
+    f = add_command(sub, "full", run, "the exact largest stable pile; writes DIR/fields.npz, fields.vti, metrics.json, "
+                    "top.png", "The largest stable pile, z_c x the taxicab distance to the nearest sink "
+                    "(8 neighbours: steps z_c and floor(z_c sqrt 2)), in O(sites); no randomness. "
+                    "DIR/fields.npz holds height and mask.")
     _common(f)
     f.add_argument("--zc", "--z-c", dest="zc", type=int, default=2, metavar="Z",
                    help="critical slope z_c in grains per site (default 2)")
-    f.set_defaults(func=run)
 
 
 def _steady_note(args, mask) -> str | None:
