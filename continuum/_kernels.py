@@ -373,6 +373,23 @@ def brute_force(norm, pts, segs, out, arg):
         arg[p] = a
 
 
+@njit(inline="always")
+def _crossing_piece(best, pu, pv, au, av, bu, bv):
+    """``(distance, g_u, g_v)`` of the l1 candidate where the segment crosses the line ``v = pv``
+    through p (the distance along u and its gradient in p) when it is below ``best``; else
+    ``(inf, 0, 0)``, also when the segment does not cross that line or runs along it. One
+    function for both lines of :func:`l1_piece` (called with x and y swapped), so their formulas
+    cannot drift apart; the gradient is computed only for a winner, as the hot loop needs."""
+    if (av - pv) * (bv - pv) <= 0.0 and av != bv:
+        t = (pv - av) / (bv - av)
+        us = au + t * (bu - au)
+        v = abs(us - pu)
+        if v < best:
+            sg = np.sign(pu - us)
+            return v, sg, -sg * (bu - au) / (bv - av)
+    return np.inf, 0.0, 0.0
+
+
 @njit
 def l1_piece(pts, segs, arg, g, kind):
     """The affine piece of the l1 distance to segment ``arg[p]`` active at each point.
@@ -393,20 +410,12 @@ def l1_piece(pts, segs, arg, g, kind):
         v = abs(bx - px) + abs(by - py)
         if v < best:
             best, gx, gy, k = v, np.sign(px - bx), np.sign(py - by), 2
-        if (ay - py) * (by - py) <= 0.0 and ay != by:
-            t = (py - ay) / (by - ay)
-            xs = ax + t * (bx - ax)
-            v = abs(xs - px)
-            if v < best:
-                sg = np.sign(px - xs)
-                best, gx, gy, k = v, sg, -sg * (bx - ax) / (by - ay), 0
-        if (ax - px) * (bx - px) <= 0.0 and ax != bx:
-            t = (px - ax) / (bx - ax)
-            ys = ay + t * (by - ay)
-            v = abs(ys - py)
-            if v < best:
-                sg = np.sign(py - ys)
-                best, gx, gy, k = v, -sg * (by - ay) / (bx - ax), sg, 0
+        v, gu, gv = _crossing_piece(best, px, py, ax, ay, bx, by)  # the horizontal line through p
+        if v < best:
+            best, gx, gy, k = v, gu, gv, 0
+        v, gu, gv = _crossing_piece(best, py, px, ay, ax, by, bx)  # the vertical one: x and y swapped
+        if v < best:
+            best, gx, gy, k = v, gv, gu, 0
         g[p, 0] = gx
         g[p, 1] = gy
         kind[p] = k
