@@ -219,3 +219,26 @@ def test_random_convex_polygon_closed_form(rng, norm, spec):
     lines = np.einsum("pk,sk->ps", p, nu) - np.einsum("sk,sk->s", seg[:, 0], nu)[None, :]
     want = (lines / np.linalg.norm(nu, ord=dual, axis=1)[None, :]).min(axis=1)
     assert_allclose(exact_distance(base, p, norm), want, rtol=0, atol=ROUNDOFF)
+
+
+def test_l1_piece_is_the_local_affine_piece(rng):
+    # The l1 distance to one segment is piecewise affine, so around a point off its kinks a
+    # step eps along e changes it by exactly eps * g . e with g = l1_piece's gradient: checked
+    # up to the round-off of O(1) distances (ROUNDOFF) over the step. Random points lie within
+    # eps of a kink with probability of order eps. All three candidates must win somewhere
+    # (start vertex, end vertex, and the crossings of the horizontal and vertical lines).
+    n = 400
+    segs = rng.uniform(-1, 2, size=(n, 4))
+    pts = rng.uniform(-1, 2, size=(n, 2))
+    g = np.empty((n, 2))
+    kind = np.empty(n, dtype=np.int64)
+    _kernels.l1_piece(pts, segs, np.arange(n), g, kind)
+    eps = 1e-6
+    for e in (np.array([1.0, 0.0]), np.array([0.0, 1.0]), np.array([0.6, -0.8])):
+        d0 = np.array([_kernels.seg_dist_l1(*p, *s) for p, s in zip(pts, segs)])
+        d1 = np.array([_kernels.seg_dist_l1(*(p + eps * e), *s) for p, s in zip(pts, segs)])
+        assert_allclose((d1 - d0) / eps, g @ e, rtol=0, atol=ROUNDOFF / eps)
+    assert set(kind.tolist()) == {0, 1, 2}
+    # Both crossing lines: a horizontal-line win has |g_x| = 1, a vertical-line win |g_y| = 1.
+    cross = kind == 0
+    assert (np.abs(g[cross, 0]) == 1).any() and (np.abs(g[cross, 1]) == 1).any()

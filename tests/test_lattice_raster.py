@@ -121,3 +121,39 @@ def test_wide_kernel_matches_exact_twin(L):
         edge = np.zeros((L, L), np.uint8)
         _kernels.raster_rows_wide(a[:, 0], a[:, 1], b[:, 0], b[:, 1], L, ig.denominator * big, out, edge)
         np.testing.assert_array_equal((out == 1) & (edge == 0), nl.naive_rasterise(base, L))
+
+
+def _crossing_effect(q, exact, L):
+    # What the row loop does with a crossing: columns 0 .. k-1 toggled, and the centre hit.
+    col = (q - 1) // 2 if exact and q % 2 == 1 and 0 <= (q - 1) // 2 < L else -1
+    return min(max(q // 2, 0), L), col
+
+
+@pytest.mark.parametrize("big", [1, 2**20])
+def test_wide_crossing_matches_int_crossing(big):
+    # The two exact crossing rules of the shared row loop give the same toggles and centre hits
+    # (the wide one may clamp a crossing far outside the row). Coordinates on a coarse grid of
+    # multiples of D so that many crossings land exactly on centres; ``big`` scales everything
+    # (Y and D too) past the int64 rule's range for the wide rule alone, where the effect must
+    # not change.
+    from fractions import Fraction
+
+    from lattice import _kernels as K
+
+    rng = np.random.default_rng(12)
+    L, D = 6, 3
+    hits = 0
+    for _ in range(3000):
+        x0, y0, x1, y1 = (int(v) for v in rng.integers(-4 * L, 4 * L, 4) * D)
+        j = int(rng.integers(0, L))
+        Y = (2 * j + 1) * D
+        if y0 == y1 or not min(y0, y1) <= Y <= max(y0, y1):
+            continue
+        # The truth in exact rationals: q = ceil(xc / D), exact when xc / D is an integer.
+        xq = (Fraction(x0) + Fraction((Y - y0) * (x1 - x0), y1 - y0)) / D
+        want = _crossing_effect(-((-xq.numerator) // xq.denominator), xq.denominator == 1, L)
+        hits += want[1] >= 0
+        assert _crossing_effect(*K._crossing_int(x0, y0, x1, y1, Y, D), L) == want
+        s = big
+        assert _crossing_effect(*K._crossing_wide(x0 * s, y0 * s, x1 * s, y1 * s, Y * s, D * s, L), L) == want
+    assert hits > 20  # the exact-centre branch was exercised
