@@ -1,5 +1,6 @@
-"""Shared fixtures: a seeded generator, strict floating point, the common bases (the ``slow``
-marker is declared in pyproject.toml and deselected by default).
+"""Shared fixtures: a seeded generator, strict floating point, deterministic property tests
+(hypothesis profiles below), the common bases (the ``slow`` marker is declared in pyproject.toml
+and deselected by default).
 
 The bases are built once per session through the spec parser (``meshes.parse_base``), for
 tests that use a base as setup; tests of base building call the builders themselves, and
@@ -8,8 +9,17 @@ A ``Base`` is a frozen dataclass: sharing one across tests is safe as long as no
 into its arrays.
 """
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# Property tests draw the same examples on every run (CI must not pass or fail by luck);
+# HYPOTHESIS_PROFILE=explore draws new ones, for hunting bugs locally.
+settings.register_profile("default", derandomize=True, database=None)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 import meshes
 

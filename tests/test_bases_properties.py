@@ -26,9 +26,12 @@ def test_any_ring_is_a_valid_base_or_a_geometry_error(points):
     ref = shapely.Polygon(points)
     side = max(np.ptp(np.array(points), axis=0))
     np.testing.assert_allclose(base.area, abs(ref.area) / side**2, rtol=1e-12)
-    # Exact comparison in integers: the integer form is the input translated, up to repairs.
+    # Exact comparison in integers: the integer form is the input translated, up to repairs. A
+    # ring that touches itself at a point becomes a shell and holes (the OGC normal form, which
+    # GEOS's make_valid builds too), so holes count.
     lo = np.array(points).min(axis=0)
-    assert shapely.equals(shapely.Polygon(base.integer.shell), shapely.affinity.translate(ref, *-lo))
+    got = shapely.Polygon(base.integer.shell, list(base.integer.holes))
+    assert got.is_valid and shapely.equals(got, shapely.make_valid(shapely.affinity.translate(ref, *-lo)))
 
 
 @st.composite
