@@ -26,9 +26,24 @@ VTK_TYPES = {np.dtype(np.int8): "Int8", np.dtype(np.uint8): "UInt8", np.dtype(np
              np.dtype(np.float64): "Float64"}
 
 
-def _encode(a: np.ndarray) -> str:
-    raw = np.ascontiguousarray(a.T).astype(a.dtype.newbyteorder("<"), copy=False).tobytes()  # x fastest
-    return base64.b64encode(np.uint64(len(raw)).astype("<u8").tobytes() + raw).decode("ascii")
+#: Bytes encoded per base64 call: a multiple of 3, so the pieces join into the one-shot encoding.
+_CHUNK = 3 * 2**18
+
+
+def _write_encoded(fh, a: np.ndarray) -> None:
+    """Write ``a`` (x fastest) as base64 of a UInt64 byte count followed by the little-endian data.
+
+    Streamed a column at a time: encoding the whole array at once held about 45 bytes a site
+    (the bytes, their base64, the joined document) on top of the run's own arrays."""
+    le = a.dtype.newbyteorder("<")
+    pending = np.uint64(a.size * a.dtype.itemsize).astype("<u8").tobytes()
+    for j in range(a.shape[1]):
+        pending += np.ascontiguousarray(a[:, j], dtype=le).tobytes()
+        if len(pending) >= _CHUNK:
+            cut = len(pending) - len(pending) % 3
+            fh.write(base64.b64encode(pending[:cut]))
+            pending = pending[cut:]
+    fh.write(base64.b64encode(pending))
 
 
 def write_vti(path: str | os.PathLike, cells: dict, spacing: float, origin=(0.0, 0.0)) -> Path:
@@ -50,23 +65,26 @@ def write_vti(path: str | os.PathLike, cells: dict, spacing: float, origin=(0.0,
     if not arrays or len(shapes) != 1 or len(next(iter(shapes))) != 2:
         raise InputError(f"write_vti needs 2-D arrays of one shape, got {sorted(shapes)}")
     nx, ny = next(iter(shapes))
-    xml = ['<?xml version="1.0"?>',
-           '<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
-           f'  <ImageData WholeExtent="0 {nx} 0 {ny} 0 0" Origin="{origin[0]!r} {origin[1]!r} 0" '
-           f'Spacing="{spacing!r} {spacing!r} {spacing!r}">',
-           f'    <Piece Extent="0 {nx} 0 {ny} 0 0">', "      <CellData>"]
+    head = ['<?xml version="1.0"?>',
+            '<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
+            f'  <ImageData WholeExtent="0 {nx} 0 {ny} 0 0" Origin="{origin[0]!r} {origin[1]!r} 0" '
+            f'Spacing="{spacing!r} {spacing!r} {spacing!r}">',
+            f'    <Piece Extent="0 {nx} 0 {ny} 0 0">', "      <CellData>", ""]
     for name, a in arrays.items():
-        if a.dtype == bool:
-            a = a.astype(np.uint8)
-        if a.dtype not in VTK_TYPES:
+        if a.dtype != bool and a.dtype not in VTK_TYPES:
             raise InputError(f"write_vti: array {name!r} has type {a.dtype}, not one VTK stores")
-        xml.append(f'        <DataArray type="{VTK_TYPES[a.dtype]}" Name="{name}" NumberOfComponents="1" '
-                   f'format="binary">{_encode(a)}</DataArray>')
-    xml += ["      </CellData>", "    </Piece>", "  </ImageData>", "</VTKFile>", ""]
     p = Path(path)
     tmp = p.with_name(f".{p.name}.{os.getpid()}.partial")
     try:
-        tmp.write_text("\n".join(xml))
+        with open(tmp, "wb") as fh:
+            fh.write("\n".join(head).encode())
+            for name, a in arrays.items():
+                a = a.view(np.uint8) if a.dtype == bool else a
+                fh.write(f'        <DataArray type="{VTK_TYPES[a.dtype]}" Name="{name}" NumberOfComponents="1" '
+                         f'format="binary">'.encode())
+                _write_encoded(fh, a)
+                fh.write(b"</DataArray>\n")
+            fh.write("\n".join(["      </CellData>", "    </Piece>", "  </ImageData>", "</VTKFile>", ""]).encode())
         os.replace(tmp, p)
     finally:
         tmp.unlink(missing_ok=True)
