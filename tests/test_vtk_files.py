@@ -97,3 +97,19 @@ def test_convergence_and_adapt_write_pvd_series(tmp_path, lshape):
     for doc in (json.loads((out / "ridges.geojson").read_text()),
                 continuum.ridges_to_geojson(continuum.exact_ridges(lshape, "l2"))):
         assert "not WGS84" in doc["properties"]["units"] and doc["properties"]["crs"] is None
+
+
+@pytest.mark.parametrize("chunk", [3, 15, 3 * 2**18])
+def test_streamed_arrays_read_back_whatever_the_chunk(tmp_path, rng, monkeypatch, chunk):
+    # The writer streams base64 in pieces of `chunk` bytes (a multiple of 3, so the pieces join
+    # into one encoding); every dtype must read back exactly, pieces ending mid-column included.
+    import lattice.vtk as vtk
+
+    monkeypatch.setattr(vtk, "_CHUNK", chunk)
+    cells = {"i4": rng.integers(-9, 9, (37, 23)).astype(np.int32), "b": rng.random((37, 23)) < 0.5,
+             "f8": rng.normal(size=(37, 23)), "u8": rng.integers(0, 255, (37, 23)).astype(np.uint8)}
+    vtk.write_vti(tmp_path / "a.vti", cells, 0.5, (-0.5, -0.5))
+    back, origin, spacing = read_vti(tmp_path / "a.vti")
+    for name, a in cells.items():
+        assert_array_equal(back[name], a.astype(np.uint8) if a.dtype == bool else a)
+    assert origin[:2] == [-0.5, -0.5] and spacing[0] == 0.5
