@@ -20,7 +20,7 @@ import numpy as np
 
 from meshes.errors import InputError
 
-__all__ = ["REGIONS", "classify_sites", "fit_order", "height_comparison", "height_convergence"]
+__all__ = ["REGIONS", "classify_sites", "height_comparison", "height_convergence"]
 
 #: Site classes by the Euclidean-nearest boundary feature (codes 0..3 of :func:`classify_sites`).
 REGIONS = ("axis edge", "reflex wedge", "oblique edge", "convex vertex")
@@ -111,14 +111,6 @@ def height_comparison(lat, z_c: int, height=None) -> dict:
     return out
 
 
-def fit_order(h, err) -> float:
-    """Slope of :math:`\\log(\\mathrm{err})` against :math:`\\log h` (least squares)."""
-    h, err = np.asarray(h, float), np.asarray(err, float)
-    if len(h) < 2 or np.any(err <= 0):
-        raise InputError("an order needs at least two positive errors")
-    return float(np.polyfit(np.log(h), np.log(err), 1)[0])
-
-
 def height_convergence(lattices, z_c: int) -> dict:
     """Continuum-unit errors :math:`\\max|h a - z_c d_1|` of the full pile over ``lattices``, and the order.
 
@@ -130,8 +122,10 @@ def height_convergence(lattices, z_c: int) -> dict:
         ``sizes``, ``spacing``, ``linf_l1`` (continuum height units), ``linf_l1_grains``,
         ``order`` (fitted slope of log error against log spacing; 1 is :math:`O(1/L)`).
     """
+    from continuum.convergence import fit_order
+
     sizes = [lat.size for lat in lattices]
     g = [height_comparison(lat, z_c)["height_linf_l1"] for lat in lattices]
     a = [1.0 / s for s in sizes]
     err = [gi * ai for gi, ai in zip(g, a)]
-    return {"sizes": sizes, "spacing": a, "linf_l1": err, "linf_l1_grains": g, "order": fit_order(a, err)}
+    return {"sizes": sizes, "spacing": a, "linf_l1": err, "linf_l1_grains": g, "order": fit_order(a, err)[0]}

@@ -81,6 +81,7 @@ def adaptive_vs_uniform(base, norm: str = "l2", h0: float = 0.1, steps: int = 6,
     error (interpolated on the uniform run's log-log line) divided by the adaptive count.
     """
     base = as_base(base)
+    from continuum.convergence import fit_order
     from continuum.fem_error import fem_errors
     from continuum.solve import solve
 
@@ -96,7 +97,6 @@ def adaptive_vs_uniform(base, norm: str = "l2", h0: float = 0.1, steps: int = 6,
         mesh = mesh.refined()
     sols = adapt(solve(m0, norm, 1.0, method), steps=steps, theta=theta)
     ada = [(int(s.mesh.t.shape[1]), fem_errors(s, base)["linf"]) for s in sols]
-    ne, err = np.log(np.array(uni, dtype=float)).T
-    slope, icpt = np.polyfit(ne, err, 1)
-    needed = float(np.exp((np.log(ada[-1][1]) - icpt) / slope))
+    slope, const = fit_order(*np.array(uni, dtype=float).T)
+    needed = float((ada[-1][1] / const) ** (1 / slope))
     return {"uniform": uni, "adaptive": ada, "ratio": needed / ada[-1][0], "uniform_slope": float(slope)}

@@ -10,7 +10,7 @@ import numpy as np
 from meshes.coerce import as_base
 from meshes.errors import InputError
 
-__all__ = ["COLUMNS", "MESHES", "convergence_study", "fitted_orders", "markdown_table", "plot_error_vs_time"]
+__all__ = ["COLUMNS", "MESHES", "convergence_study", "fit_order", "fitted_orders", "markdown_table", "plot_error_vs_time"]
 
 #: Columns of ``convergence.csv``, one row per method and level.
 COLUMNS = ("method", "norm", "h", "nodes", "linf", "linf_nodes", "l2", "ridge_hausdorff", "solve_seconds")
@@ -171,6 +171,20 @@ def _timed_solve(solve, msh, norm, k, method):
     return sol, best
 
 
+def fit_order(h, err) -> tuple[float, float]:
+    r"""Least-squares fit of :math:`\log \mathrm{err} = p \log h + \log C`: the order :math:`p` and :math:`C`.
+
+    The one order fit of the project (convergence studies, lattice heights, sweeps, adaptivity).
+    Raises :class:`~meshes.errors.InputError` unless there are two or more points, with distinct
+    positive ``h`` and positive errors.
+    """
+    h, err = np.asarray(h, float).ravel(), np.asarray(err, float).ravel()
+    if len(h) != len(err) or len(h) < 2 or not (np.all(h > 0) and np.all(err > 0)) or np.ptp(h) == 0:
+        raise InputError("an order needs at least two distinct positive sizes with positive errors")
+    p, c = np.polyfit(np.log(h), np.log(err), 1)
+    return float(p), float(np.exp(c))
+
+
 def fitted_orders(rows, x: str = "h") -> dict:
     """Per method, the least-squares slope of log(error) against log(``x``) for linf, l2, ridges.
 
@@ -184,7 +198,8 @@ def fitted_orders(rows, x: str = "h") -> dict:
         for col in ("linf", "linf_nodes", "l2", "ridge_hausdorff"):
             e = np.array([r[col] for r in sel], dtype=float)
             ok = np.isfinite(e) & (e > 0)
-            fit[col] = float(np.polyfit(np.log(xs[ok]), np.log(e[ok]), 1)[0]) if ok.sum() >= 2 else float("nan")
+            usable = ok.sum() >= 2 and np.ptp(xs[ok]) > 0
+            fit[col] = fit_order(xs[ok], e[ok])[0] if usable else float("nan")
         out[method] = fit
     return out
 

@@ -6,7 +6,9 @@ from numpy.testing import assert_allclose
 
 import meshes
 from compare import Lattice
-from compare.heights import fit_order, height_comparison, height_convergence
+from compare.heights import height_comparison, height_convergence
+from continuum.convergence import fit_order
+from meshes.errors import InputError
 from tolerances import ROUNDOFF
 
 
@@ -78,5 +80,10 @@ def test_order_one_on_oblique_bases():
 
 
 def test_fit_order_recovers_a_power_law():
+    # The one order fit (continuum.convergence.fit_order): exact data give p and C to round-off
+    # (logs of numbers of size 1e-3..1 carry ~1e-15; the normal equations amplify it ~100-fold).
     h = np.array([0.1, 0.05, 0.025, 0.0125])
-    assert_allclose(fit_order(h, 3 * h**1.5), 1.5, rtol=ROUNDOFF * 100)
+    assert_allclose(fit_order(h, 3 * h**1.5), (1.5, 3.0), rtol=ROUNDOFF * 100)
+    for h_bad, e_bad in ([[0.1], [1.0]], [[0.1, 0.1], [1.0, 2.0]], [[0.1, 0.05], [1.0, 0.0]]):
+        with pytest.raises(InputError, match="order"):
+            fit_order(h_bad, e_bad)

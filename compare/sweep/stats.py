@@ -102,6 +102,8 @@ def convergence_orders(records: list[dict], *, x: str = "mesh_h", y: str = "linf
     list of dict
         ``{"params": ..., "order": p, "constant": C, "points": n}``, sorted by parameters.
     """
+    from continuum.convergence import fit_order
+
     groups: dict[str, dict] = {}
     for rec in records:
         if rec.get("kind") != kind or rec.get("status") != "ok":
@@ -112,14 +114,14 @@ def convergence_orders(records: list[dict], *, x: str = "mesh_h", y: str = "linf
             continue
         params = {k: v for k, v in rec["params"].items() if k != over}
         g = groups.setdefault(json.dumps(params, sort_keys=True), {"params": params, "pts": []})
-        g["pts"].append((math.log(xv), math.log(yv)))
+        g["pts"].append((float(xv), float(yv)))
     out = []
     for key in sorted(groups):
         pts = np.asarray(sorted(groups[key]["pts"]))
         if len(pts) < 2 or np.ptp(pts[:, 0]) == 0:
             continue
-        p, c = np.polyfit(pts[:, 0], pts[:, 1], 1)
-        out.append({"params": groups[key]["params"], "order": float(p), "constant": float(math.exp(c)),
+        p, c = fit_order(pts[:, 0], pts[:, 1])
+        out.append({"params": groups[key]["params"], "order": p, "constant": c,
                     "points": int(len(pts))})
     return out
 
