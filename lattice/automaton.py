@@ -46,7 +46,7 @@ from lattice.sources import RAIN, parse_source
 from meshes.coerce import as_base
 from meshes.errors import InputError
 
-__all__ = ["run", "run_binary", "PAPER_Z"]
+__all__ = ["PAPER_Z", "parse_stop", "run", "run_binary"]
 
 #: The Head-Rodgers matrix of the paper: z11, z12, z21, z22.
 PAPER_Z = (5, 4, 3, 3)
@@ -99,8 +99,12 @@ def _dirs(ncols: int, nnb: int) -> np.ndarray:
     return np.array(d[:nnb], np.int64)
 
 
-def _parse_stop(stop, window, n_sites):
-    """-> (stop_first, window, max_grains)."""
+def parse_stop(stop, window=None, n_sites: int = 1):
+    """A stop rule ``steady | first-contact | grains=G | budget`` -> ``(stop_first, window, max_grains)``.
+
+    The one check of the spelling, used by :func:`run` and by plans before anything runs;
+    ``steady``'s window defaults to ``n_sites``. Raises :class:`~meshes.errors.InputError`.
+    """
     if not isinstance(stop, str):
         raise InputError(f"stop must be a string, got {stop!r}")
     if stop == "first-contact":
@@ -148,7 +152,7 @@ def _as_mask(base_or_mask, size):
 
 def _check_options(move, neighbours, batch, seed, stop, window, n_sites, max_moves, max_seconds):
     """Refuse bad run options, in the order the public docstring lists them; returns
-    :func:`_parse_stop`'s ``(stop_first, window, max_grains)``."""
+    :func:`parse_stop`'s ``(stop_first, window, max_grains)``."""
     if move not in _MOVES:
         raise InputError(f"unknown move set {move!r}: expected down-side or down")
     if neighbours not in (4, 8):
@@ -157,7 +161,7 @@ def _check_options(move, neighbours, batch, seed, stop, window, n_sites, max_mov
         raise InputError(f"batch must be a positive integer, got {batch!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise InputError(f"seed must be an integer in [0, 2**64), got {seed!r}")
-    parsed = _parse_stop(stop, window, n_sites)
+    parsed = parse_stop(stop, window, n_sites)
     for what, v in (("max_moves", max_moves), ("max_seconds", max_seconds)):
         if v is not None and not (v > 0):
             raise InputError(f"{what} must be positive, got {v!r}")

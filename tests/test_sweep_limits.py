@@ -132,3 +132,21 @@ def test_a_local_cluster_leaves_no_scratch_folder(tmp_path, monkeypatch):
         assert client.submit(sum, [1, 2]).result() == 3
         assert [p.name[:13] for p in tmp_path.iterdir()] == ["sandpile-dask"]
     assert list(tmp_path.iterdir()) == []  # dask's own default, dask-scratch-space, would stay
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("stop", "grains=0", ["lattice[0].stop", "grains=G"]),
+    ("stop", "steady ", ["lattice[0].stop", "unknown stop rule"]),
+    ("source", "point:0.5,nan", ["lattice[0].source", "finite"]),
+    ("source", "centre,rain", ["lattice[0].source", "unknown source"]),
+])
+def test_plans_check_stops_and_sources_by_the_lattice_rules(key, value, words):
+    # A plan is checked with lattice.parse_stop / lattice.sources.source_point, the rules the run
+    # itself applies, before anything runs; what both accept, a plan accepts.
+    with pytest.raises(InputError) as exc:
+        parse_plan({"lattice": {"base": "square", "size": 8, "z_c": 1, key: value}}, KINDS)
+    for w in words:
+        assert w in str(exc.value), str(exc.value)
+    for ok in (["steady", "first-contact", "budget", "grains=7"] if key == "stop"
+               else ["centre", "center", "rain", "point:0.5,0.5"]):
+        assert parse_plan({"lattice": {"base": "square", "size": 8, "z_c": 1, key: ok}}, KINDS).tasks

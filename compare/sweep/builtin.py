@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +27,6 @@ TIMINGS = ("kernel_seconds", "moves_per_second")
 #: Seconds between checkpoints of a lattice task (a killed sweep resumes a task from its last one).
 CHECKPOINT_EVERY = 20.0
 
-_STOP = re.compile(r"^(steady|first-contact|budget|grains=[1-9][0-9]*)$")
 
 
 def _source(value, where):
@@ -60,8 +58,12 @@ def _lattice_size(value, where):
 
 
 def _stop(value, where):
-    if not isinstance(value, str) or not _STOP.match(value):
-        raise InputError(f"{where}: expected steady, first-contact, budget or grains=G (G > 0); got {value!r}")
+    from lattice.automaton import parse_stop
+
+    try:
+        parse_stop(value)  # the lattice's own rule, checked before anything runs
+    except InputError as e:
+        raise InputError(f"{where}: {e}") from None
     return value
 
 
