@@ -121,6 +121,8 @@ class SegmentIndex:
                     h, n = h / 2, 2 * n
             finally:
                 numba.set_num_threads(threads)
+            if m <= 2**16:  # half the table, so more of it stays in cache for scattered points
+                items = items.astype(np.uint16)
             self._lists[code] = (gx0, gy0, h, n, start, items)
         return self._lists[code]
 
