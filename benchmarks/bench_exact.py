@@ -6,18 +6,22 @@
 * ``exact_distance`` against scipy's ``distance_transform_edt`` on vicsek:3 and minkowski:3:
   the cell centres of a 1024² grid over the unit square padded by 8 cells a side (1040², so
   the grid extends past the base) and 1e6 scattered points over the same square, timed beside
-  the EDT of that raster, with the ring search of the bucket grid alone (the method before the
-  candidate lists) and the one-off build of the lists (cached per base and norm).
+  the EDT of that raster (``distance_transform_edt`` in every norm: the raster's l2 transform
+  is the reference speed), with the ring search of the bucket grid alone (the method before
+  the candidate lists) and the one-off build of the lists (cached per base and norm, wall s).
+  The ratios to the EDT are of CPU seconds.
 * ``exact_ridges``: wall time and size of the l2 and l1 networks of a few bases.
 
 Timings are medians of ``--repeat`` runs after one warm-up (compilation excluded); the exact
-distance runs on all numba threads, the EDT on one (scipy's is serial). CPU seconds (all
+distance runs on all numba threads, the EDT on one (scipy's is serial), each EDT run in turn with a
+query run so that their ratio compares the same machine load. CPU seconds (all
 threads) are printed beside the wall time: on a shared machine they are the load-robust figure.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numba
@@ -41,19 +45,23 @@ def _median_time(fn, repeat):
     return float(np.median(ts))
 
 
-def _median_wall_cpu(fn, repeat):
-    fn()
-    wall, cpu = [], []
-    for _ in range(repeat):
-        t, c = time.perf_counter(), time.process_time()
+def _median_wall_cpu(fns, repeat):
+    """Median (wall s, CPU s) of each function, run in turn ``repeat`` times after a warm-up,
+    so that a ratio of two compares runs under the same machine load."""
+    for fn in fns:
         fn()
-        wall.append(time.perf_counter() - t)
-        cpu.append(time.process_time() - c)
-    return float(np.median(wall)), float(np.median(cpu))
+    wall, cpu = np.zeros((repeat, len(fns))), np.zeros((repeat, len(fns)))
+    for r in range(repeat):
+        for k, fn in enumerate(fns):
+            t, c = time.perf_counter(), time.process_time()
+            fn()
+            wall[r, k], cpu[r, k] = time.perf_counter() - t, time.process_time() - c
+    return list(zip(np.median(wall, axis=0).tolist(), np.median(cpu, axis=0).tolist()))
 
 
 def _vs_edt(repeat, specs=("vicsek:3", "minkowski:3"), n=1024, pad=8):
-    print(f"# exact_distance against scipy's EDT: {n + 2 * pad}² cell centres and 1e6 scattered points\n")
+    print(f"# exact_distance against scipy's EDT: {n + 2 * pad}² cell centres and 1e6 scattered points")
+    print(f"(ratios of CPU seconds; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores at the start)\n")
     print("| base | norm | points | lists s (cpu s) | ring search s (cpu s) | EDT s (cpu s) | lists / EDT | "
           "ring / EDT | list build s | candidates per cell |")
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -63,7 +71,6 @@ def _vs_edt(repeat, specs=("vicsek:3", "minkowski:3"), n=1024, pad=8):
     for spec in specs:
         base = meshes.parse_base(spec)
         inside = base.contains(grid).reshape(len(c), len(c))
-        te = _median_wall_cpu(lambda: ndimage.distance_transform_edt(inside), repeat)
         for norm in ("l2", "l1", "linf"):
             code = _kernels.NORM_CODES[norm]
             SegmentIndex(base.segments).candidates(code)  # compile
@@ -74,11 +81,12 @@ def _vs_edt(repeat, specs=("vicsek:3", "minkowski:3"), n=1024, pad=8):
             per_cell = len(lists[-1]) / lists[3] ** 2
             for name, pts in (("grid", grid), ("scattered", scattered)):
                 out, arg = np.empty(len(pts)), np.empty(len(pts), dtype=np.int64)
-                tl = _median_wall_cpu(lambda: idx.query(pts, norm), repeat)
-                tr = _median_wall_cpu(lambda: _kernels.query(code, pts, *idx._bucket(), out, arg), repeat)
+                te, tl = _median_wall_cpu([lambda: ndimage.distance_transform_edt(inside),
+                                           lambda: idx.query(pts, norm)], repeat)
+                tr, = _median_wall_cpu([lambda: _kernels.query(code, pts, *idx._bucket(), out, arg)], repeat)
                 assert np.array_equal(out, idx.query(pts, norm)[0]), "lists and ring search differ"
                 print(f"| {spec} | {norm} | {name} | {tl[0]:.3f} ({tl[1]:.3f}) | {tr[0]:.3f} ({tr[1]:.3f}) | "
-                      f"{te[0]:.3f} ({te[1]:.3f}) | {tl[0] / te[0]:.2f} | {tr[0] / te[0]:.2f} | {tb:.3f} | "
+                      f"{te[0]:.3f} ({te[1]:.3f}) | {tl[1] / te[1]:.2f} | {tr[1] / te[1]:.2f} | {tb:.3f} | "
                       f"{per_cell:.2f} |")
     print()
 

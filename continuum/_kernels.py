@@ -339,6 +339,40 @@ def refine_lists(norm, segs, gx0, gy0, h, n, start, items, pad):
 
 
 @njit(parallel=True)
+def merge_lists(n, start, items, cstart, citems):
+    """The lists of the n x n grid cut to the segments that at least one of each cell's four
+    children lists (``cstart, citems``: the 2n x 2n grid that ``refine_lists`` made from them).
+
+    Every point of a cell lies in one of its children, so the cut lists still hold every
+    segment that can be nearest in the cell; a child's list is a sorted subset of its parent's.
+    """
+    m = 2 * n
+    keep = np.zeros(items.shape[0], dtype=np.bool_)
+    count = np.zeros(n * n, dtype=np.int64)
+    for pp in numba.prange(n * n):
+        for k in range(4):
+            g = (2 * (pp // n) + k // 2) * m + 2 * (pp % n) + k % 2
+            q = start[pp]
+            for c in range(cstart[g], cstart[g + 1]):
+                while items[q] != citems[c]:
+                    q += 1
+                keep[q] = True
+        for q in range(start[pp], start[pp + 1]):
+            count[pp] += keep[q]
+    nstart = np.zeros(n * n + 1, dtype=np.int32)
+    for g in range(n * n):
+        nstart[g + 1] = nstart[g] + count[g]
+    nitems = np.empty(nstart[n * n], dtype=np.int32)
+    for pp in numba.prange(n * n):
+        o = nstart[pp]
+        for q in range(start[pp], start[pp + 1]):
+            if keep[q]:
+                nitems[o] = items[q]
+                o += 1
+    return nstart, nitems
+
+
+@njit(parallel=True)
 def query_lists(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, far, gx0, gy0, h, n, lstart, litems,
                 out, arg):
     """Like ``query``, but a point in a cell of the n x n grid of candidate lists (cells of

@@ -38,6 +38,13 @@ _LIST_LONG = 6
 _LIST_HARD = 2**21  # entries, whatever the lists' length (bounds the build: ~0.1 s)
 _LIST_MARGIN = 1 / 16
 _LIST_MIN_POINTS = 20_000
+# l2 lists are cut to the union of those of their cells' children (_LOOKAHEAD levels down):
+# on minkowski:3 that lists 3.5 segments a cell instead of 4.7 for twice the build, and 3.0
+# for four times it with 2 levels (benchmarks/bench_exact.py prints the list length and
+# build time). l1 and linf lists shrink by < 10% so: most of their entries are segments that
+# tie over whole regions, whose computed distances then race by an ulp, so both are needed.
+_LOOKAHEAD = 1
+_LOOKAHEAD_HARD = 2**23
 _LIST_PARALLEL_FROM = 64
 # Points farther than this many bucket-grid extents from it are searched by brute force.
 _FAR = 1e6
@@ -96,7 +103,8 @@ class SegmentIndex:
         whose every level filters the lists of the one above (``_kernels.refine_lists``),
         until the next level would hold more than ``_LIST_ITEMS`` entries (the table then
         stays in a core's cache: scattered points look it up at random) and the lists are
-        no longer than ``_LIST_LONG`` on average, or ``_LIST_MAX_LEVELS`` is reached.
+        no longer than ``_LIST_LONG`` on average, or ``_LIST_MAX_LEVELS`` is reached. l2
+        lists are then cut to what ``_LOOKAHEAD`` more levels would list (``_cut``).
         """
         if code not in self._lists:
             span = max(self.nx, self.ny) * self.cell
@@ -119,12 +127,23 @@ class SegmentIndex:
                     numba.set_num_threads(threads if n >= _LIST_PARALLEL_FROM else 1)
                     start, items = _kernels.refine_lists(code, self.segs, gx0, gy0, h, n, start, items, pad)
                     h, n = h / 2, 2 * n
+                if code == _kernels.NORM_CODES["l2"]:
+                    start, items = self._cut(code, gx0, gy0, h, n, start, items, pad, _LOOKAHEAD)
             finally:
                 numba.set_num_threads(threads)
             if m <= 2**16:  # half the table, so more of it stays in cache for scattered points
                 items = items.astype(np.uint16)
             self._lists[code] = (gx0, gy0, h, n, start, items)
         return self._lists[code]
+
+    def _cut(self, code, gx0, gy0, h, n, start, items, pad, levels):
+        # The lists cut to the union of those ``levels`` further refinements down (see
+        # ``_kernels.merge_lists``): shorter lists, at the same table size.
+        if levels == 0 or 4 * len(items) > _LOOKAHEAD_HARD:
+            return start, items
+        cstart, citems = _kernels.refine_lists(code, self.segs, gx0, gy0, h, n, start, items, pad)
+        cstart, citems = self._cut(code, gx0, gy0, h / 2, 2 * n, cstart, citems, pad, levels - 1)
+        return _kernels.merge_lists(n, start, items, cstart, citems)
 
     def query(self, points, norm: str = "l2") -> tuple[np.ndarray, np.ndarray]:
         """Distances and nearest-segment indices (lowest index on ties) for points (..., 2)."""
