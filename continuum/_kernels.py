@@ -376,26 +376,44 @@ def merge_lists(n, start, items, cstart, citems):
 def query_lists(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, far, gx0, gy0, h, n, lstart, litems,
                 out, arg):
     """Like ``query``, but a point in a cell of the n x n grid of candidate lists (cells of
-    side h from (gx0, gy0), see ``refine_lists``) only tests that cell's list."""
-    for p in numba.prange(pts.shape[0]):
-        px = pts[p, 0]
-        py = pts[p, 1]
-        gi = int(np.floor((px - gx0) / h))
-        gj = int(np.floor((py - gy0) / h))
-        if 0 <= gi < n and 0 <= gj < n:
-            g = gi * n + gj
-            best = np.inf
-            a = -1
-            for q in range(lstart[g], lstart[g + 1]):
-                s = litems[q]
-                d = seg_key(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
-                if d < best:
-                    best = d
-                    a = s
-        else:
-            best, a = _nearest(norm, px, py, segs, x0, y0, cell, nx, ny, start, items, skip, far)
-        out[p] = np.sqrt(best) if norm == 0 else best
-        arg[p] = a
+    side h from (gx0, gy0), see ``refine_lists``) only tests that cell's list.
+
+    Points go by batches: first the list bounds of every point of the batch, then the lists.
+    The bounds' loads are then independent of one another and their cache misses overlap
+    (scattered points look the table up at random; one point at a time, a mispredicted end
+    of a list discards the next point's loads): measured 1.3-1.8x faster on 1e6 scattered
+    points, 1.2x on a grid (benchmarks/bench_exact.py).
+    """
+    batch = 32
+    for b in numba.prange((pts.shape[0] + batch - 1) // batch):
+        p0 = b * batch
+        p1 = min(p0 + batch, pts.shape[0])
+        lo = np.empty(batch, dtype=np.int64)
+        hi = np.empty(batch, dtype=np.int64)
+        for p in range(p0, p1):
+            gi = int(np.floor((pts[p, 0] - gx0) / h))
+            gj = int(np.floor((pts[p, 1] - gy0) / h))
+            if 0 <= gi < n and 0 <= gj < n:
+                lo[p - p0] = lstart[gi * n + gj]
+                hi[p - p0] = lstart[gi * n + gj + 1]
+            else:
+                lo[p - p0] = -1  # off the grid: the ring search
+        for p in range(p0, p1):
+            px = pts[p, 0]
+            py = pts[p, 1]
+            if lo[p - p0] >= 0:
+                best = np.inf
+                a = -1
+                for q in range(lo[p - p0], hi[p - p0]):
+                    s = litems[q]
+                    d = seg_key(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+                    if d < best:
+                        best = d
+                        a = s
+            else:
+                best, a = _nearest(norm, px, py, segs, x0, y0, cell, nx, ny, start, items, skip, far)
+            out[p] = np.sqrt(best) if norm == 0 else best
+            arg[p] = a
 
 
 @njit(parallel=True)

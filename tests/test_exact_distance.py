@@ -87,6 +87,47 @@ def test_candidate_lists_equal_brute_force(rng, norm, make):
     assert_array_equal(arg, arg0)
     some = rng.choice(len(pts) - 5, 300, replace=False)  # and the naive twin (no shared code)
     assert_allclose(d[some], nc.distance(base, pts[some], norm), rtol=0, atol=ROUNDOFF)
+    # The query goes by batches of points: shuffled (off-grid points inside batches, a last
+    # batch cut short), each point gets the same answer.
+    perm = rng.permutation(len(pts))[:-7]
+    d1, arg1 = idx.query(pts[perm], norm)
+    assert_array_equal(d1, d[perm])
+    assert_array_equal(arg1, arg[perm])
+
+
+def test_merge_lists_keeps_what_a_child_lists(rng):
+    # Parent lists (sorted subsets of 40 segments) on a 3 x 3 grid, each child's list a sorted
+    # subset of its parent's: the merge keeps, in order, the entries some child lists.
+    n, m = 3, 6
+    parents = [sorted(rng.choice(40, rng.integers(0, 9), replace=False)) for _ in range(n * n)]
+    children = [[] for _ in range(m * m)]
+    for pp, lst in enumerate(parents):
+        for k in range(4):
+            keep = rng.random(len(lst)) < 0.3
+            children[(2 * (pp // n) + k // 2) * m + 2 * (pp % n) + k % 2] = [s for s, c in zip(lst, keep) if c]
+
+    def csr(lists):
+        start = np.concatenate([[0], np.cumsum([len(x) for x in lists])]).astype(np.int32)
+        return start, np.array([s for x in lists for s in x], dtype=np.int32)
+
+    start, items = _kernels.merge_lists(n, *csr(parents), *csr(children))
+    for pp, lst in enumerate(parents):
+        kids = set().union(*(children[(2 * (pp // n) + k // 2) * m + 2 * (pp % n) + k % 2] for k in range(4)))
+        assert list(items[start[pp]:start[pp + 1]]) == [s for s in lst if s in kids]
+
+
+def test_l2_lists_cut_to_their_childrens(monkeypatch):
+    # The cut (one level of look-ahead) keeps a subset of every cell's list, and drops some.
+    import importlib
+
+    ed = importlib.import_module("continuum.exact_distance")
+    segs = nc.minkowski(2).segments
+    cut = SegmentIndex(segs).candidates(0)
+    monkeypatch.setattr(ed, "_LOOKAHEAD", 0)
+    full = SegmentIndex(segs).candidates(0)
+    assert cut[:4] == full[:4] and len(cut[5]) < len(full[5])
+    for g in range(cut[3] ** 2):
+        assert set(cut[5][cut[4][g]:cut[4][g + 1]]) <= set(full[5][full[4][g]:full[4][g + 1]])
 
 
 @pytest.mark.parametrize("make", [lambda: nc.minkowski(2), nc.lshape, nc.square_with_hole, lambda: nc.regular_polygon(11)])
