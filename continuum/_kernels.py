@@ -64,7 +64,7 @@ def seg_dist_linf(px, py, ax, ay, bx, by):
     # max(|wx + t ux|, |wy + t uy|) is convex and piecewise linear in t; it can only bend
     # where the two components have equal magnitude (the diagonals through p). The crossings
     # are computed unconditionally and dropped (inf) off the segment: a select, not a branch
-    # that scattered points mispredict (measured: 1.5x faster on them, 1.1x slower on a grid).
+    # that scattered points mispredict (measured faster on them, a little slower on a grid).
     wx = ax - px
     wy = ay - py
     ux = bx - ax
@@ -381,8 +381,8 @@ def query_lists(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, far, 
     Points go by batches: first the list bounds of every point of the batch, then the lists.
     The bounds' loads are then independent of one another and their cache misses overlap
     (scattered points look the table up at random; one point at a time, a mispredicted end
-    of a list discards the next point's loads): measured 1.3-1.8x faster on 1e6 scattered
-    points, 1.2x on a grid (benchmarks/bench_exact.py).
+    of a list discards the next point's loads). Measured against one point at a time, in CPU
+    seconds: faster on scattered points by more than any other change, and on a grid too.
     """
     batch = 32
     for b in numba.prange((pts.shape[0] + batch - 1) // batch):

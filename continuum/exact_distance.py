@@ -39,10 +39,10 @@ _LIST_HARD = 2**21  # entries, whatever the lists' length (bounds the build: ~0.
 _LIST_MARGIN = 1 / 16
 _LIST_MIN_POINTS = 20_000
 # l2 lists are cut to the union of those of their cells' children (_LOOKAHEAD levels down):
-# on minkowski:3 that lists 3.5 segments a cell instead of 4.7 for 2x the build, and 3.0
-# for 7x it with 2 levels (benchmarks/bench_exact.py prints the list length and
-# build time). l1 and linf lists shrink by < 10% so: most of their entries are segments that
-# tie over whole regions, whose computed distances then race by an ulp, so both are needed.
+# shorter lists at the same table size, for a longer build (benchmarks/bench_exact.py prints
+# the list length and build time; 2 levels cut more for several times the build). l1 and
+# linf lists barely shrink so: most of their entries are segments that tie over whole
+# regions, whose computed distances then race by an ulp, so both are needed.
 _LOOKAHEAD = 1
 _LOOKAHEAD_HARD = 2**23
 _LIST_PARALLEL_FROM = 64
