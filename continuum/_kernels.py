@@ -12,7 +12,7 @@ from meshes._jit import njit
 NORM_CODES = {"l2": 0, "l1": 1, "linf": 2}
 
 
-@njit
+@njit(inline="always")
 def seg_dist2_l2(px, py, ax, ay, bx, by):
     # Squared l2 distance to the projection clamped to the segment (the search compares
     # squares and takes one square root at the end). min/max instead of branches on the
@@ -29,7 +29,7 @@ def seg_dist2_l2(px, py, ax, ay, bx, by):
     return dx * dx + dy * dy
 
 
-@njit
+@njit(inline="always")
 def seg_key(norm, px, py, ax, ay, bx, by):
     """What the search minimises: the squared distance for l2, the distance otherwise."""
     if norm == 0:
@@ -39,7 +39,7 @@ def seg_key(norm, px, py, ax, ay, bx, by):
     return seg_dist_linf(px, py, ax, ay, bx, by)
 
 
-@njit
+@njit(inline="always")
 def seg_dist_l1(px, py, ax, ay, bx, by):
     # |x(t)-px| + |y(t)-py| is convex and piecewise linear in t; its breakpoints are the
     # crossings of the horizontal and vertical lines through p, so the minimum is there or
@@ -54,26 +54,25 @@ def seg_dist_l1(px, py, ax, ay, bx, by):
     return best
 
 
-@njit
+@njit(inline="always")
 def seg_dist_linf(px, py, ax, ay, bx, by):
     # max(|wx + t ux|, |wy + t uy|) is convex and piecewise linear in t; it can only bend
-    # where the two components have equal magnitude (the diagonals through p).
+    # where the two components have equal magnitude (the diagonals through p). The crossings
+    # are computed unconditionally and dropped (inf) off the segment: a select, not a branch
+    # that scattered points mispredict (measured faster on them, a little slower on a grid).
     wx = ax - px
     wy = ay - py
     ux = bx - ax
     uy = by - ay
     best = min(max(abs(wx), abs(wy)), max(abs(wx + ux), abs(wy + uy)))
     den = ux - uy
-    if den != 0.0:
-        t = (wy - wx) / den
-        if 0.0 < t < 1.0:
-            best = min(best, max(abs(wx + t * ux), abs(wy + t * uy)))
+    t = (wy - wx) / den
+    v = max(abs(wx + t * ux), abs(wy + t * uy))
+    best = min(best, v if (den != 0.0) & (0.0 < t) & (t < 1.0) else np.inf)
     den = ux + uy
-    if den != 0.0:
-        t = -(wx + wy) / den
-        if 0.0 < t < 1.0:
-            best = min(best, max(abs(wx + t * ux), abs(wy + t * uy)))
-    return best
+    t = -(wx + wy) / den
+    v = max(abs(wx + t * ux), abs(wy + t * uy))
+    return min(best, v if (den != 0.0) & (0.0 < t) & (t < 1.0) else np.inf)
 
 
 @njit
@@ -333,29 +332,81 @@ def refine_lists(norm, segs, gx0, gy0, h, n, start, items, pad):
 
 
 @njit(parallel=True)
+def merge_lists(n, start, items, cstart, citems):
+    """The lists of the n x n grid cut to the segments that at least one of each cell's four
+    children lists (``cstart, citems``: the 2n x 2n grid that ``refine_lists`` made from them).
+
+    Every point of a cell lies in one of its children, so the cut lists still hold every
+    segment that can be nearest in the cell; a child's list is a sorted subset of its parent's.
+    """
+    m = 2 * n
+    keep = np.zeros(items.shape[0], dtype=np.bool_)
+    count = np.zeros(n * n, dtype=np.int64)
+    for pp in numba.prange(n * n):
+        for k in range(4):
+            g = (2 * (pp // n) + k // 2) * m + 2 * (pp % n) + k % 2
+            q = start[pp]
+            for c in range(cstart[g], cstart[g + 1]):
+                while items[q] != citems[c]:
+                    q += 1
+                keep[q] = True
+        for q in range(start[pp], start[pp + 1]):
+            count[pp] += keep[q]
+    nstart = np.zeros(n * n + 1, dtype=np.int32)
+    for g in range(n * n):
+        nstart[g + 1] = nstart[g] + count[g]
+    nitems = np.empty(nstart[n * n], dtype=np.int32)
+    for pp in numba.prange(n * n):
+        o = nstart[pp]
+        for q in range(start[pp], start[pp + 1]):
+            if keep[q]:
+                nitems[o] = items[q]
+                o += 1
+    return nstart, nitems
+
+
+@njit(parallel=True)
 def query_lists(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, far, gx0, gy0, h, n, lstart, litems,
                 out, arg):
     """Like ``query``, but a point in a cell of the n x n grid of candidate lists (cells of
-    side h from (gx0, gy0), see ``refine_lists``) only tests that cell's list."""
-    for p in numba.prange(pts.shape[0]):
-        px = pts[p, 0]
-        py = pts[p, 1]
-        gi = int(np.floor((px - gx0) / h))
-        gj = int(np.floor((py - gy0) / h))
-        if 0 <= gi < n and 0 <= gj < n:
-            g = gi * n + gj
-            best = np.inf
-            a = -1
-            for q in range(lstart[g], lstart[g + 1]):
-                s = litems[q]
-                d = seg_key(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
-                if d < best:
-                    best = d
-                    a = s
-        else:
-            best, a = _nearest(norm, px, py, segs, x0, y0, cell, nx, ny, start, items, skip, far)
-        out[p] = np.sqrt(best) if norm == 0 else best
-        arg[p] = a
+    side h from (gx0, gy0), see ``refine_lists``) only tests that cell's list.
+
+    Points go by batches: first the list bounds of every point of the batch, then the lists.
+    The bounds' loads are then independent of one another and their cache misses overlap
+    (scattered points look the table up at random; one point at a time, a mispredicted end
+    of a list discards the next point's loads). Measured against one point at a time, in CPU
+    seconds: faster on scattered points by more than any other change, and on a grid too.
+    """
+    batch = 32
+    for b in numba.prange((pts.shape[0] + batch - 1) // batch):
+        p0 = b * batch
+        p1 = min(p0 + batch, pts.shape[0])
+        lo = np.empty(batch, dtype=np.int64)
+        hi = np.empty(batch, dtype=np.int64)
+        for p in range(p0, p1):
+            gi = int(np.floor((pts[p, 0] - gx0) / h))
+            gj = int(np.floor((pts[p, 1] - gy0) / h))
+            if 0 <= gi < n and 0 <= gj < n:
+                lo[p - p0] = lstart[gi * n + gj]
+                hi[p - p0] = lstart[gi * n + gj + 1]
+            else:
+                lo[p - p0] = -1  # off the grid: the ring search
+        for p in range(p0, p1):
+            px = pts[p, 0]
+            py = pts[p, 1]
+            if lo[p - p0] >= 0:
+                best = np.inf
+                a = -1
+                for q in range(lo[p - p0], hi[p - p0]):
+                    s = litems[q]
+                    d = seg_key(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+                    if d < best:
+                        best = d
+                        a = s
+            else:
+                best, a = _nearest(norm, px, py, segs, x0, y0, cell, nx, ny, start, items, skip, far)
+            out[p] = np.sqrt(best) if norm == 0 else best
+            arg[p] = a
 
 
 @njit(parallel=True)
@@ -419,11 +470,3 @@ def l1_piece(pts, segs, arg, g, kind):
         g[p, 0] = gx
         g[p, 1] = gy
         kind[p] = k
-
-
-@njit
-def dist_to_chosen(norm, pts, segs, idx, out):
-    """Distance from each point ``p`` to the one segment ``idx[p]``."""
-    for p in range(pts.shape[0]):
-        s = idx[p]
-        out[p] = seg_dist(norm, pts[p, 0], pts[p, 1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
