@@ -28,14 +28,26 @@ TIMINGS = ("kernel_seconds", "moves_per_second")
 CHECKPOINT_EVERY = 20.0
 
 
+def _where(where, check, *args):
+    """``check(*args)``, its error prefixed with the plan location: the library's own rule, checked
+    before anything runs."""
+    try:
+        return check(*args)
+    except InputError as e:
+        raise InputError(f"{where}: {e}") from None
+
 
 def _source(value, where):
     from lattice.sources import source_point
 
-    try:
-        source_point(value)  # the lattice's own rule, checked before anything runs
-    except InputError as e:
-        raise InputError(f"{where}: {e}") from None
+    _where(where, source_point, value)
+    return value
+
+
+def _stop(value, where):
+    from lattice.automaton import parse_stop
+
+    _where(where, parse_stop, value)
     return value
 
 
@@ -50,21 +62,8 @@ def _lattice_size(value, where):
     from lattice.memory import check_memory
 
     L = positive_int(value, where)
-    try:
-        check_memory(L, "run")
-    except InputError as e:
-        raise InputError(f"{where}: {e}") from None
+    _where(where, check_memory, L, "run")
     return L
-
-
-def _stop(value, where):
-    from lattice.automaton import parse_stop
-
-    try:
-        parse_stop(value)  # the lattice's own rule, checked before anything runs
-    except InputError as e:
-        raise InputError(f"{where}: {e}") from None
-    return value
 
 
 def _zmatrix(value, where):
