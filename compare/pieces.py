@@ -16,6 +16,7 @@ first part), the screening study (one run per z_c, read at every G), and the gro
 from __future__ import annotations
 
 import json
+import os
 import tempfile
 from pathlib import Path
 
@@ -24,6 +25,13 @@ import numpy as np
 from meshes.errors import InputError
 
 __all__ = ["run_in_pieces"]
+
+
+def _scratch() -> str | None:
+    """A memory-backed folder for the checkpoints where there is one (each piece writes and fsyncs
+    one; on a disk the fsyncs, not the runs, set the pace), else the default temporary folder."""
+    d = "/dev/shm"
+    return d if os.path.isdir(d) and os.access(d, os.W_OK) else None
 
 
 def _relabel(path: Path, stop: str) -> None:
@@ -67,7 +75,7 @@ def run_in_pieces(mask, stops, *, binary: bool = False, z=2, mix: float = 0.5, *
         raise InputError("run_in_pieces takes its stops as an argument and keeps its own checkpoint")
     fn = lattice.run_binary if binary else lattice.run
     args = (mask, z, mix) if binary else (mask, z)
-    with tempfile.TemporaryDirectory(prefix="sandpile-pieces-") as d:
+    with tempfile.TemporaryDirectory(prefix="sandpile-pieces-", dir=_scratch()) as d:
         ckpt = Path(d) / "run.npz"
         dropped = None
         res = None

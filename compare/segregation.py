@@ -65,7 +65,9 @@ def sign_test(x) -> dict:
     assumes only symmetry but can be no smaller than :math:`2/2^n`. NaN for n < 2; with every
     value the same non-zero number, ``t`` is infinite and ``p_t`` 0.
     """
-    from scipy import stats
+    # Student's t survival function straight from scipy.special (what scipy.stats.t.sf calls):
+    # importing scipy.stats costs more than every segregation run of ``reproduce --quick``.
+    from scipy.special import stdtr
 
     x = np.asarray(x, float)
     x = x[np.isfinite(x)]
@@ -76,7 +78,7 @@ def sign_test(x) -> dict:
         return {"t": float("nan"), "p_t": float("nan"), "p_flip": float("nan"), "n": n}
     sd, m = float(x.std(ddof=1)), float(x.mean())
     t = m / (sd / np.sqrt(n)) if sd > 0 else (np.copysign(np.inf, m) if m else float("nan"))
-    p_t = float(2 * stats.t.sf(abs(t), n - 1)) if np.isfinite(t) else (0.0 if m else float("nan"))
+    p_t = float(2 * stdtr(n - 1, -abs(t))) if np.isfinite(t) else (0.0 if m else float("nan"))
     signs = 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)) & 1)
     means = np.abs(signs @ x) / n
     p_flip = float(np.mean(means >= abs(m) - 1e-12))
@@ -98,7 +100,6 @@ def segregation_study(lat, z=(5, 4, 3, 3), mix: float = 0.5, *, seeds=(0, 1, 2, 
     """
     import lattice
 
-    mask = lat.mask
     valley, ridge = segregation_regions(lat)
     G = max(1, int(round(grains_per_site * lat.n_sites)))
     per, example = [], None
