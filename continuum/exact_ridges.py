@@ -8,6 +8,8 @@ module dispatches on the norm, as :func:`continuum.solve` does on the method.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from continuum.ridge_types import Feature, Ridge
@@ -15,6 +17,11 @@ from meshes.coerce import as_base
 from meshes.errors import InputError
 
 __all__ = ["Feature", "Ridge", "exact_ridges"]
+
+# The network of one base per (norm, sampling), kept as long as the base: ``reproduce`` asks for
+# the same base's ridges from the lattice comparisons and from every convergence level
+# (``continuum.fem_error``), and the l1 construction is the costly one.
+_NETWORKS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def exact_ridges(
@@ -48,16 +55,20 @@ def exact_ridges(
     base = as_base(base)
     if not (np.isfinite(max_step) and max_step > 0):
         raise InputError(f"max_step must be a positive number, got {max_step!r}")
-    if norm == "l2":
-        from continuum.ridges_l2 import ridges_l2
-
-        ridges = ridges_l2(base, max_step)
-    elif norm == "l1":
-        from continuum.ridges_l1 import ridges_l1
-
-        ridges = ridges_l1(base, grid)
-    else:
+    if norm not in ("l1", "l2"):
         raise InputError(f"exact_ridges: norm must be 'l2' or 'l1', got {norm!r}")
-    if min_angle > 0:
-        ridges = [r for r in ridges if r.angle.max() > min_angle]
-    return ridges
+    memo = _NETWORKS.setdefault(base, {})
+    # max_step samples curved (l2) ridges only, grid is l1's: the l1 network is one per grid.
+    key = (norm, float(max_step)) if norm == "l2" else (norm, grid)
+    if key not in memo:
+        if norm == "l2":
+            from continuum.ridges_l2 import ridges_l2
+
+            memo[key] = ridges_l2(base, max_step)
+        else:
+            from continuum.ridges_l1 import ridges_l1
+
+            memo[key] = ridges_l1(base, grid)
+    ridges = memo[key]
+    # A new list each call (a caller may edit its list; the Ridge records are frozen).
+    return [r for r in ridges if r.angle.max() > min_angle] if min_angle > 0 else list(ridges)
