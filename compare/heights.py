@@ -45,8 +45,14 @@ def classify_sites(base, points) -> np.ndarray:
     reflex = base.reflex_vertices
     is_reflex = np.zeros(pts.shape[:-1], bool)
     if len(reflex):
-        dist = np.abs(vert[..., None, :] - reflex).max(axis=-1).min(axis=-1)
-        is_reflex = at_vertex & (dist == 0)
+        # Exactly a reflex vertex, looked up (sorted) rather than compared with all of them:
+        # a fractal has hundreds. A point as a complex number is equal iff both coordinates are.
+        def key(xy):
+            z = np.empty(xy.shape[:-1], complex)
+            z.real, z.imag = xy[..., 0], xy[..., 1]
+            return z
+
+        is_reflex[at_vertex] = np.isin(key(vert[at_vertex]), key(np.asarray(reflex, float)))
     code = np.where(oblique, 2, 0)
     code = np.where(at_vertex & ~is_reflex & ~oblique, 3, code)
     return np.where(is_reflex, 1, code).astype(np.int8)
