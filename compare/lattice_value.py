@@ -7,8 +7,8 @@ perimeter sinks, and the exact :math:`\ell_1` / :math:`\ell_2` distances of the 
 centres. Its arrays are read-only, so a comparison cannot change what the next one reads.
 
 :class:`Catalogue` is the cache of one job (``sandpile compare`` or ``reproduce``): one
-:class:`meshes.Base` per spec, one :class:`Lattice` per (spec, L), and the exact continuum
-ridges per (spec, norm), which do not depend on L.
+:class:`meshes.Base` per spec, one :class:`Lattice` per (spec, L), the exact continuum
+ridges per (spec, norm), which do not depend on L, and the Gmsh meshes per (spec, h).
 """
 
 from __future__ import annotations
@@ -150,6 +150,7 @@ class Catalogue:
         self._bases: dict = {}
         self._lattices: dict = {}
         self._ridges: dict = {}
+        self._meshes: dict = {}
         self._kept: dict = {}
 
     def once(self, key, compute):
@@ -192,6 +193,17 @@ class Catalogue:
         if key not in self._ridges:
             self._ridges[key] = (base, exact_ridges(base, norm))
         return self._ridges[key][1]
+
+    def mesh(self, spec, h: float, refine: bool = False):
+        """``meshes.mesh(base, h, refine=refine)``, once per base, h and refine (two convergence
+        studies of one base, l1 and l2, mesh the same sizes)."""
+        base = self.base(spec)
+        key = (id(base), float(h), bool(refine))
+        if key not in self._meshes:
+            import meshes
+
+            self._meshes[key] = (base, meshes.mesh(base, h, refine=refine))
+        return self._meshes[key][1]
 
     def ridge_pair(self, spec) -> dict:
         return {n: self.ridges(spec, n) for n in ("l1", "l2")}

@@ -135,18 +135,26 @@ def _steady(cfg, cat, lat):
         lat, cfg.z_c, seed=0, grains_per_site=cfg.outflow_grains_per_site))
 
 
+def _max_pile_ridges(cfg, cat, spec, lat):
+    """compare.ridges.ridge_comparison of the maximal pile, once per lattice (Figure 1 and the
+    ridge convergence share sizes)."""
+    from compare.ridges import ridge_comparison
+
+    return cat.once(("max-pile ridges", id(lat), cfg.z_c), lambda: ridge_comparison(
+        lat, cfg.z_c, continuum_ridges=cat.ridge_pair(spec)))
+
+
 # -- sections: each returns (rows for summary.json, names of the figures it wrote) -------------------
 
 
 def section_fig1(cfg, cat, out):
     """Figure 1: the bases, each with its lattice ridge sites and exact l1 / l2 ridges."""
     from compare import figures
-    from compare.ridges import ridge_comparison
 
     panels, rows = [], []
     for spec, title, L in cfg.fig1:
         lat = cat.lattice(spec, L)
-        rc = ridge_comparison(lat, cfg.z_c, continuum_ridges=cat.ridge_pair(spec))
+        rc = _max_pile_ridges(cfg, cat, spec, lat)
         panels.append({"base": lat.base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": rc["ridges_l1_all"],
                        "ridges_l2": rc["ridges_l2_all"], "title": f"{title}, L={L}"})
         rows.append({"base": spec, "L": L, **_scalars(rc)})
@@ -158,13 +166,13 @@ def section_fig1(cfg, cat, out):
 
 def section_ridge_convergence(cfg, cat, out):
     """Lattice ridges against the exact and the FEM ones as L grows."""
-    from compare.ridges import fem_ridge_comparison, ridge_comparison
+    from compare.ridges import fem_ridge_comparison
 
     rows = []
     for spec, sizes in cfg.ridge_sizes.items():
         for L in sizes:
             lat = cat.lattice(spec, L)
-            rc = ridge_comparison(lat, cfg.z_c, continuum_ridges=cat.ridge_pair(spec))
+            rc = _max_pile_ridges(cfg, cat, spec, lat)
             fc = fem_ridge_comparison(lat, rc["ridge_mask"])
             rows.append({"base": spec, "L": L, **_scalars(rc), **_scalars(fc),
                          "hausdorff_base_units": rc["ridge_hausdorff"] / L})
@@ -366,6 +374,8 @@ def section_convergence(cfg, cat, out):
     rows, orders = [], []
     for st in cfg.convergence:
         kw = {} if st.methods is None else {"methods": st.methods}
+        if st.mesh == "gmsh":  # the studies of one base in l1 and l2 share their meshes
+            kw["mesher"] = cat.mesh
         rs = convergence_study(cat.base(st.base), st.norm, levels=st.levels, h0=st.h0, mesh=st.mesh, **kw)
         for r in rs:
             r["base"], r["mesh"] = st.base, st.mesh
