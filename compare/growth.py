@@ -89,7 +89,9 @@ def animated_run(mask, z, *, binary: bool = False, mix: float = 0.5, every: int,
     """
     import lattice
 
-    with tempfile.TemporaryDirectory(prefix="sandpile-growth-") as d:
+    from compare.pieces import scratch_dir
+
+    with tempfile.TemporaryDirectory(prefix="sandpile-growth-", dir=scratch_dir()) as d:
         ckpt = Path(checkpoint) if checkpoint is not None else Path(d) / "run.npz"
         rec = FrameRecorder(mask, ckpt, every, max_frames=max_frames, max_side=max_side,
                             neighbours=kw.get("neighbours", 4))

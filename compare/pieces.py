@@ -24,10 +24,10 @@ import numpy as np
 
 from meshes.errors import InputError
 
-__all__ = ["run_in_pieces"]
+__all__ = ["run_in_pieces", "scratch_dir"]
 
 
-def _scratch() -> str | None:
+def scratch_dir() -> str | None:
     """A memory-backed folder for the checkpoints where there is one (each piece writes and fsyncs
     one; on a disk the fsyncs, not the runs, set the pace), else the default temporary folder."""
     d = "/dev/shm"
@@ -75,7 +75,7 @@ def run_in_pieces(mask, stops, *, binary: bool = False, z=2, mix: float = 0.5, *
         raise InputError("run_in_pieces takes its stops as an argument and keeps its own checkpoint")
     fn = lattice.run_binary if binary else lattice.run
     args = (mask, z, mix) if binary else (mask, z)
-    with tempfile.TemporaryDirectory(prefix="sandpile-pieces-", dir=_scratch()) as d:
+    with tempfile.TemporaryDirectory(prefix="sandpile-pieces-", dir=scratch_dir()) as d:
         ckpt = Path(d) / "run.npz"
         dropped = None
         res = None
