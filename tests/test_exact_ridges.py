@@ -169,6 +169,25 @@ def test_min_angle_prunes_polygonised_circle_spokes():
     assert all(np.abs(r.points - 0.5).max() < 1e-3 for r in kept)
 
 
+@pytest.mark.parametrize("norm", ["l1", "l2"])
+def test_network_is_built_once_per_base_and_sampling(norm, monkeypatch):
+    import continuum.ridges_l1
+    import continuum.ridges_l2
+
+    base = nc.lshape()
+    first = exact_ridges(base, norm)
+    mod = continuum.ridges_l1 if norm == "l1" else continuum.ridges_l2
+    monkeypatch.setattr(mod, f"ridges_{norm}", lambda *a: pytest.fail("the network was built again"))
+    again = exact_ridges(base, norm)
+    assert again is not first and [r.points.tolist() for r in again] == [r.points.tolist() for r in first]
+    again.clear()  # a caller's list is its own
+    assert len(exact_ridges(base, norm)) == len(first)
+    angle = 0.5 * max(float(r.angle.max()) for r in first)
+    kept = exact_ridges(base, norm, min_angle=angle)
+    assert 0 < len(kept) < len(first)  # the filter from the kept network keeps some, drops others
+    assert kept == [r for r in first if r.angle.max() > angle]
+
+
 def test_bad_input():
     with pytest.raises(InputError, match="norm"):
         exact_ridges(nc.square(), "l3")

@@ -27,14 +27,14 @@ TINY = Config(
     screening_seeds=(0, 1),
     segregation=(("vicsek:2", 27, "centre"),), binary_seeds=(0, 1), binary_grains_per_site=5.0,
     growth=("vicsek:2", 27, 2.0, 4),
-    convergence=(Study("square", "l2", 2, methods=("hopf-lax",)),),
+    convergence=(Study("square", "l2", 2, methods=("hopf-lax",)), Study("square", "l1", 2, methods=("hopf-lax",))),
     fig6_bases=("vicsek:2",),
 )
 
 
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
-    """One tiny run, every call of rasterise / full_pile / exact_ridges / run counted by its arguments."""
+    """One tiny run, every call of rasterise / full_pile / exact_ridges / run / mesh counted by its arguments."""
     out = tmp_path_factory.mktemp("reproduce")
     calls = collections.Counter()
     mp = pytest.MonkeyPatch()
@@ -53,7 +53,7 @@ def tiny(tmp_path_factory):
 
     # The library calls them through the package (lattice.rasterise) or the defining module.
     for mod, name in ((lattice, "rasterise"), (lattice, "full_pile"), (lattice, "run"), (lattice, "run_binary"),
-                      (er, "exact_ridges")):
+                      (er, "exact_ridges"), (meshes, "mesh")):
         mp.setattr(mod, name, counting(name, getattr(mod, name)))
     import continuum
 
@@ -110,8 +110,11 @@ def test_tiny_claims_are_judged_with_numbers(tiny):
 
 def test_no_work_done_twice(tiny):
     *_, calls = tiny
-    twice = {k: n for k, n in calls.items() if n > 1 and k[0] in ("rasterise", "exact_ridges", "run", "run_binary")}
+    twice = {k: n for k, n in calls.items() if n > 1 and k[0] in ("rasterise", "exact_ridges", "run", "run_binary",
+                                                                   "mesh")}
     assert not twice, twice
+    # The l1 and l2 studies of the square mesh the same sizes: each Gmsh mesh is built once.
+    assert sum(n for k, n in calls.items() if k[0] == "mesh") == 2
     # full_pile: once per (mask, z_c) from compare; every lattice.run calls it twice itself
     # (its slope invariant, lattice.automaton), which this counts too.
     runs = sum(n for k, n in calls.items() if k[0] in ("run", "run_binary"))
