@@ -86,22 +86,19 @@ def sample_polylines(ridges, step: float) -> tuple[np.ndarray, np.ndarray]:
     """
     if step <= 0:
         raise InputError(f"sampling step must be positive, got {step}")
-    out, w = [], []
-    for r in ridges:
-        p = polyline_points(r)
-        if len(p) == 1:
-            out.append(p)
-            w.append(np.array([step]))
-            continue
-        for a, b in zip(p[:-1], p[1:]):
-            ln = float(np.hypot(*(b - a)))
-            n = max(1, int(np.ceil(ln / step)))
-            t = (np.arange(n) + 0.5) / n
-            out.append(a + t[:, None] * (b - a))
-            w.append(np.full(n, ln / n if ln > 0 else step))
-    if not out:
+    # Every segment of every polyline at once, in order; an isolated point is the segment from
+    # it to itself (one sample at t = 1/2, the point, of weight ``step``, as any zero-length one).
+    pts = [polyline_points(r) for r in ridges]
+    if not pts:
         return np.empty((0, 2)), np.empty(0)
-    return np.concatenate(out), np.concatenate(w)
+    a = np.concatenate([p[:-1] if len(p) > 1 else p for p in pts])
+    d = np.concatenate([p[1:] if len(p) > 1 else p for p in pts]) - a
+    ln = np.hypot(d[:, 0], d[:, 1])
+    n = np.maximum(1, np.ceil(ln / step).astype(np.int64))
+    k = np.repeat(np.arange(len(d)), n)
+    j = np.arange(len(k)) - np.repeat(np.cumsum(n) - n, n)  # segment k's samples at t = (j + 1/2) / n_k
+    t = (j + 0.5) / n[k]
+    return a[k] + t[:, None] * d[k], np.repeat(np.where(ln > 0, ln / n, step), n)
 
 
 def ridge_metrics(sites, ridges, size: int, tau: float = 1.0, recall_ridges=None) -> dict:
