@@ -4,7 +4,7 @@ Declarative: :class:`Config` names every base and size (:data:`QUICK`, :data:`FU
 section is one function ``section(cfg, cat, out) -> (rows, figure names)`` run in order by
 :func:`reproduce`, and :mod:`compare.report_text` turns the rows into ``report.md``. The
 paper's base is ``cfg.paper_base`` (``koch-quadratic:3``, Figure 1d), with ``vicsek:3``, a
-second fractal of the same dimension, beside it. Bases, lattices and exact ridges are built once
+second fractal of the same dimension, beside it. Bases, lattices, exact ridges and meshes are built once
 per run (:class:`compare.Catalogue`).
 """
 
