@@ -120,8 +120,11 @@ def _terminal_branches(g):
 
 
 def _junction_chains(g):
-    """Chains of degree-2 nodes between two junctions (degree >= 3), both ends included."""
-    out = []
+    """Chains of degree-2 nodes between two junctions (degree >= 3), both ends included.
+
+    Lazily, in a fixed order: :func:`_merge_close_junctions` takes the first short one and
+    changes the graph, so the walk stops there instead of listing every chain each time.
+    """
     for j in [n for n in g.nodes if g.degree(n) >= 3]:
         for nb in g.neighbors(j):
             path, prev, cur = [j], j, nb
@@ -130,8 +133,7 @@ def _junction_chains(g):
                 prev, cur = cur, next(m for m in g.neighbors(cur) if m != prev)
             path.append(cur)
             if g.degree(cur) >= 3:
-                out.append(path)
-    return out
+                yield path
 
 
 def _edge_length(p, u, v) -> float:
