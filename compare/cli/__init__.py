@@ -90,6 +90,11 @@ def _check_backend() -> None:
 
         rcsetup.validate_backend(name)
     except ValueError:
+        # A first import that failed leaves matplotlib's submodules behind without the package:
+        # drop them, or the next import in this process (a library call, a test) breaks.
+        if not hasattr(sys.modules.get("matplotlib"), "rcParams"):
+            for k in [k for k in sys.modules if k == "matplotlib" or k.startswith("matplotlib.")]:
+                del sys.modules[k]
         raise InputError(f"MPLBACKEND={name!r} is not a matplotlib backend: unset it (the CLI writes "
                          "files with Agg)") from None
 
