@@ -68,25 +68,19 @@ def sample_polylines(ridges, step: float) -> tuple[np.ndarray, np.ndarray]:
     """
     if not step > 0:
         raise InputError(f"sampling step must be positive, got {step}")
-    out, w = [], []
-    for r in ridges:
-        p = polyline_points(r)
-        if len(p) == 1:
-            out.append(p)
-            w.append(np.array([step]))
-            continue
-        seg = np.diff(p, axis=0)
-        ln = np.hypot(*seg.T)
-        n = np.maximum(1, np.ceil(ln / step).astype(np.int64))
-        piece = np.repeat(np.arange(len(seg)), n)
-        # Position of each sample within its segment: (j + 1/2) / n for j = 0 .. n - 1.
-        j = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
-        t = (j + 0.5) / n[piece]
-        out.append(p[piece] + t[:, None] * seg[piece])
-        w.append(np.where(ln[piece] > 0, ln[piece] / n[piece], step))
-    if not out:
+    # Every segment of every polyline at once, in order; an isolated point is the segment from
+    # it to itself (one sample at t = 1/2, the point, of weight ``step``, as any zero-length one).
+    pts = [polyline_points(r) for r in ridges]
+    if not pts:
         return np.empty((0, 2)), np.empty(0)
-    return np.concatenate(out), np.concatenate(w)
+    a = np.concatenate([p[:-1] if len(p) > 1 else p for p in pts])
+    d = np.concatenate([p[1:] if len(p) > 1 else p for p in pts]) - a
+    ln = np.hypot(d[:, 0], d[:, 1])
+    n = np.maximum(1, np.ceil(ln / step).astype(np.int64))
+    k = np.repeat(np.arange(len(d)), n)
+    j = np.arange(len(k)) - np.repeat(np.cumsum(n) - n, n)  # segment k's samples at t = (j + 1/2) / n_k
+    t = (j + 0.5) / n[k]
+    return a[k] + t[:, None] * d[k], np.repeat(np.where(ln > 0, ln / n, step), n)
 
 
 def hausdorff(a, b, step: float) -> float:
