@@ -304,7 +304,8 @@ def test_a_disk_error_at_the_end_is_one_line_exit_1(workdir, capsys, monkeypatch
 
 
 def test_max_seconds_stops_a_comparison_with_one_line_and_nothing_written(workdir, capsys):
-    rc = main("compare square --size 32 --zc 2 --max-seconds 0.3 --out o".split())
+    # L = 128 takes seconds, far beyond the budget on any machine; the stop comes at 0.3 s.
+    rc = main("compare square --size 128 --zc 2 --max-seconds 0.3 --out o".split())
     out, err = capsys.readouterr()
     last = err.strip().splitlines()[-1]
     assert rc == 1 and last == "sandpile compare: error: stopped by --max-seconds 0.3 before the end; nothing was written"
@@ -344,7 +345,6 @@ def test_the_time_budget_never_interrupts_an_import(tmp_path, monkeypatch):
     (tmp_path / "slow_module_for_budget.py").write_text(
         "import time\ntime.sleep(0.3)\nDONE = True\n\n\ndef wait():\n    time.sleep(5)\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.setattr(_args, "_OWN", (str(tmp_path),))  # the module counts as the project's code
     t0 = time.perf_counter()
     with pytest.raises(_args.OutOfTime):
         with _args.time_budget(0.05):

@@ -183,7 +183,7 @@ def test_network_is_built_once_per_base_and_sampling(norm, monkeypatch):
     import continuum.ridges_l1
     import continuum.ridges_l2
 
-    base = nc.lshape()
+    base = naive.lshape()
     first = exact_ridges(base, norm)
     mod = continuum.ridges_l1 if norm == "l1" else continuum.ridges_l2
     monkeypatch.setattr(mod, f"ridges_{norm}", lambda *a: pytest.fail("the network was built again"))

@@ -193,19 +193,19 @@ def output_file(suffix: str):
     return _no_os_error(check)
 
 
-#: When the budget runs out outside the project's code, the check is repeated this much later.
+#: When the budget runs out at an unsafe moment, the check is repeated this much later.
 RETRY_SECONDS = 0.02
-#: The folders of the project's packages: code that may be stopped by the budget.
-_OWN = tuple(str(Path(__file__).resolve().parents[2] / pkg) + os.sep
-             for pkg in ("compare", "continuum", "lattice", "meshes"))
+#: Code an exception must not cut through: an import (it leaves the modules it had loaded
+#: half-made) and numba's dispatcher and compiler (a Python exception raised in them comes back
+#: as "SystemError: ... returned a result with an exception set").
+_UNSAFE = ("<frozen importlib", os.sep + "numba" + os.sep)
 
 
 def _interruptible(frame) -> bool:
-    """True when ``frame`` runs the project's own code and no import is under way."""
-    if frame is None or not frame.f_code.co_filename.startswith(_OWN):
-        return False
+    """True when no frame of the stack runs code in :data:`_UNSAFE`."""
     while frame is not None:
-        if frame.f_code.co_filename.startswith("<frozen importlib"):
+        name = frame.f_code.co_filename
+        if name.startswith(_UNSAFE[0]) or _UNSAFE[1] in name:
             return False
         frame = frame.f_back
     return True
@@ -236,10 +236,7 @@ def time_budget(seconds: float | None):
         return
 
     def handler(signum, frame):
-        # Stop only in this project's own code, and never inside an import: an exception in a
-        # library's middle (an import, numba's dispatcher) leaves its state half-made, seen as
-        # "module 'matplotlib' has no attribute '_docstring'" or numba's SystemError in the next
-        # command run in the same process. Otherwise ask again shortly.
+        # Never inside an import or numba's machinery (see _UNSAFE): ask again shortly.
         if _interruptible(frame):
             raise OutOfTime(seconds)
         signal.setitimer(signal.ITIMER_REAL, RETRY_SECONDS)
