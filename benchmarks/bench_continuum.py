@@ -13,9 +13,10 @@ Timings: medians of ``--repeat`` runs; meshing is excluded, as for the grid the 
 
 ``--tol T`` times instead, in one run, ``continuum.solve(base, tol=T)`` (the whole wall time:
 Gmsh from scratch, every level, every solve; JIT compilation excluded by a warm-up solve)
-against scikit-fmm order 2 on a ``--grid`` N x N grid given the exact signed distance, and
-prints both errors and the time ratio. It also fits the cost growth time ~ nodes^p over
-the levels of the tolerance run.
+against scikit-fmm order 2 on a ``--grid`` N x N grid given the exact signed distance (for l1
+as a time reference only: scikit-fmm is Euclidean), and prints both errors, wall and CPU
+times and their ratios, and the load average. It also fits the cost growth CPU time ~ nodes^p
+over the tolerances ``--fit-tols`` (one run each).
 """
 
 from __future__ import annotations
@@ -60,7 +61,36 @@ def _fmm_rows(base, hs, repeat):
     return rows
 
 
+def _timed(fn, repeat):
+    """Median wall and CPU seconds of ``fn()`` over ``repeat`` calls, and the last result."""
+    walls, cpus, out = [], [], None
+    for _ in range(repeat):
+        w, c = time.perf_counter(), time.process_time()
+        out = fn()
+        walls.append(time.perf_counter() - w)
+        cpus.append(time.process_time() - c)
+    return statistics.median(walls), statistics.median(cpus), out
+
+
+def _fmm_reference(base, n, repeat):
+    """scikit-fmm order 2 on an n x n grid given the exact signed distance: wall, CPU, error."""
+    import skfmm
+
+    from continuum.exact_distance import exact_distance
+
+    c = (np.arange(-2, n + 2) + 0.5) / n
+    x, y = np.meshgrid(c, c, indexing="ij")
+    pts = np.column_stack([x.ravel(), y.ravel()])
+    inside = base.contains(pts).reshape(len(c), len(c))
+    d = exact_distance(base, pts, "l2").reshape(inside.shape)
+    phi = np.where(inside, d, -d)
+    wall, cpu, out = _timed(lambda: skfmm.distance(phi, dx=1.0 / n, order=2), repeat)
+    return wall, cpu, float(np.abs(out[inside] - d[inside]).max())
+
+
 def _tol_run(args) -> int:
+    import importlib.util
+    import os
     import warnings
 
     import meshes
@@ -70,46 +100,31 @@ def _tol_run(args) -> int:
     warnings.filterwarnings("ignore", message="Named boundaries")
     base = meshes.parse_base(args.spec)
     solve(base, args.norm, tol=1e-2, cache=False)  # JIT warm-up (numba caches, scikit-fem imports)
-    runs = [solve(base, args.norm, tol=args.tol, cache=False) for _ in range(args.repeat)]
-    sol = sorted(runs, key=lambda s: s.seconds)[len(runs) // 2]
+    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
+    wall, cpu, sol = _timed(lambda: solve(base, args.norm, tol=args.tol, cache=False), args.repeat)
     err = fem_errors(sol, base)["linf"]
     print(f"tolerance FEM {args.spec} {args.norm} T={args.tol:g}: estimate {sol.info['estimate']:.3e}, "
-          f"true {err:.3e}, {sol.nodes} nodes, {sol.seconds:.3f} s (mesh {sol.info['seconds_mesh']:.3f} s, "
-          f"{len(sol.info['levels'])} levels)")
-    lv = sol.info["levels"]
-    # Cost of each level alone (two solves, the refinement), against its fine nodes.
-    dt = np.diff([sol.info["seconds_mesh"]] + [x["seconds"] for x in lv])
-    nodes = np.array([x["fine_nodes"] for x in lv], dtype=float)
-    keep = nodes >= 1e4
-    if keep.sum() >= 2:
-        p = np.polyfit(np.log(nodes[keep]), np.log(dt[keep]), 1)[0]
-        print(f"cost growth: level time ~ fine nodes^{p:.2f} over {int(keep.sum())} levels with >= 1e4 fine nodes")
-    if args.norm != "l2":
-        print("scikit-fmm computes Euclidean distances only: no grid comparison for l1")
-        return 0
-    try:
-        import skfmm
-    except ImportError:
+          f"true {err:.3e}, {sol.nodes} nodes, {len(sol.info['levels'])} levels: {wall:.3f} s wall, "
+          f"{cpu:.3f} s CPU (meshing from scratch included; last run's meshing {sol.info['seconds_mesh']:.3f} s)")
+    if importlib.util.find_spec("skfmm") is None:
         print("scikit-fmm is not installed (pip install '.[bench]'): no grid comparison")
-        return 0
-    from continuum.exact_distance import exact_distance
-
-    n = args.grid
-    c = (np.arange(-2, n + 2) + 0.5) / n
-    x, y = np.meshgrid(c, c, indexing="ij")
-    pts = np.column_stack([x.ravel(), y.ravel()])
-    inside = base.contains(pts).reshape(len(c), len(c))
-    d = exact_distance(base, pts, "l2").reshape(inside.shape)
-    phi = np.where(inside, d, -d)
-    times = []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        out = skfmm.distance(phi, dx=1.0 / n, order=2)
-        times.append(time.perf_counter() - t0)
-    t_fmm = statistics.median(times)
-    e_fmm = float(np.abs(out[inside] - d[inside]).max())
-    print(f"scikit-fmm order 2, {n}^2: error {e_fmm:.3e} in {t_fmm:.3f} s; tolerance FEM / fmm time "
-          f"{sol.seconds / t_fmm:.2f} (same run; the machine may be shared)")
+    else:
+        fwall, fcpu, ferr = _fmm_reference(base, args.grid, args.repeat)
+        what = "" if args.norm == "l2" else " (Euclidean distance: a time reference only for l1)"
+        print(f"scikit-fmm order 2, {args.grid}^2, exact signed distance given{what}: error {ferr:.3e}, "
+              f"{fwall:.3f} s wall, {fcpu:.3f} s CPU")
+        print(f"tolerance FEM / scikit-fmm: {wall / fwall:.2f} wall, {cpu / fcpu:.2f} CPU (same run)")
+    tols = [float(x) for x in args.fit_tols.split(",") if x]
+    if len(tols) >= 4:
+        rows = []
+        for tol in tols:
+            _, c, s = _timed(lambda: solve(base, args.norm, tol=tol, cache=False), 1)
+            rows.append((s.nodes, c))
+            print(f"  T={tol:g}: {s.nodes} nodes, {c:.3f} s CPU", flush=True)
+        nodes, cpus = np.array(rows, dtype=float).T
+        p = np.polyfit(np.log(nodes), np.log(cpus), 1)[0]
+        print(f"cost growth: CPU time ~ nodes^{p:.2f} over {len(tols)} tolerances {args.fit_tols}")
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
     return 0
 
 
@@ -125,6 +140,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=None, help="folder for bench_continuum.md / .png (default: print only)")
     ap.add_argument("--tol", type=float, default=None, help="time the tolerance-driven FEM against scikit-fmm")
     ap.add_argument("--grid", type=int, default=1024, help="scikit-fmm grid N for --tol (default 1024)")
+    ap.add_argument("--fit-tols", default="1e-3,4e-4,2e-4,1e-4,5e-5",
+                    help="with --tol: tolerances whose CPU time against nodes gives the cost growth ('' skips)")
     args = ap.parse_args(argv)
     if args.tol is not None:
         return _tol_run(args)

@@ -114,7 +114,8 @@ def hopf_lax(p1: P1Mesh, norm: str = "l2", k: float = 1.0, rtol: float = 1e-13,
 
 
 def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: str = "l2",
-                     rtol: float = 1e-13, sources: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
+                     rtol: float = 1e-13, sources: np.ndarray | None = None,
+                     source_heights: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
     r"""The same scheme (k = 1) from a fast-marching upper bound, on bare arrays (no mesh checks).
 
     One ordered pass (:func:`continuum._fem_kernels.ordered_upper`: nodes accepted in
@@ -141,6 +142,9 @@ def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: st
         :math:`d(x) \le \|x - c\|`, so this never goes below the exact pile; given the reflex
         corners it makes the scheme exact in their cones, where :math:`d = \|x - c\|` and the
         plain scheme overestimates (the chord above the cone) and carries that outwards.
+    source_heights : ndarray, shape (n_nodes,), optional
+        The nodes' distances to ``sources``, if already known (used instead of ``sources``;
+        the tolerance loop queries them once for a mesh and its refinement).
 
     Returns
     -------
@@ -155,7 +159,9 @@ def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: st
     n = p.shape[1]
     ptr, elem, local = K.node_element_csr(tri, n)
     h = np.full(n, np.inf)
-    if sources is not None and len(sources):
+    if source_heights is not None:
+        h = np.array(source_heights, dtype=float)  # a copy: the pass overwrites it
+    elif sources is not None and len(sources):
         from scipy.spatial import cKDTree
 
         h = cKDTree(np.asarray(sources, dtype=float)).query(p.T, p=1 if norm == "l1" else 2)[0]

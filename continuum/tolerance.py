@@ -61,11 +61,11 @@ by construction, lowered to the solution by local corrections.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
 
+from continuum import bisection
 from continuum.errors import SolverError
 from continuum.hopf_lax import hopf_lax_ordered
 from continuum.p1 import check_norm
@@ -82,63 +82,46 @@ ESTIMATE_FACTOR = {"l2": 2.0, "l1": 2.5}
 MIN_TOL = 1e-5
 
 
-def _boundary_nodes(mesh) -> tuple[np.ndarray, np.ndarray]:
-    """Boundary node mask and boundary facet mask of a skfem mesh."""
-    bf = np.asarray(mesh.f2t)[1] < 0
-    nodes = np.zeros(mesh.p.shape[1], dtype=bool)
-    nodes[mesh.facets[:, bf].ravel()] = True
-    return nodes, bf
-
-
-def _gradients_and_sizes(mesh, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """P1 element gradients (gx, gy) of ``u`` and the longest edge of each element."""
-    p, f, t2f = mesh.p, mesh.facets, np.asarray(mesh.t2f)
-    h_t = np.hypot(*(p[:, f[0]] - p[:, f[1]]))[t2f].max(axis=0)
-    x, y, uu = p[0, mesh.t], p[1, mesh.t], u[mesh.t]
+def _sizes_and_slopes(p, t, edges, t2e, u, norm) -> tuple[np.ndarray, np.ndarray]:
+    """Longest edge of each element and the length (dual to ``norm``) of the P1 gradient of ``u``."""
+    h_t = np.hypot(*(p[:, edges[0]] - p[:, edges[1]]))[t2e].max(axis=0)
+    x, y, uu = p[0, t], p[1, t], u[t]
     det = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
     gx = ((uu[1] - uu[0]) * (y[2] - y[0]) - (uu[2] - uu[0]) * (y[1] - y[0])) / det
     gy = ((x[1] - x[0]) * (uu[2] - uu[0]) - (x[2] - x[0]) * (uu[1] - uu[0])) / det
-    return gx, gy, h_t
+    return h_t, (np.maximum(np.abs(gx), np.abs(gy)) if norm == "l1" else np.hypot(gx, gy))
 
 
-def two_level(mesh, norm: str, sources=None) -> dict:
-    """Solve on ``mesh`` and its uniform refinement; the per-element estimate.
+def two_level(p, t, norm: str, sources=None) -> dict:
+    """Solve on the mesh ``(p, t)`` and on its uniform refinement; the per-element estimate.
 
-    Returns a dict with ``u`` (on ``mesh``), ``eta`` (per element: the largest
+    Returns a dict with ``u`` (on the mesh), ``eta`` (per element: the largest
     :math:`|u_M - u_F|` at its nodes, edge midpoints and centroid, times
     :data:`ESTIMATE_FACTOR`, or the slope deficit ``rho`` if larger), ``rho``,
     ``fine_nodes``, ``corrections``.
     """
-    fixed, bfac = _boundary_nodes(mesh)
-    u, info = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm, sources=sources)
-    fine = mesh.refined()
-    fixed_f = np.concatenate([fixed, bfac])  # new node n + f is the midpoint of facet f
-    uf, info_f = hopf_lax_ordered(fine.p, fine.t, fixed_f, norm, sources=sources)
-    n = u.size
-    f = mesh.facets
+    b = bisection.boundary(p, t)
+    pf, tf, fixed_f = bisection.uniform(p, t, b)  # new node n + j is the midpoint of edge j
+    sd = None
+    if sources is not None and len(sources):
+        from scipy.spatial import cKDTree
+
+        sd = cKDTree(sources).query(pf.T, p=1 if norm == "l1" else 2)[0]
+    n, t2e = p.shape[1], b["t2e"]
+    u, info = hopf_lax_ordered(p, t, b["boundary_nodes"], norm, source_heights=None if sd is None else sd[:n])
+    uf, info_f = hopf_lax_ordered(pf, tf, fixed_f, norm, source_heights=sd)
+    e = b["edges"]
     mid_f = uf[n:]
-    t2f = np.asarray(mesh.t2f)
     d_node = np.abs(u - uf[:n])
-    d_mid = np.abs(0.5 * (u[f[0]] + u[f[1]]) - mid_f)
+    d_mid = np.abs(0.5 * (u[e[0]] + u[e[1]]) - mid_f)
     # The centroid lies in the middle child, whose nodes are the three edge midpoints.
-    d_cen = np.abs(u[mesh.t].mean(axis=0) - mid_f[t2f].mean(axis=0))
-    eta = np.maximum(np.maximum(d_node[mesh.t].max(axis=0), d_mid[t2f].max(axis=0)), d_cen)
-    gx, gy, h_t = _gradients_and_sizes(mesh, u)
-    slope = np.maximum(np.abs(gx), np.abs(gy)) if norm == "l1" else np.hypot(gx, gy)
+    d_cen = np.abs(u[t].mean(axis=0) - mid_f[t2e].mean(axis=0))
+    eta = np.maximum(np.maximum(d_node[t].max(axis=0), d_mid[t2e].max(axis=0)), d_cen)
+    h_t, slope = _sizes_and_slopes(p, t, e, t2e, u, norm)
     rho = 0.5 * h_t * np.maximum(0.0, 1.0 - slope)
     return {"u": u, "eta": np.maximum(ESTIMATE_FACTOR[norm] * eta, rho), "rho": rho,
             "fine_nodes": int(uf.size),
             "corrections": (info["corrections"], info_f["corrections"])}
-
-
-def _marked(lev: dict, tol: float) -> np.ndarray:
-    """Elements to refine: estimate ``eta`` above T or slope deficit ``rho`` above T/2."""
-    a = 1.0
-    while True:
-        marked = np.flatnonzero((lev["eta"] > a * tol) | (lev["rho"] > 0.5 * a * tol))
-        if marked.size or a < 1e-6:
-            return marked
-        a /= 2
 
 
 def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: float | None = None,
@@ -175,6 +158,8 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
     SolverError
         ``max_nodes`` reached before the estimate fell below ``tol``.
     """
+    import skfem
+
     import meshes
     from continuum.p1 import P1Mesh
     from continuum.solution import FemSolution
@@ -192,27 +177,27 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
 
         lines = [v.points for v in l1_valleys(base)] + axis_crests(base)
     mesh = meshes.mesh(base, 0.05 if h0 is None else h0, embed=lines or None, cache=cache)
-    # Named boundaries do not survive adaptive refinement (scikit-fem warns): the boundary is
-    # recomputed from the facets at every level anyway.
-    mesh = dataclasses.replace(mesh, _boundaries=None)
+    p, t = bisection.start(mesh.p, mesh.t)
     t_mesh = time.perf_counter() - t0
     sources = np.asarray(base.reflex_vertices, dtype=float).reshape(-1, 2)
     levels = []
     while True:
-        if 4 * mesh.p.shape[1] > max_nodes:
+        if 4 * p.shape[1] > max_nodes:
             best = levels[-1]["estimate"] if levels else float("nan")
             raise SolverError(f"tolerance {tol:g} not reached within {max_nodes:,} nodes "
-                              f"(estimate {best:.3g} at {mesh.p.shape[1]:,} nodes)")
-        lev = two_level(mesh, norm, sources)
+                              f"(estimate {best:.3g} at {p.shape[1]:,} nodes)")
+        lev = two_level(p, t, norm, sources)
         est = float(lev["eta"].max())
-        levels.append({"nodes": int(mesh.p.shape[1]), "fine_nodes": lev["fine_nodes"], "estimate": est,
+        levels.append({"nodes": int(p.shape[1]), "fine_nodes": lev["fine_nodes"], "estimate": est,
                        "corrections": list(lev["corrections"]), "seconds": time.perf_counter() - t0})
         if progress is not None:
-            progress(f"level {len(levels) - 1}: {mesh.p.shape[1]} nodes, estimate {est:.3g} (target {tol:g})")
+            progress(f"level {len(levels) - 1}: {p.shape[1]} nodes, estimate {est:.3g} (target {tol:g})")
         if est <= tol:
             break
-        mesh = mesh.refined(_marked(lev, tol))
+        # Refine where the estimate is above T or the slope deficit above T/2 (not empty: est > T).
+        p, t = bisection.refine_marked(p, t, (lev["eta"] > tol) | (lev["rho"] > 0.5 * tol))
     seconds = time.perf_counter() - t0
+    mesh = skfem.MeshTri(p, t)
     p1 = P1Mesh.from_mesh(mesh)
     h = k * lev["u"]
     info = {"solver": "hopf-lax", "start": "ordered", "estimate": est, "tol": tol, "levels": levels,

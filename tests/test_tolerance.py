@@ -271,14 +271,15 @@ def test_previous_level_is_no_upper_bound_for_the_next():
     # the refined mesh, the coarse pile lies below the fine one across the ridges (the chord
     # under a concave kink; measured 3.9e-3 on square at h = 0.0125), and the monotone
     # iteration, which only descends, could not climb back.
-    import dataclasses
+    from continuum import bisection
 
-    from continuum.tolerance import _boundary_nodes
-
-    m = dataclasses.replace(meshes.mesh(meshes.parse_base("square"), 0.05), _boundaries=None).refined().refined()
-    fixed, bfac = _boundary_nodes(m)
-    u, _ = hopf_lax_ordered(m.p, m.t, fixed, "l2")
-    fine = m.refined()
-    uf, _ = hopf_lax_ordered(fine.p, fine.t, np.concatenate([fixed, bfac]), "l2")
-    interp = np.concatenate([u, u[m.facets].mean(axis=0)])
+    m = meshes.mesh(meshes.parse_base("square"), 0.05)
+    p, t = bisection.start(m.p, m.t)
+    for _ in range(2):
+        p, t = bisection.refine_marked(p, t, np.arange(t.shape[1]))
+    b = bisection.boundary(p, t)
+    u, _ = hopf_lax_ordered(p, t, b["boundary_nodes"], "l2")
+    pf, tf, fixed_f = bisection.uniform(p, t, b)
+    uf, _ = hopf_lax_ordered(pf, tf, fixed_f, "l2")
+    interp = np.concatenate([u, u[b["edges"]].mean(axis=0)])
     assert (uf - interp).max() > 1e-3

@@ -1,0 +1,59 @@
+r"""Local refinement on bare arrays: newest-vertex bisection of marked triangles, and red refinement.
+
+The tolerance loop (:mod:`continuum.tolerance`) refines a mesh many times and needs only its
+nodes, elements, edges and boundary; scikit-fem builds those by sorting the edge keys at
+every construction (``facets``, ``t2f``, ``f2t``, and again inside ``refined()``), which took
+half of a vicsek:3 run. Here they come from linear numba kernels
+(:mod:`continuum._bisect_kernels`), and a :class:`skfem.MeshTri` is built once, at the end.
+
+*Newest-vertex bisection.* Each element carries a refinement edge (edge 0, opposite its
+newest vertex; at the start its longest edge). A marked element has its three edges marked
+and is split into four children of half its size; the closure marks the refinement edge of
+every element that has a marked edge, so the result is conforming, and the children's
+shapes fall into finitely many similarity classes (no degeneration however often it is
+refined). Embedded lines (the l1 valleys) stay unions of edges: edges are only halved.
+
+*No predicted multi-step refinement.* Halving an element as often as its score (estimate / T)
+and the order p predict (children inheriting score x :math:`2^{-p/2}` per bisection) over-refined:
+the coarse estimate is not yet asymptotic where the mesh does not resolve the base (an arm one
+element wide has :math:`u_M = 0`), measured vicsek:3 l1 at T = 4e-4: 189k nodes with two
+halvings per level against 85k with one, and 428k nodes without reaching T with four.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from continuum import _bisect_kernels as K
+
+__all__ = ["boundary", "refine_marked", "start", "uniform"]
+
+
+def start(p, t) -> tuple[np.ndarray, np.ndarray]:
+    """Contiguous float nodes and int64 elements with the longest edge as refinement edge."""
+    p = np.ascontiguousarray(p, dtype=float)
+    return p, K.longest_edge_first(p, np.ascontiguousarray(t, dtype=np.int64))
+
+
+def boundary(p, t) -> dict:
+    """Edges, element-to-edge map, boundary edges and boundary nodes of a triangle mesh."""
+    edges, t2e, count = K.mesh_edges(t, p.shape[1])
+    bedge = count == 1
+    nodes = np.zeros(p.shape[1], dtype=bool)
+    nodes[edges[:, bedge].ravel()] = True
+    return {"edges": edges, "t2e": t2e, "boundary_edges": bedge, "boundary_nodes": nodes}
+
+
+def uniform(p, t, b: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Red refinement (node n + j is the midpoint of edge j) and its boundary nodes."""
+    pf, tf = K.red_refine(p, t, b["edges"], b["t2e"])
+    return pf, tf, np.concatenate([b["boundary_nodes"], b["boundary_edges"]])
+
+
+def refine_marked(p, t, marked) -> tuple[np.ndarray, np.ndarray]:
+    """Halve the ``marked`` elements (three edges bisected, four children) and close conformingly."""
+    edges, t2e, _ = K.mesh_edges(t, p.shape[1])
+    mark = np.zeros(edges.shape[1], dtype=np.bool_)
+    mark[t2e[:, marked].ravel()] = True
+    K.close_marks(t2e, mark)
+    return K.bisect_marked(p, t, edges, t2e, mark)
