@@ -1,8 +1,8 @@
-"""numba kernels of the tolerance loop's meshes: edges, uniform (red) refinement, newest-vertex bisection.
+"""numba kernels of the tolerance loop's meshes: edges, uniform (red) and red-green-blue refinement.
 
 ndarrays and scalars in, no validation; the wrappers live in ``continuum/bisection.py``.
-An element ``(t0, t1, t2)`` has local edge r opposite node r; its refinement edge (newest-vertex
-bisection) is edge 0, ``(t1, t2)``, so ``t0`` is its newest vertex.
+An element ``(t0, t1, t2)`` has local edge r opposite node r; the refinement keeps its longest
+edge as edge 0, ``(t1, t2)``.
 """
 
 import numpy as np
@@ -71,7 +71,7 @@ def red_refine(p, tri, edges, t2e):
 
 @njit
 def close_marks(t2e, mark):
-    """Newest-vertex closure: an element with any marked edge gets its refinement edge marked.
+    """Closure: an element with any marked edge gets its longest edge (edge 0) marked.
 
     A worklist of newly marked edges; each visits its (at most two) elements. Only existing
     edges are marked, so it ends, and afterwards every element is split conformingly.
@@ -111,11 +111,13 @@ def _put(out, q, a, b, c):
 
 @njit
 def bisect_marked(p, tri, edges, t2e, mark):
-    """Split every element along its marked edges (after ``close_marks``): 1, 2, 3 or 4 children.
+    """Red-green-blue split of every element along its marked edges (after ``close_marks``).
 
-    Bisecting ``(t0, t1, t2)`` at the midpoint m of its refinement edge gives ``(m, t0, t1)`` and
-    ``(m, t2, t0)`` (same orientation; their refinement edges are the parent's other two
-    edges), each bisected again if that edge is marked. Returns the new nodes and elements.
+    Edge 0 ``(t1, t2)`` of ``(t0, t1, t2)`` is its longest edge. All three marked: red (four
+    children, edge midpoints joined). Otherwise the longest edge is bisected at its midpoint
+    c, giving ``(c, t0, t1)`` and ``(c, t2, t0)`` (same orientation), and a child is bisected
+    again if its other parent edge is marked (blue). Returns the new nodes and elements, each
+    element's longest edge again first.
     """
     n = p.shape[1]
     m = edges.shape[1]
@@ -146,19 +148,26 @@ def bisect_marked(p, tri, edges, t2e, mark):
             q = _put(out, q, t0, t1, t2)
             continue
         c = mid[t2e[0, e]]
-        if mark[t2e[2, e]]:  # child (c, t0, t1), refinement edge (t0, t1) = parent edge 2
+        if mark[t2e[1, e]] and mark[t2e[2, e]]:  # red: four children similar to the parent
+            m1, m2 = mid[t2e[1, e]], mid[t2e[2, e]]
+            q = _put(out, q, t0, m2, m1)
+            q = _put(out, q, t1, c, m2)
+            q = _put(out, q, t2, m1, c)
+            q = _put(out, q, c, m1, m2)
+            continue
+        if mark[t2e[2, e]]:  # blue: child (c, t0, t1) split again at the midpoint of (t0, t1)
             g = mid[t2e[2, e]]
             q = _put(out, q, g, c, t0)
             q = _put(out, q, g, t1, c)
-        else:
+        else:  # green (or the other blue child)
             q = _put(out, q, c, t0, t1)
-        if mark[t2e[1, e]]:  # child (c, t2, t0), refinement edge (t2, t0) = parent edge 1
+        if mark[t2e[1, e]]:
             g = mid[t2e[1, e]]
             q = _put(out, q, g, c, t2)
             q = _put(out, q, g, t0, c)
         else:
             q = _put(out, q, c, t2, t0)
-    return p2, out
+    return p2, longest_edge_first(p2, out)
 
 
 @njit
