@@ -20,14 +20,16 @@ def edge_min(hj, hl, vx, vy, ex, ey, norm):
 
     ``v`` is node j minus node i, ``e`` node l minus node j; the length is Euclidean for
     ``NORM_L2`` and ``|x| + |y|`` for ``NORM_L1``. Convex in s, so the clamped stationary
-    point (l2) or the best breakpoint (l1, piecewise linear) is the minimum.
+    point (l2) or the best breakpoint (l1, piecewise linear) is the minimum. Lengths are
+    ``sqrt(x*x + y*y)``, not ``hypot`` (its overflow guard costs here, and mesh coordinates
+    are O(1)).
     """
     delta = hl - hj
     if norm == NORM_L2:
         e2 = ex * ex + ey * ey
         e_len = np.sqrt(e2)
-        a = np.hypot(vx, vy) + hj
-        b = np.hypot(vx + ex, vy + ey) + hl
+        a = np.sqrt(vx * vx + vy * vy) + hj
+        b = np.sqrt((vx + ex) ** 2 + (vy + ey) ** 2) + hl
         best = a if a < b else b
         if abs(delta) < e_len:
             # Foot of the perpendicular from node i at s_p, distance rho; the optimum leaves
@@ -36,7 +38,7 @@ def edge_min(hj, hl, vx, vy, ex, ey, norm):
             rho = abs(vx * ey - vy * ex) / e_len
             s = s_p - delta * rho / (e_len * np.sqrt(e2 - delta * delta))
             if 0.0 < s < 1.0:
-                c = hj + s * delta + np.hypot(vx + s * ex, vy + s * ey)
+                c = hj + s * delta + np.sqrt((vx + s * ex) ** 2 + (vy + s * ey) ** 2)
                 if c < best:
                     best = c
         return best
@@ -172,13 +174,25 @@ def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
     for i in range(n):
         if fixed[i]:
             h[i] = 0.0
-        if h[i] < np.inf:
-            state[i] = 1
-            size = _heap_push(hv, hi, size, h[i], i)
+    # The starting heights (boundary and sources) are merged in from a sorted list instead of
+    # being pushed: the heap then holds only the front, not every node (vicsek:3 with its
+    # corner sources: every node has a starting height).
+    start = np.argsort(h)
+    n_start = 0
+    while n_start < n and h[start[n_start]] < np.inf:
+        n_start += 1
+    s0 = np.empty(n_start)
+    for q in range(n_start):
+        s0[q] = h[start[q]]
+    nxt = 0
     order = np.empty(n, dtype=np.int64)
     n_acc = 0
-    while size > 0:
-        v, i, size = _heap_pop(hv, hi, size)
+    while size > 0 or nxt < n_start:
+        if nxt < n_start and (size == 0 or s0[nxt] <= hv[0]):
+            v, i = s0[nxt], start[nxt]
+            nxt += 1
+        else:
+            v, i, size = _heap_pop(hv, hi, size)
         if state[i] == 2 or v > h[i]:
             continue
         state[i] = 2
@@ -199,7 +213,7 @@ def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
                 if state[b] == 2:
                     c = edge_min(h[i], h[b], xi - xa, yi - ya, p[0, b] - xi, p[1, b] - yi, norm)
                 elif norm == NORM_L2:
-                    c = h[i] + np.hypot(xi - xa, yi - ya)
+                    c = h[i] + np.sqrt((xi - xa) ** 2 + (yi - ya) ** 2)
                 else:
                     c = h[i] + abs(xi - xa) + abs(yi - ya)
                 if c < h[a]:
@@ -256,14 +270,36 @@ def _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm):
 
 
 @njit
+def _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local):
+    """Whether some element of node i has an obtuse angle at i."""
+    for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
+        e = n2e_elem[s]
+        m = n2e_local[s]
+        j = tri[(m + 1) % 3, e]
+        k = tri[(m + 2) % 3, e]
+        if (p[0, j] - p[0, i]) * (p[0, k] - p[0, i]) + (p[1, j] - p[1, i]) * (p[1, k] - p[1, i]) < 0.0:
+            return True
+    return False
+
+
+@njit
 def correct_descending(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm, tol):
-    """Lower a supersolution ``h`` to the scheme's fixed point, re-checking only what changed.
+    r"""Lower a supersolution ``h`` to the scheme's fixed point, re-checking only what changed.
 
     One Gauss-Seidel sweep over ``order``; every node that drops by more than ``tol`` goes on a
     heap (lowest first), and popping it re-evaluates its neighbours, which go on the heap in
     turn when they drop. Values only decrease, and a node's update can only change when a
     neighbour's value does, so an empty heap means no node drops by more than ``tol``.
     Returns the number of node updates evaluated after the first sweep.
+
+    For l2 the sweep skips nodes with no obtuse angle: there the ordered pass is already the
+    full update (``order`` must be the pass's). An element (i, a, b) with a non-obtuse angle
+    at i gives i either a vertex candidate, h_a + |x_i - x_a| (taken by the pass if a came
+    first, at least h_b >= h_i otherwise), or a Snell candidate, whose unit gradient g points
+    from the edge point y = (1-s) x_a + s x_b to x_i, so that
+    :math:`h_i - h_a = g \cdot (x_i - x_a) \propto (1-s)|x_i - x_a|^2 + s (x_i - x_a) \cdot (x_i - x_b) \ge 0`
+    and likewise for b: the candidate is at least max(h_a, h_b), so it cannot lower h_i
+    below a node accepted after i. (If a neighbour drops, the heap re-evaluates i anyway.)
     """
     n = h.shape[0]
     cap = 6 * tri.shape[1] + n + 1
@@ -272,7 +308,7 @@ def correct_descending(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, no
     size = 0
     for q in range(order.shape[0]):
         i = order[q]
-        if fixed[i]:
+        if fixed[i] or (norm == NORM_L2 and not _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local)):
             continue
         new = _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm)
         if h[i] - new > tol:
