@@ -140,7 +140,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=None, help="folder for bench_continuum.md / .png (default: print only)")
     ap.add_argument("--tol", type=float, default=None, help="time the tolerance-driven FEM against scikit-fmm")
     ap.add_argument("--grid", type=int, default=1024, help="scikit-fmm grid N for --tol (default 1024)")
-    ap.add_argument("--fit-tols", default="1e-3,4e-4,2e-4,1e-4,5e-5",
+    ap.add_argument("--fit-tols", default="4e-3,2e-3,1e-3,4e-4,2e-4",
                     help="with --tol: tolerances whose CPU time against nodes gives the cost growth ('' skips)")
     args = ap.parse_args(argv)
     if args.tol is not None:

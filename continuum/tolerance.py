@@ -3,7 +3,7 @@ r"""The Hopf-Lax pile to a requested L-infinity accuracy: two-level estimate, lo
 Start from a coarse Gmsh mesh :math:`M_0` and repeat:
 
 1. solve the scheme on :math:`M_j` (:math:`u_M`) and on its uniform refinement :math:`F_j`
-   (:math:`u_F`, every element split in four; scikit-fem ``refined()``);
+   (:math:`u_F`, every element split in four; :func:`continuum.bisection.uniform`);
 2. estimate the error of :math:`u_M` by the two-level difference at its sample points
    (nodes, edge midpoints and centroids, where ``fem_errors`` measures the true error),
 
@@ -13,8 +13,11 @@ Start from a coarse Gmsh mesh :math:`M_0` and repeat:
 
    safeguarded by the slope deficit of :math:`u_M` (below);
 3. stop if :math:`\eta \le T`, returning :math:`u_M` with ``estimate`` :math:`\eta`;
-4. otherwise refine the marked elements of :math:`M_j` (red-green-blue, no re-meshing) into
-   :math:`M_{j+1}`.
+4. otherwise refine the marked elements of :math:`M_j` (red-green-blue, no re-meshing;
+   :func:`continuum.bisection.refine_marked`) into :math:`M_{j+1}`.
+
+The loop works on bare node and element arrays (edges and boundary from linear numba kernels);
+a :class:`skfem.MeshTri` is built once, for the result.
 
 *Why C = 2 (l2), 2.5 (l1).* The scheme converges with order p in h, so :math:`e_F \approx 2^{-p} e_M` and
 :math:`e_M \le |u_M - u_F| + e_F` gives :math:`e_M \lesssim |u_M - u_F| / (1 - 2^{-p})`:
@@ -46,7 +49,7 @@ cones; what is left is the O(h) kink at the ridges, which is not carried (charac
 end there).
 
 *Marking.* Element T is refined where its own estimate exceeds T or its slope deficit
-exceeds T/2 (if the estimate is above T and nothing is marked, both thresholds are halved).
+exceeds T/2 (never nothing while the estimate, their maximum, is above T).
 Marking also where the injection, the second difference of :math:`u_F` along an edge, exceeds
 T/4 (refining ridges ahead of need) cost 13-66 % more nodes for the same tolerance (vicsek:3
 87k against 77k, lshape 58k against 35k at T = 4e-4, l2).
