@@ -119,11 +119,13 @@ def _tol_run(args) -> int:
         rows = []
         for tol in tols:
             _, c, s = _timed(lambda: solve(base, args.norm, tol=tol, cache=False), 1)
-            rows.append((s.nodes, c))
-            print(f"  T={tol:g}: {s.nodes} nodes, {c:.3f} s CPU", flush=True)
-        nodes, cpus = np.array(rows, dtype=float).T
+            rows.append((s.nodes, c, s.seconds - s.info["seconds_mesh"]))
+            print(f"  T={tol:g}: {s.nodes} nodes, {c:.3f} s CPU, {rows[-1][2]:.3f} s wall after meshing", flush=True)
+        nodes, cpus, walls = np.array(rows, dtype=float).T
         p = np.polyfit(np.log(nodes), np.log(cpus), 1)[0]
-        print(f"cost growth: CPU time ~ nodes^{p:.2f} over {len(tols)} tolerances {args.fit_tols}")
+        q = np.polyfit(np.log(nodes), np.log(walls), 1)[0]
+        print(f"cost growth over {len(tols)} tolerances {args.fit_tols}: CPU time ~ nodes^{p:.2f} "
+              f"(meshing included), wall time after meshing ~ nodes^{q:.2f}")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
     return 0
 
