@@ -270,14 +270,25 @@ def _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm):
 
 
 @njit
-def _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local):
-    """Whether some element of node i has an obtuse angle at i."""
+def _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local, tol):
+    """Whether some element of node i is obtuse at i by more than a drop of ``tol`` allows.
+
+    With ``a``, ``b`` the edges from i, a Snell candidate lies at most
+    ``-(a.b) |b - a| / |a x b|`` below the larger of the other two heights (see
+    :func:`correct_descending`), so an angle that is right up to round-off (red-green
+    refinement, Gmsh on axis-parallel bases) counts as right.
+    """
+    xi = p[0, i]
+    yi = p[1, i]
     for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
         e = n2e_elem[s]
         m = n2e_local[s]
         j = tri[(m + 1) % 3, e]
         k = tri[(m + 2) % 3, e]
-        if (p[0, j] - p[0, i]) * (p[0, k] - p[0, i]) + (p[1, j] - p[1, i]) * (p[1, k] - p[1, i]) < 0.0:
+        ax, ay = p[0, j] - xi, p[1, j] - yi
+        bx, by = p[0, k] - xi, p[1, k] - yi
+        dot = ax * bx + ay * by
+        if dot < 0.0 and -dot * np.sqrt((bx - ax) ** 2 + (by - ay) ** 2) > tol * abs(ax * by - ay * bx):
             return True
     return False
 
@@ -297,9 +308,13 @@ def correct_descending(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, no
     at i gives i either a vertex candidate, h_a + |x_i - x_a| (taken by the pass if a came
     first, at least h_b >= h_i otherwise), or a Snell candidate, whose unit gradient g points
     from the edge point y = (1-s) x_a + s x_b to x_i, so that
-    :math:`h_i - h_a = g \cdot (x_i - x_a) \propto (1-s)|x_i - x_a|^2 + s (x_i - x_a) \cdot (x_i - x_b) \ge 0`
+    :math:`h_i - h_a = g \cdot (x_i - x_a) = [(1-s)|x_i - x_a|^2 + s (x_i - x_a) \cdot (x_i - x_b)] / |x_i - y| \ge 0`
     and likewise for b: the candidate is at least max(h_a, h_b), so it cannot lower h_i
     below a node accepted after i. (If a neighbour drops, the heap re-evaluates i anyway.)
+    An angle a hair above 90 degrees, :math:`a \cdot b < 0` with the edges
+    :math:`a = x_a - x_i`, :math:`b = x_b - x_i`, lowers that bound by at most
+    :math:`|a \cdot b| / |x_i - y| \le |a \cdot b|\,|b - a| / |a \times b|` (the height of the
+    triangle at i), so it is skipped too while that is at most ``tol``.
     """
     n = h.shape[0]
     cap = 6 * tri.shape[1] + n + 1
@@ -308,7 +323,7 @@ def correct_descending(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, no
     size = 0
     for q in range(order.shape[0]):
         i = order[q]
-        if fixed[i] or (norm == NORM_L2 and not _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local)):
+        if fixed[i] or (norm == NORM_L2 and not _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local, tol)):
             continue
         new = _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm)
         if h[i] - new > tol:
