@@ -168,19 +168,23 @@ def ridges_l2(base: Base, max_step: float = 1e-3) -> list[Ridge]:
     cand = [c for c, k in zip(cand, keep) if k]
     if not cand:
         return []
+    return _sampled_ridges(base, cand, segs, verts, max_step)
+
+
+def _sampled_ridges(base, cand, segs, verts, max_step) -> list[Ridge]:
+    """Sample the kept Voronoi edges (``(p0, p1, arc, mid, features)``) and measure them."""
     counts = [2 if arc is None else _parabola_samples(*arc, p0, p1, max_step) for p0, p1, arc, _, _ in cand]
     if sum(counts) > MAX_RIDGE_SAMPLES:
         raise InputError(f"ridges of {base.name!r}: {sum(counts):,} samples at max_step = {max_step:g}, more than "
                          f"the limit of {MAX_RIDGE_SAMPLES:,}; use a larger max_step")
-    cand = [(np.array([p0, p1]) if arc is None else _sample_parabola(*arc, p0, p1, n), f)
-            for (p0, p1, arc, _, f), n in zip(cand, counts)]
     # The distance at a Voronoi edge point is that to either of its two features, O(1) per point.
     # A nearest-segment search instead costs all N sides where N spokes meet (the centre of
     # disk:N), N^2 in all. Measured against the base's own (unrounded) segments: on a float base
     # rounded to the grid (vertices move by delta <= 1 / (2 den)) this is within 2 delta of d.
     fsegs = base.segments
     out = []
-    for pts, (fa, fb) in cand:
+    for (p0, p1, arc, _, (fa, fb)), n in zip(cand, counts):
+        pts = np.array([p0, p1]) if arc is None else _sample_parabola(*arc, p0, p1, n)
         d = np.minimum(_feature_distance(fa, pts, fsegs), _feature_distance(fb, pts, fsegs))
         ang = turning_angle(_direction(fa, pts, segs, verts), _direction(fb, pts, segs, verts))
         out.append(Ridge(pts, (fa, fb), d, ang, "l2"))
