@@ -72,7 +72,9 @@ def full_pile(mask: np.ndarray, z_c: int, neighbours: int = 4) -> np.ndarray:
     ndarray of int32, shape (L, M)
         Zero off the base.
     """
-    return np.ascontiguousarray(full_pile_padded(mask, z_c, neighbours)[1:-1, 1:-1])
+    out = full_pile_padded(mask, z_c, neighbours)
+    n, m = out.shape[0] - 2, out.shape[1] - 2
+    return _kernels.unpad_in_place(out)[: n * m].reshape(n, m)
 
 
 def full_pile_padded(mask: np.ndarray, z_c: int, neighbours: int = 4) -> np.ndarray:

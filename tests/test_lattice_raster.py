@@ -59,8 +59,18 @@ def test_neck_narrower_than_a_site_is_reported():
 def test_full_pile_matches_dijkstra(make, neighbours, z_c):
     mask = lattice.rasterise(make(), 27, check=False)
     got = lattice.full_pile(mask, z_c, neighbours)
-    assert got.dtype == np.int32
+    assert got.dtype == np.int32 and got.flags.c_contiguous  # unpadded in place, still C order
     np.testing.assert_array_equal(got, naive.full_pile(mask, z_c, neighbours))
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (1, 9), (9, 1), (4, 7), (31, 30)])
+def test_full_pile_of_any_shape_matches_dijkstra(rng, shape):
+    # The in-place unpadding of the chamfer grid, on non-square shapes and single rows/columns.
+    mask = rng.random(shape) < 0.8
+    for neighbours in (4, 8):
+        got = lattice.full_pile(mask, 2, neighbours)
+        assert got.shape == shape and got.flags.c_contiguous
+        np.testing.assert_array_equal(got, naive.full_pile(mask, 2, neighbours))
 
 
 def test_full_pile_square_closed_form():
