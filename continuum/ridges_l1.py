@@ -182,23 +182,27 @@ def _edge_hits(base, s, h, nx, ny):
     gradient along the edge is concave and :func:`_on_ridge` holds there."""
     P, d, g, c = s.P, s.d, s.g, s.c
     ids = np.arange(nx * ny).reshape(nx, ny)
-    hits = []
-    for a_ids, b_ids in ((ids[:-1, :], ids[1:, :]), (ids[:, :-1], ids[:, 1:])):
-        a, b = a_ids.ravel(), b_ids.ravel()
+    g3, ins = g.reshape(nx, ny, 2), s.inside.reshape(nx, ny)
+    cols = []
+    for ea, eb in (((slice(None, -1), slice(None)), (slice(1, None), slice(None))),
+                   ((slice(None), slice(None, -1)), (slice(None), slice(1, None)))):
+        # Only edges inside whose ends differ in gradient can jump (equal ones give 0): the
+        # filter on views keeps the gathers below to the few candidate edges.
+        cand = (ins[ea] & ins[eb] & (g3[ea] != g3[eb]).any(axis=-1)).ravel()
+        a, b = ids[ea].ravel()[cand], ids[eb].ravel()[cand]
         e = P[b] - P[a]
         jump = np.einsum("ij,ij->i", g[b] - g[a], e)
-        ok = s.inside[a] & s.inside[b] & (jump < -_JUMP_TOL * h)
+        ok = jump < -_JUMP_TOL * h
         a, b, e, jump = a[ok], b[ok], e[ok], jump[ok]
         # Along the edge A - B starts <= 0 at a (A is minimal there) and grows like -jump.
         t = (d[a] - (np.einsum("ij,ij->i", g[b], P[a]) + c[b])) / jump
         ok = (t >= 0) & (t <= 1)
-        a, b = a[ok], b[ok]
-        x = P[a] + t[ok, None] * e[ok]
-        nrm = g[a] - g[b]
-        nrm /= np.hypot(nrm[:, 0], nrm[:, 1])[:, None]
-        on = _on_ridge(base, x, g[a], c[a], g[b], c[b], nrm)
-        hits.append((a[on], b[on], x[on]))
-    return tuple(np.concatenate([t[k] for t in hits]) for k in range(3))
+        cols.append((a[ok], b[ok], P[a[ok]] + t[ok, None] * e[ok]))
+    a, b, x = (np.concatenate([col[k] for col in cols]) for k in range(3))
+    nrm = g[a] - g[b]
+    nrm /= np.hypot(nrm[:, 0], nrm[:, 1])[:, None]
+    on = _on_ridge(base, x, g[a], c[a], g[b], c[b], nrm)  # both directions in one query
+    return a[on], b[on], x[on]
 
 
 def _pair_groups(s, a, b):
