@@ -250,8 +250,9 @@ def _runs(s, x, lo, hi, group, h):
 
 
 def _extend(base, start, sign, T, args, h):
-    """Outward from ``start`` (all runs at once, direction ``sign * T``): step by h while still
-    on the ridge (a stretch no grid edge crossed), then bisect the last step and snap."""
+    """Outward from ``start`` (all run ends at once, direction ``sign * T`` row-wise): step by
+    h while still on the ridge (a stretch no grid edge crossed), then bisect the last step and
+    snap."""
     lo_s = np.zeros(len(start))
     going = np.ones(len(start), dtype=bool)
     for _ in range(_MAX_STEPS):
@@ -259,15 +260,15 @@ def _extend(base, start, sign, T, args, h):
         if len(idx) == 0:
             break
         sub = tuple(a[idx] for a in args)
-        going[idx] = _on_ridge(base, start[idx] + sign * (lo_s[idx] + h)[:, None] * T[idx], *sub)
+        going[idx] = _on_ridge(base, start[idx] + (sign[idx] * (lo_s[idx] + h))[:, None] * T[idx], *sub)
         lo_s = np.where(going, lo_s + h, lo_s)
     hi_s = lo_s + h
     for _ in range(_BISECTIONS):
         mid = 0.5 * (lo_s + hi_s)
-        ok = _on_ridge(base, start + sign * mid[:, None] * T, *args)
+        ok = _on_ridge(base, start + (sign * mid)[:, None] * T, *args)
         lo_s = np.where(ok, mid, lo_s)
         hi_s = np.where(ok, hi_s, mid)
-    return _snap(base, start + sign * lo_s[:, None] * T, sign * T, args[4], *args[:4])
+    return _snap(base, start + (sign * lo_s)[:, None] * T, sign[:, None] * T, args[4], *args[:4])
 
 
 def _merge_overlaps(runs, ends, T):
@@ -358,7 +359,10 @@ def ridges_l1(base: Base, grid: int | None = None) -> list[Ridge]:
     T = np.array([r[4] for r in runs])
     N = np.column_stack([T[:, 1], -T[:, 0]])
     args = (s.g[I], s.c[I], s.g[J], s.c[J], N)
-    ends = [_extend(base, np.array([r[2] for r in runs]), -1.0, T, args, h),
-            _extend(base, np.array([r[3] for r in runs]), 1.0, T, args, h)]
+    # Both ends of every run in one pass (rows: first ends, then last ends).
+    n = len(runs)
+    both = _extend(base, np.array([r[2] for r in runs] + [r[3] for r in runs]), np.repeat([-1.0, 1.0], n),
+                   np.concatenate([T, T]), tuple(np.concatenate([a, a]) for a in args), h)
+    ends = [both[:n], both[n:]]
     keep = _merge_overlaps(runs, ends, T)
     return _tagged(base, s, runs, ends, keep, I, J)
