@@ -228,7 +228,7 @@ def _runs(s, x, lo, hi, group, h):
     its feature pairs, commonest first, and ``(i, j)`` the first of them."""
     g = s.g
     fid = np.where(s.kind > 0, -1 - s.feat, s.feat)  # one integer per feature: vertices negative
-    runs = []
+    runs, members = [], []
     by_group = np.argsort(group, kind="stable")
     bounds = np.flatnonzero(np.diff(group[by_group])) + 1
     for gi, sel in enumerate(np.split(by_group, bounds)):
@@ -240,13 +240,23 @@ def _runs(s, x, lo, hi, group, h):
         t, pts = t[order], x[sel][order]
         cuts = np.flatnonzero(np.diff(t) > 1.5 * h) + 1
         for seg in np.split(np.arange(len(t)), cuts):
-            # Tag the run with the feature pair most of its samples saw (ties flip labels).
-            pairs = np.column_stack([fid[lo[sel[order[seg]]]], fid[hi[sel[order[seg]]]]])
-            u, first, cnt = np.unique(pairs, axis=0, return_index=True, return_counts=True)
-            reps = [(lo[sel[order[seg[f]]]], hi[sel[order[seg[f]]]]) for f in first[np.argsort(-cnt)]]
-            i, j = reps[0]
-            runs.append((i, j, pts[seg[0]], pts[seg[-1]], tdir, gi, reps))
-    return runs
+            runs.append([pts[seg[0]], pts[seg[-1]], tdir, gi])
+            members.append(sel[order[seg]])
+    # Tag each run with the feature pair most of its samples saw (ties flip labels): the
+    # pairs of all runs counted at once, as one integer per (run, pair) in lexicographic order.
+    hit = np.concatenate(members)
+    run = np.repeat(np.arange(len(members)), [len(m) for m in members])
+    flo, fhi = fid[lo[hit]], fid[hi[hit]]
+    span = int(fhi.max() - fhi.min()) + 1
+    pair = (flo - flo.min()) * span + (fhi - fhi.min())
+    _, first, cnt = np.unique(run * (int(pair.max()) + 1) + pair, return_index=True, return_counts=True)
+    per_run = np.split(np.arange(len(first)), np.flatnonzero(np.diff(run[first])) + 1)
+    out = []
+    for (p0, p1, tdir, gi), k in zip(runs, per_run):
+        f = first[k] if len(k) == 1 else first[k][np.argsort(-cnt[k])]
+        reps = [(lo[hit[q]], hi[hit[q]]) for q in f]
+        out.append((*reps[0], p0, p1, tdir, gi, reps))
+    return out
 
 
 def _extend(base, start, sign, T, args, h):
