@@ -15,6 +15,8 @@ Distances are in lattice spacings :math:`a = 1/L`. With :math:`A` the ridge-site
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from continuum.polylines import polyline_points, sample_polylines, strong_parts
@@ -88,42 +90,26 @@ def polyline_counts(ridges, tol: float) -> dict:
     nodes of degree 2 (a polyline may also end on another's interior: such an end within ``tol``
     of an interior vertex raises that vertex's degree).
     """
-    import networkx as nx
-
-    g = nx.Graph()
-    pts, owner = [], []
-    for k, r in enumerate(ridges):
-        p = polyline_points(r)
-        if len(p) < 2:
-            continue
-        pts.append(p)
-        owner.append(np.full(len(p), k))
+    pts = [p for p in map(polyline_points, ridges) if len(p) >= 2]
     if not pts:
         return {"junctions": 0, "endpoints": 0}
     allp = np.concatenate(pts)
-    # Snap every vertex to a node: vertices closer than tol merge (union-find via the tree pairs).
-    tree = cKDTree(allp)
-    parent = np.arange(len(allp))
-
-    def find(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    for i, j in tree.query_pairs(tol):
-        ri, rj = find(i), find(j)
-        if ri != rj:
-            parent[max(ri, rj)] = min(ri, rj)
-    node = np.array([find(i) for i in range(len(allp))])
-    start = 0
-    for p in pts:
-        ids = node[start:start + len(p)]
-        for u, v in zip(ids[:-1], ids[1:]):
-            if u != v:
-                g.add_edge(int(u), int(v))
-        start += len(p)
-    deg = np.array([d for _, d in g.degree()])
+    # Snap every vertex to a node: vertices closer than tol merge; a node is named by its
+    # cluster's lowest vertex (the connected components of the tree pairs).
+    pairs = cKDTree(allp).query_pairs(tol, output_type="ndarray")
+    n = len(allp)
+    _, label = connected_components(coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)),
+                                    directed=False)
+    low = np.full(label.max() + 1, n)
+    np.minimum.at(low, label, np.arange(n))
+    node = low[label]
+    # The network's edges: consecutive vertices of a polyline on different nodes, each
+    # undirected pair once; a node's degree is its number of distinct neighbours.
+    last = np.cumsum([len(p) for p in pts]) - 1
+    u, v = node[:-1], node[1:]
+    keep = (u != v) & ~np.isin(np.arange(n - 1), last)
+    edges = np.unique(np.sort(np.column_stack([u[keep], v[keep]]), axis=1), axis=0)
+    deg = np.bincount(edges.ravel(), minlength=n)
     return {"junctions": int((deg >= 3).sum()), "endpoints": int((deg == 1).sum())}
 
 
