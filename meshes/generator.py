@@ -20,7 +20,6 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
-from scipy.optimize import brentq
 
 from meshes.base import Base
 from meshes.errors import InputError
@@ -84,6 +83,8 @@ def generator_similarity_dimension(generator) -> float:
     hi = 2.0
     while f(hi) > 0:
         hi *= 2.0
+    from scipy.optimize import brentq  # here: scipy.optimize alone costs 0.3 s to import
+
     return float(brentq(f, 0.0, hi, xtol=1e-14, rtol=1e-14))
 
 
