@@ -34,6 +34,10 @@ _MAX_CELLS_PER_SIDE = 4096
 # segments' extent (fraction of it); the fewest points worth a build (about its cost).
 _LIST_MAX_LEVELS = 10
 _LIST_ITEMS = 2**19
+# ... and at most this many entries per segment: a base of a few segments has lists about one
+# long far above _LIST_ITEMS entries; finer cells then only cost their build (an l2 square to
+# 512 cells a side: 0.1 s CPU, against 1.5 ms at 64) and cache, with the same answers.
+_LIST_ITEMS_PER_SEGMENT = 4096
 _LIST_LONG = 6
 _LIST_HARD = 2**21  # entries, whatever the lists' length (bounds the build: ~0.1 s)
 _LIST_MARGIN = 1 / 16
@@ -102,7 +106,8 @@ class SegmentIndex:
         A square over the segments' extent and a margin, halved level by level as a quadtree
         whose every level filters the lists of the one above (``_kernels.refine_lists``),
         until the next level would hold more than ``_LIST_ITEMS`` entries (the table then
-        stays in a core's cache: scattered points look it up at random) and the lists are
+        stays in a core's cache: scattered points look it up at random), or more than
+        ``_LIST_ITEMS_PER_SEGMENT`` per segment (few segments), and the lists are
         no longer than ``_LIST_LONG`` on average, or ``_LIST_MAX_LEVELS`` is reached. l2
         lists are then cut to what ``_LOOKAHEAD`` more levels would list (``_cut``).
         """
@@ -112,7 +117,7 @@ class SegmentIndex:
             gx0 = self.x0 + 0.5 * (self.nx * self.cell - side)
             gy0 = self.y0 + 0.5 * (self.ny * self.cell - side)
             m = len(self.segs)
-            budget = max(_LIST_ITEMS, 16 * m)
+            budget = max(min(_LIST_ITEMS, _LIST_ITEMS_PER_SEGMENT * m), 16 * m)
             # Rounding: a point may sit a few ulps outside the cell it is filed in, and the
             # bounds are computed in floating point; 4 bucket pads cover both.
             pad = 4 * self._pad
