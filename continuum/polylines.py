@@ -41,17 +41,33 @@ def strong_parts(ridges, min_angle: float, *, inclusive: bool = True) -> list[np
         crest, and l1 ridges turn by exactly 45 degrees) or only those beyond it (``>``, the
         rule of ``exact_ridges(min_angle=...)``).
     """
-    out = []
+    pts, angs = [], []
     for r in ridges:
-        p = polyline_points(r)
+        pts.append(polyline_points(r))
         ang = getattr(r, "angle", None)
-        if ang is None:
+        angs.append(None if ang is None else np.asarray(ang))
+    # The runs of every angled polyline at once: their flags end to end, each followed by a
+    # False that keeps runs from joining across polylines.
+    angled = [k for k, ang in enumerate(angs) if ang is not None]
+    runs: dict[int, list] = {k: [] for k in angled}
+    if angled:
+        lens = np.array([len(angs[k]) for k in angled])
+        offset = np.concatenate([[0], np.cumsum(lens + 1)[:-1]])
+        ang = np.concatenate([angs[k] for k in angled])
+        ok = np.zeros(int(lens.sum() + len(lens)), dtype=np.int8)
+        strong = ang >= min_angle if inclusive else ang > min_angle
+        ok[np.arange(len(ang)) + np.repeat(np.arange(len(lens)), lens)] = strong
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], ok, [0]])))
+        owner = np.searchsorted(offset, edges[::2], side="right") - 1
+        first, last = (edges[::2] - offset[owner]).tolist(), (edges[1::2] - offset[owner]).tolist()
+        for o, a, b in zip(owner.tolist(), first, last):
+            runs[angled[o]].append(pts[angled[o]][a:b])
+    out = []
+    for k, p in enumerate(pts):
+        if angs[k] is None:
             out.append(p)
-            continue
-        ang = np.asarray(ang)
-        ok = ang >= min_angle if inclusive else ang > min_angle
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], ok.astype(np.int8), [0]])))
-        out += [p[a:b] for a, b in zip(edges[::2], edges[1::2])]
+        else:
+            out += runs[k]
     return out
 
 
