@@ -177,7 +177,10 @@ def _as_points(points) -> tuple[np.ndarray, tuple[int, ...]]:
         raise InputError(f"points must have shape (..., 2), got {p.shape}")
     if not np.isfinite(p).all():
         raise InputError("points contain NaN or infinite coordinates")
-    return np.ascontiguousarray(p.reshape(-1, 2)), p.shape[:-1]
+    flat = np.ascontiguousarray(p.reshape(-1, 2))
+    # Writable, so the kernels keep one numba specialisation (a read-only array, such as a
+    # frozen Ridge's points, is another type: one more compiled version to load).
+    return (flat if flat.flags.writeable else flat.copy()), p.shape[:-1]
 
 
 def segment_index(base: Base) -> SegmentIndex:
