@@ -156,7 +156,6 @@ class _Samples(NamedTuple):
     feature ``feat`` and nearest segment ``arg`` (see :func:`_pieces`)."""
 
     P: np.ndarray
-    inside: np.ndarray
     d: np.ndarray
     g: np.ndarray
     c: np.ndarray
@@ -172,8 +171,7 @@ def _sample(base, grid):
     nx, ny = int(np.ceil((x1 - x0) / h)), int(np.ceil((y1 - y0) / h))
     X, Y = np.meshgrid(x0 + (np.arange(nx) + _SHIFT) * h, y0 + (np.arange(ny) + _SHIFT) * h, indexing="ij")
     P = np.column_stack([X.ravel(), Y.ravel()])
-    inside = shapely.contains_xy(_prepared(base), P[:, 0], P[:, 1])
-    return _Samples(P, inside, *_pieces(base, P)), h, nx, ny
+    return _Samples(P, *_pieces(base, P)), h, nx, ny
 
 
 def _edge_hits(base, s, h, nx, ny):
@@ -182,14 +180,21 @@ def _edge_hits(base, s, h, nx, ny):
     gradient along the edge is concave and :func:`_on_ridge` holds there."""
     P, d, g, c = s.P, s.d, s.g, s.c
     ids = np.arange(nx * ny).reshape(nx, ny)
-    g3, ins = g.reshape(nx, ny, 2), s.inside.reshape(nx, ny)
-    cols = []
+    g3 = g.reshape(nx, ny, 2)
+    # Only edges whose ends differ in gradient can jump (equal ones give 0): found on views,
+    # so that the gathers and the inside test below see only these few edges and samples.
+    pairs = []
     for ea, eb in (((slice(None, -1), slice(None)), (slice(1, None), slice(None))),
                    ((slice(None), slice(None, -1)), (slice(None), slice(1, None)))):
-        # Only edges inside whose ends differ in gradient can jump (equal ones give 0): the
-        # filter on views keeps the gathers below to the few candidate edges.
-        cand = (ins[ea] & ins[eb] & (g3[ea] != g3[eb]).any(axis=-1)).ravel()
-        a, b = ids[ea].ravel()[cand], ids[eb].ravel()[cand]
+        differ = (g3[ea] != g3[eb]).any(axis=-1).ravel()
+        pairs.append((ids[ea].ravel()[differ], ids[eb].ravel()[differ]))
+    ends = np.unique(np.concatenate([np.concatenate(ab) for ab in pairs]))
+    inside = np.zeros(nx * ny, dtype=bool)
+    inside[ends] = shapely.contains_xy(_prepared(base), P[ends, 0], P[ends, 1])
+    cols = []
+    for a, b in pairs:
+        ok = inside[a] & inside[b]
+        a, b = a[ok], b[ok]
         e = P[b] - P[a]
         jump = np.einsum("ij,ij->i", g[b] - g[a], e)
         ok = jump < -_JUMP_TOL * h
