@@ -156,7 +156,6 @@ class _Samples(NamedTuple):
     feature ``feat`` and nearest segment ``arg`` (see :func:`_pieces`)."""
 
     P: np.ndarray
-    inside: np.ndarray
     d: np.ndarray
     g: np.ndarray
     c: np.ndarray
@@ -172,8 +171,7 @@ def _sample(base, grid):
     nx, ny = int(np.ceil((x1 - x0) / h)), int(np.ceil((y1 - y0) / h))
     X, Y = np.meshgrid(x0 + (np.arange(nx) + _SHIFT) * h, y0 + (np.arange(ny) + _SHIFT) * h, indexing="ij")
     P = np.column_stack([X.ravel(), Y.ravel()])
-    inside = shapely.contains_xy(_prepared(base), P[:, 0], P[:, 1])
-    return _Samples(P, inside, *_pieces(base, P)), h, nx, ny
+    return _Samples(P, *_pieces(base, P)), h, nx, ny
 
 
 def _edge_hits(base, s, h, nx, ny):
@@ -182,23 +180,34 @@ def _edge_hits(base, s, h, nx, ny):
     gradient along the edge is concave and :func:`_on_ridge` holds there."""
     P, d, g, c = s.P, s.d, s.g, s.c
     ids = np.arange(nx * ny).reshape(nx, ny)
-    hits = []
-    for a_ids, b_ids in ((ids[:-1, :], ids[1:, :]), (ids[:, :-1], ids[:, 1:])):
-        a, b = a_ids.ravel(), b_ids.ravel()
+    g3 = g.reshape(nx, ny, 2)
+    # Only edges whose ends differ in gradient can jump (equal ones give 0): found on views,
+    # so that the gathers and the inside test below see only these few edges and samples.
+    pairs = []
+    for ea, eb in (((slice(None, -1), slice(None)), (slice(1, None), slice(None))),
+                   ((slice(None), slice(None, -1)), (slice(None), slice(1, None)))):
+        differ = (g3[ea] != g3[eb]).any(axis=-1).ravel()
+        pairs.append((ids[ea].ravel()[differ], ids[eb].ravel()[differ]))
+    ends = np.unique(np.concatenate([np.concatenate(ab) for ab in pairs]))
+    inside = np.zeros(nx * ny, dtype=bool)
+    inside[ends] = shapely.contains_xy(_prepared(base), P[ends, 0], P[ends, 1])
+    cols = []
+    for a, b in pairs:
+        ok = inside[a] & inside[b]
+        a, b = a[ok], b[ok]
         e = P[b] - P[a]
         jump = np.einsum("ij,ij->i", g[b] - g[a], e)
-        ok = s.inside[a] & s.inside[b] & (jump < -_JUMP_TOL * h)
+        ok = jump < -_JUMP_TOL * h
         a, b, e, jump = a[ok], b[ok], e[ok], jump[ok]
         # Along the edge A - B starts <= 0 at a (A is minimal there) and grows like -jump.
         t = (d[a] - (np.einsum("ij,ij->i", g[b], P[a]) + c[b])) / jump
         ok = (t >= 0) & (t <= 1)
-        a, b = a[ok], b[ok]
-        x = P[a] + t[ok, None] * e[ok]
-        nrm = g[a] - g[b]
-        nrm /= np.hypot(nrm[:, 0], nrm[:, 1])[:, None]
-        on = _on_ridge(base, x, g[a], c[a], g[b], c[b], nrm)
-        hits.append((a[on], b[on], x[on]))
-    return tuple(np.concatenate([t[k] for t in hits]) for k in range(3))
+        cols.append((a[ok], b[ok], P[a[ok]] + t[ok, None] * e[ok]))
+    a, b, x = (np.concatenate([col[k] for col in cols]) for k in range(3))
+    nrm = g[a] - g[b]
+    nrm /= np.hypot(nrm[:, 0], nrm[:, 1])[:, None]
+    on = _on_ridge(base, x, g[a], c[a], g[b], c[b], nrm)  # both directions in one query
+    return a[on], b[on], x[on]
 
 
 def _pair_groups(s, a, b):
@@ -224,7 +233,7 @@ def _runs(s, x, lo, hi, group, h):
     its feature pairs, commonest first, and ``(i, j)`` the first of them."""
     g = s.g
     fid = np.where(s.kind > 0, -1 - s.feat, s.feat)  # one integer per feature: vertices negative
-    runs = []
+    runs, members = [], []
     by_group = np.argsort(group, kind="stable")
     bounds = np.flatnonzero(np.diff(group[by_group])) + 1
     for gi, sel in enumerate(np.split(by_group, bounds)):
@@ -236,18 +245,29 @@ def _runs(s, x, lo, hi, group, h):
         t, pts = t[order], x[sel][order]
         cuts = np.flatnonzero(np.diff(t) > 1.5 * h) + 1
         for seg in np.split(np.arange(len(t)), cuts):
-            # Tag the run with the feature pair most of its samples saw (ties flip labels).
-            pairs = np.column_stack([fid[lo[sel[order[seg]]]], fid[hi[sel[order[seg]]]]])
-            u, first, cnt = np.unique(pairs, axis=0, return_index=True, return_counts=True)
-            reps = [(lo[sel[order[seg[f]]]], hi[sel[order[seg[f]]]]) for f in first[np.argsort(-cnt)]]
-            i, j = reps[0]
-            runs.append((i, j, pts[seg[0]], pts[seg[-1]], tdir, gi, reps))
-    return runs
+            runs.append([pts[seg[0]], pts[seg[-1]], tdir, gi])
+            members.append(sel[order[seg]])
+    # Tag each run with the feature pair most of its samples saw (ties flip labels): the
+    # pairs of all runs counted at once, as one integer per (run, pair) in lexicographic order.
+    hit = np.concatenate(members)
+    run = np.repeat(np.arange(len(members)), [len(m) for m in members])
+    flo, fhi = fid[lo[hit]], fid[hi[hit]]
+    span = int(fhi.max() - fhi.min()) + 1
+    pair = (flo - flo.min()) * span + (fhi - fhi.min())
+    _, first, cnt = np.unique(run * (int(pair.max()) + 1) + pair, return_index=True, return_counts=True)
+    per_run = np.split(np.arange(len(first)), np.flatnonzero(np.diff(run[first])) + 1)
+    out = []
+    for (p0, p1, tdir, gi), k in zip(runs, per_run):
+        f = first[k] if len(k) == 1 else first[k][np.argsort(-cnt[k])]
+        reps = [(lo[hit[q]], hi[hit[q]]) for q in f]
+        out.append((*reps[0], p0, p1, tdir, gi, reps))
+    return out
 
 
 def _extend(base, start, sign, T, args, h):
-    """Outward from ``start`` (all runs at once, direction ``sign * T``): step by h while still
-    on the ridge (a stretch no grid edge crossed), then bisect the last step and snap."""
+    """Outward from ``start`` (all run ends at once, direction ``sign * T`` row-wise): step by
+    h while still on the ridge (a stretch no grid edge crossed), then bisect the last step and
+    snap."""
     lo_s = np.zeros(len(start))
     going = np.ones(len(start), dtype=bool)
     for _ in range(_MAX_STEPS):
@@ -255,15 +275,15 @@ def _extend(base, start, sign, T, args, h):
         if len(idx) == 0:
             break
         sub = tuple(a[idx] for a in args)
-        going[idx] = _on_ridge(base, start[idx] + sign * (lo_s[idx] + h)[:, None] * T[idx], *sub)
+        going[idx] = _on_ridge(base, start[idx] + (sign[idx] * (lo_s[idx] + h))[:, None] * T[idx], *sub)
         lo_s = np.where(going, lo_s + h, lo_s)
     hi_s = lo_s + h
     for _ in range(_BISECTIONS):
         mid = 0.5 * (lo_s + hi_s)
-        ok = _on_ridge(base, start + sign * mid[:, None] * T, *args)
+        ok = _on_ridge(base, start + (sign * mid)[:, None] * T, *args)
         lo_s = np.where(ok, mid, lo_s)
         hi_s = np.where(ok, hi_s, mid)
-    return _snap(base, start + sign * lo_s[:, None] * T, sign * T, args[4], *args[:4])
+    return _snap(base, start + (sign * lo_s)[:, None] * T, sign[:, None] * T, args[4], *args[:4])
 
 
 def _merge_overlaps(runs, ends, T):
@@ -354,7 +374,10 @@ def ridges_l1(base: Base, grid: int | None = None) -> list[Ridge]:
     T = np.array([r[4] for r in runs])
     N = np.column_stack([T[:, 1], -T[:, 0]])
     args = (s.g[I], s.c[I], s.g[J], s.c[J], N)
-    ends = [_extend(base, np.array([r[2] for r in runs]), -1.0, T, args, h),
-            _extend(base, np.array([r[3] for r in runs]), 1.0, T, args, h)]
+    # Both ends of every run in one pass (rows: first ends, then last ends).
+    n = len(runs)
+    both = _extend(base, np.array([r[2] for r in runs] + [r[3] for r in runs]), np.repeat([-1.0, 1.0], n),
+                   np.concatenate([T, T]), tuple(np.concatenate([a, a]) for a in args), h)
+    ends = [both[:n], both[n:]]
     keep = _merge_overlaps(runs, ends, T)
     return _tagged(base, s, runs, ends, keep, I, J)
