@@ -37,12 +37,17 @@ def _plt():
 
 def _finish(plt, fig, path, title=""):
     """Title (if any), tight layout, save at 150 dpi, close: every figure ends the same way."""
+    from matplotlib.layout_engine import TightLayoutEngine
+
     if title:
         fig.suptitle(title, fontsize=9)
     bottom = 0.07 if fig.legends else 0  # room for a figure legend below
     # the suptitle gets its own band (tight_layout would let two-line panel titles run into it)
     top = 1 - 0.4 / fig.get_figheight() if title else 1
-    fig.tight_layout(rect=(0, bottom, 1, top))
+    # The tight layout once, without setting it as the figure's engine: savefig would then lay
+    # out (draw) the whole figure once more before drawing it.
+    fig.set_dpi(150)
+    TightLayoutEngine(rect=(0, bottom, 1, top)).execute(fig)
     fig.savefig(path, dpi=150)
     plt.close(fig)
 
@@ -50,7 +55,8 @@ def _finish(plt, fig, path, title=""):
 def _perimeter(ax, base, lw=1.2):
     from matplotlib.collections import LineCollection
 
-    ax.add_collection(LineCollection([np.vstack([r, r[:1]]) for r in base.rings], colors="k", linewidths=lw))
+    return ax.add_collection(LineCollection([np.vstack([r, r[:1]]) for r in base.rings], colors="k",
+                                            linewidths=lw))
 
 
 def _square_axes(ax):

@@ -122,7 +122,7 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
     fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 4.0), dpi=80, squeeze=False)
     axes = axes[0]
     nf = max(len(r.frames) for r in recorders)
-    arts = []
+    arts, per = [], []  # per: the perimeters drawn over each frame (none for a mask outline)
     for ax, rec, title in zip(axes, recorders, titles):
         L = max(rec.mask.shape)
         ext = (0, rec.mask.shape[0] / L, 0, rec.mask.shape[1] / L)
@@ -142,7 +142,7 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
         if base is not None:
             from compare.figures import _perimeter
 
-            _perimeter(ax, base, lw=0.6)
+            per.append(_perimeter(ax, base, lw=0.6))
         else:
             ax.contour(np.linspace(0, ext[1], rec.mask.shape[0]), np.linspace(0, ext[3], rec.mask.shape[1]),
                        rec.mask.T.astype(float), [0.5], colors="k", linewidths=0.6)
@@ -154,16 +154,26 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
         cap = ax.text(0.5, -0.06, "", transform=ax.transAxes, ha="center", va="top", fontsize=8)
         arts.append((rec, im, act, cap))
     fig.tight_layout()
-    # Each frame: update the arrays and captions, draw the canvas once, keep its pixels (about
-    # 40 ms of CPU a frame; matplotlib's PillowWriter saves a whole figure per frame, twice that).
+    # The static parts (background, base, titles) are drawn once; each frame restores them and
+    # draws only its changing artists on top, in the order a full draw would (images, perimeter,
+    # caption; they overlap no static artist but the background): the same pixels at a third of
+    # the CPU of a full canvas draw per frame.
+    moving = [a for _, im, act, cap in arts for a in (im, act, cap)] + per
+    for a in moving:
+        a.set_animated(True)
+    fig.canvas.draw()
+    static = fig.canvas.copy_from_bbox(fig.bbox)
     rgb = []
     for k in range(nf):
-        for rec, im, act, cap in arts:
+        fig.canvas.restore_region(static)
+        for (rec, im, act, cap), ax, line in zip(arts, axes, per or [None] * n):
             f = rec.frames[min(k, len(rec.frames) - 1)]
             im.set_data(np.ma.masked_where(f["height"].T == 0, f["height"].T))
             act.set_data(np.ma.masked_where(~f["active"].T, np.ones(f["active"].T.shape)))
             cap.set_text(f"{f['grains']:,} grains, active perimeter {f['active_fraction']:.3f}")
-        fig.canvas.draw()
+            for a in (im, act, line, cap):
+                if a is not None:
+                    ax.draw_artist(a)
         rgb.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)
     _save_gif(path, rgb, fps)

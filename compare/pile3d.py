@@ -122,10 +122,14 @@ def _surface(ax, p, exaggeration):
     step = downsample_step(mask.shape, SURFACE_SIDE)
     img, h = pile_rgb(p["height"], mask, top_species=p.get("top_species"), ridges=p.get("ridges"), step=step,
                       exaggeration=exaggeration)
-    fc = np.transpose(img, (1, 0, 2))
     x, y = np.meshgrid(np.arange(h.shape[0]) * step, np.arange(h.shape[1]) * step, indexing="ij")
-    ax.plot_surface(x, y, h * exaggeration, facecolors=fc, rstride=1, cstride=1, linewidth=0, antialiased=False,
-                    shade=False)
+    surf = ax.plot_surface(x, y, h * exaggeration, color="k", rstride=1, cstride=1, linewidth=0, antialiased=False,
+                           shade=False)
+    # Cell (i, j) takes the colour of its corner (i, j), as plot_surface's facecolors would; given as
+    # one array here (plot_surface converts a per-cell list one colour at a time: 44k calls here).
+    fc = np.transpose(img, (1, 0, 2))[:-1, :-1].reshape(-1, 3)
+    surf.set_facecolor(fc)
+    surf.set_edgecolor(fc)
     # True proportions (heights times the exaggeration against the base's side), at least 5 %.
     ax.set_box_aspect((1, 1, max(0.05, float(h.max()) * exaggeration / (max(h.shape) * step))))
     ax.view_init(elev=35, azim=-60)
