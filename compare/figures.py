@@ -36,7 +36,7 @@ def _plt():
 
 
 def _finish(plt, fig, path, title=""):
-    """Title (if any), tight layout, save at 150 dpi, close: every figure ends the same way."""
+    """Title (if any), tight layout, save at :data:`DPI`, close: every figure ends the same way."""
     from matplotlib.layout_engine import TightLayoutEngine
 
     if title:
@@ -44,12 +44,38 @@ def _finish(plt, fig, path, title=""):
     bottom = 0.07 if fig.legends else 0  # room for a figure legend below
     # the suptitle gets its own band (tight_layout would let two-line panel titles run into it)
     top = 1 - 0.4 / fig.get_figheight() if title else 1
-    # The tight layout once, without setting it as the figure's engine: savefig would then lay
-    # out (draw) the whole figure once more before drawing it.
-    fig.set_dpi(150)
+    # Laid out at the dpi it is drawn at (text measured once, not at two dpi), and once: as the
+    # figure's engine (fig.tight_layout) the layout would be run again by savefig.
+    fig.set_dpi(DPI)
     TightLayoutEngine(rect=(0, bottom, 1, top)).execute(fig)
-    fig.savefig(path, dpi=150)
+    save_png_or_other(fig, path)
     plt.close(fig)
+
+
+#: Resolution of every figure (dots per inch).
+DPI = 150
+#: zlib level of the PNGs: as small as matplotlib's RGBA PNGs at level 6 (the image is opaque, so
+#: RGB), encoded in about 60 % of the time (higher levels gain a few per cent for a third more time).
+PNG_LEVEL = 3
+
+
+def save_png_or_other(fig, path):
+    """Save ``fig`` at its dpi: a PNG drawn once and written as RGB by PIL, other suffixes by savefig."""
+    from pathlib import Path
+
+    if Path(path).suffix.lower() != ".png":
+        fig.savefig(path, dpi=fig.dpi)
+        return
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image, PngImagePlugin
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Software", f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/")
+    Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3]).save(
+        path, format="png", compress_level=PNG_LEVEL, dpi=(fig.dpi, fig.dpi), pnginfo=info)
 
 
 def _perimeter(ax, base, lw=1.2):
