@@ -24,6 +24,9 @@ import numpy as np
 
 __all__ = ["FrameRecorder", "animated_run", "growth_animation", "write_growth_gif"]
 
+#: RGBA bytes of an inactive (transparent) and an active (red) perimeter sink.
+_RED = np.array([[0, 0, 0, 0], [255, 0, 0, 255]], np.uint8)
+
 
 class FrameRecorder:
     """Downsampled frames of one run, read from its checkpoint file after each kernel call.
@@ -115,6 +118,8 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
     Runs with fewer frames hold their last frame. ``base``: its rings are drawn as the perimeter
     (else the mask's outline).
     """
+    from matplotlib import colormaps
+
     from compare.figures import _plt
 
     plt = _plt()
@@ -122,7 +127,7 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
     fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 4.0), dpi=80, squeeze=False)
     axes = axes[0]
     nf = max(len(r.frames) for r in recorders)
-    arts, per = [], []  # per: the perimeters drawn over each frame (none for a mask outline)
+    luts, arts, per = {}, [], []  # per: the perimeters drawn over each frame (none for a mask outline)
     for ax, rec, title in zip(axes, recorders, titles):
         L = max(rec.mask.shape)
         ext = (0, rec.mask.shape[0] / L, 0, rec.mask.shape[1] / L)
@@ -132,13 +137,15 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
         ax.imshow(np.ma.masked_where(~mk.T, np.ones(mk.T.shape)), origin="lower", extent=ext, cmap="gray",
                   vmin=0, vmax=1.2, interpolation="nearest")
         f0 = rec.frames[0]
-        im = ax.imshow(np.ma.masked_where(f0["height"].T == 0, f0["height"].T), origin="lower", extent=ext,
-                       cmap="YlOrBr", vmin=0, vmax=top, interpolation="nearest")
+        # Frames are drawn as RGBA bytes (a look-up table of the colour map, transparent where there
+        # is no grain): the colours the colour map gives, without a colour mapping per frame.
+        lut = colormaps["YlOrBr"](np.arange(top + 1) / top, bytes=True)
+        lut[0] = 0
+        im = ax.imshow(lut[f0["height"].T], origin="lower", extent=ext, interpolation="nearest")
         # Sinks are on the padded grid: sink (i, j) of the padded grid is centred at ((i - 1/2) a, (j - 1/2) a).
-        sk = np.ma.masked_where(~f0["active"].T, np.ones(f0["active"].T.shape))
         pad_ext = (-rec.step / L, (f0["active"].shape[0] - 1) * rec.step / L,
                    -rec.step / L, (f0["active"].shape[1] - 1) * rec.step / L)
-        act = ax.imshow(sk, origin="lower", extent=pad_ext, cmap=_red(), vmin=0, vmax=1, interpolation="nearest")
+        act = ax.imshow(_RED[f0["active"].T.astype(np.uint8)], origin="lower", extent=pad_ext, interpolation="nearest")
         if base is not None:
             from compare.figures import _perimeter
 
@@ -153,6 +160,7 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
         ax.set_title(title, fontsize=8)
         cap = ax.text(0.5, -0.06, "", transform=ax.transAxes, ha="center", va="top", fontsize=8)
         arts.append((rec, im, act, cap))
+        luts[ax] = lut
     fig.tight_layout()
     # The static parts (background, base, titles) are drawn once; each frame restores them and
     # draws only its changing artists on top, in the order a full draw would (images, perimeter,
@@ -168,8 +176,8 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
         fig.canvas.restore_region(static)
         for (rec, im, act, cap), ax, line in zip(arts, axes, per or [None] * n):
             f = rec.frames[min(k, len(rec.frames) - 1)]
-            im.set_data(np.ma.masked_where(f["height"].T == 0, f["height"].T))
-            act.set_data(np.ma.masked_where(~f["active"].T, np.ones(f["active"].T.shape)))
+            im.set_data(luts[ax][f["height"].T])
+            act.set_data(_RED[f["active"].T.astype(np.uint8)])
             cap.set_text(f"{f['grains']:,} grains, active perimeter {f['active_fraction']:.3f}")
             for a in (im, act, line, cap):
                 if a is not None:
@@ -189,12 +197,6 @@ def _save_gif(path, rgb, fps):
     frames = [Image.fromarray(a).quantize(palette=pal, dither=Image.Dither.NONE) for a in rgb]
     frames[0].save(path, save_all=True, append_images=frames[1:], duration=int(1000 / fps), loop=0,
                    optimize=False)
-
-
-def _red():
-    from matplotlib.colors import ListedColormap
-
-    return ListedColormap(["red"])
 
 
 def growth_animation(path, lat, zcs=(1, 4), *, grains_per_site: float = 8.0, frames: int = 40, seed: int = 0) -> dict:
