@@ -306,6 +306,31 @@ def plot_binary(path, base, example, size, title=""):
     _finish(plt, fig, path, title)
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+
+
+def _plain_log_formatter(**kw):
+    """Log-axis labels as matplotlib's (10^-2, 6 x 10^-4, the same ones shown) in plain text.
+
+    Unicode superscripts instead of mathtext: mathtext's parser costs about 0.2 s of CPU the first
+    time it is used in a process, for a dozen tick labels.
+    """
+    import re
+
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class Plain(LogFormatterSciNotation):
+        def __call__(self, x, pos=None):
+            s = super().__call__(x, pos)
+            m = re.fullmatch(r"\$\\mathdefault\{(.*)\}\$", s)
+            if m is None:
+                return s
+            s = m.group(1).replace("\\times", "\u2009\u00d7\u2009")  # thin spaces, as mathtext sets them
+            return re.sub(r"\^\{(-?\d+)\}", lambda e: e.group(1).translate(_SUPERSCRIPT), s)
+
+    return Plain(**kw)
+
+
 def plot_convergence(path, rows, title=""):
     """L-infinity error against solve time, one panel per study, one line per method (log-log).
 
@@ -332,6 +357,9 @@ def plot_convergence(path, rows, title=""):
             for r, x in ((rr[0], t[0]), (rr[-1], t[-1])):
                 ax.annotate(f"h={r['h']:.3g}", (x, r["linf"]), fontsize=5, xytext=(2, 2), textcoords="offset points")
         ax.set_title(f"{base} {norm}, {mesh} mesh".strip(), fontsize=8)
+        for axis in (ax.xaxis, ax.yaxis):  # after loglog, which sets the mathtext formatters
+            axis.set_major_formatter(_plain_log_formatter())
+            axis.set_minor_formatter(_plain_log_formatter(labelOnlyBase=False))
         ax.tick_params(which="both", labelsize=6)
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes.ravel()[len(studies):]:
