@@ -60,11 +60,15 @@ PNG_LEVEL = 3
 
 
 def save_png_or_other(fig, path):
-    """Save ``fig`` at its dpi: a PNG drawn once and written as RGB by PIL, other suffixes by savefig."""
+    """Save ``fig`` at its dpi: a PNG drawn once and written as RGB by PIL, other suffixes by savefig.
+
+    One draw: a figure with a layout engine (constrained) is laid out inside it, where savefig
+    would lay it out in a draw of its own first.
+    """
     from pathlib import Path
 
     if Path(path).suffix.lower() != ".png":
-        fig.savefig(path, dpi=fig.dpi)
+        fig.savefig(path, dpi=fig.dpi, format=Path(path).suffix.lower()[1:])
         return
     import matplotlib
     from matplotlib.backends.backend_agg import FigureCanvasAgg

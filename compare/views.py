@@ -35,7 +35,9 @@ def save(fig, path: str | os.PathLike) -> None:
         from meshes.errors import InputError
 
         raise InputError(f"picture {str(p)!r}: expected a name ending in {', '.join(FORMATS)}")
-    fig.savefig(p, format=p.suffix.lower()[1:])
+    from compare.figures import save_png_or_other
+
+    save_png_or_other(fig, p)
 
 
 def draw_perimeter(ax, base, color: str = "k", lw: float = 1.0, label: str | None = "perimeter") -> None:
