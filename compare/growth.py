@@ -127,7 +127,7 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
     fig, axes = plt.subplots(1, n, figsize=(3.6 * n, 4.0), dpi=80, squeeze=False)
     axes = axes[0]
     nf = max(len(r.frames) for r in recorders)
-    luts, arts, per = {}, [], []  # per: the perimeters drawn over each frame (none for a mask outline)
+    luts, arts, per = {}, [], []  # per: the perimeter (or the mask's outline) of each panel
     for ax, rec, title in zip(axes, recorders, titles):
         L = max(rec.mask.shape)
         ext = (0, rec.mask.shape[0] / L, 0, rec.mask.shape[1] / L)
@@ -151,8 +151,8 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
 
             per.append(_perimeter(ax, base, lw=0.6))
         else:
-            ax.contour(np.linspace(0, ext[1], rec.mask.shape[0]), np.linspace(0, ext[3], rec.mask.shape[1]),
-                       rec.mask.T.astype(float), [0.5], colors="k", linewidths=0.6)
+            per.append(ax.contour(np.linspace(0, ext[1], rec.mask.shape[0]), np.linspace(0, ext[3], rec.mask.shape[1]),
+                                  rec.mask.T.astype(float), [0.5], colors="k", linewidths=0.6))
         ax.set_xlim(-0.02, 1.02)
         ax.set_ylim(-0.02, 1.02)
         ax.set_xticks([])
@@ -163,25 +163,23 @@ def write_growth_gif(path, recorders, titles, base=None, *, fps: float = 6.0) ->
         luts[ax] = lut
     fig.tight_layout()
     # The static parts (background, base, titles) are drawn once; each frame restores them and
-    # draws only its changing artists on top, in the order a full draw would (images, perimeter,
-    # caption; they overlap no static artist but the background): the same pixels at a third of
-    # the CPU of a full canvas draw per frame.
-    moving = [a for _, im, act, cap in arts for a in (im, act, cap)] + per
-    for a in moving:
+    # draws its changing artists, and the spines over them, in the order a full draw would: the
+    # same pixels for about 60 % of the CPU of a full canvas draw per frame.
+    over = [[im, act, line, *ax.spines.values(), cap] for (_, im, act, cap), ax, line in zip(arts, axes, per)]
+    for a in (a for o in over for a in o):
         a.set_animated(True)
     fig.canvas.draw()
     static = fig.canvas.copy_from_bbox(fig.bbox)
     rgb = []
     for k in range(nf):
         fig.canvas.restore_region(static)
-        for (rec, im, act, cap), ax, line in zip(arts, axes, per or [None] * n):
+        for (rec, im, act, cap), ax, o in zip(arts, axes, over):
             f = rec.frames[min(k, len(rec.frames) - 1)]
             im.set_data(luts[ax][f["height"].T])
             act.set_data(_RED[f["active"].T.astype(np.uint8)])
             cap.set_text(f"{f['grains']:,} grains, active perimeter {f['active_fraction']:.3f}")
-            for a in (im, act, line, cap):
-                if a is not None:
-                    ax.draw_artist(a)
+            for a in o:
+                ax.draw_artist(a)
         rgb.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)
     _save_gif(path, rgb, fps)
