@@ -12,6 +12,8 @@ import numpy as np
 from continuum.polylines import polyline_points
 
 __all__ = [
+    "DPI",
+    "PNG_LEVEL",
     "plot_binary",
     "plot_convergence",
     "plot_height_difference",
@@ -19,7 +21,15 @@ __all__ = [
     "plot_ridge_overlay",
     "plot_ridge_panels",
     "plot_screening",
+    "save_png_or_other",
 ]
+
+#: Resolution of every figure (dots per inch).
+DPI = 150
+#: zlib level of the PNGs: as small as matplotlib's RGBA PNGs at level 6 (the image is opaque, so
+#: RGB), encoded in about 60 % of the time (higher levels gain a few per cent for a third more time).
+PNG_LEVEL = 3
+
 
 _LATTICE_GREY = "0.5"
 _CONTINUUM = "tab:red"
@@ -50,13 +60,6 @@ def _finish(plt, fig, path, title=""):
     TightLayoutEngine(rect=(0, bottom, 1, top)).execute(fig)
     save_png_or_other(fig, path)
     plt.close(fig)
-
-
-#: Resolution of every figure (dots per inch).
-DPI = 150
-#: zlib level of the PNGs: as small as matplotlib's RGBA PNGs at level 6 (the image is opaque, so
-#: RGB), encoded in about 60 % of the time (higher levels gain a few per cent for a third more time).
-PNG_LEVEL = 3
 
 
 def save_png_or_other(fig, path):

@@ -9,10 +9,11 @@ active perimeter sinks as a bool block maximum), and at most ``max_frames`` fram
 past that, the capture interval doubles and only the frames on its grid stay, so memory stays
 bounded by ``max_frames * max_side**2 * 3`` bytes whatever the run's length.
 
-Drawing: matplotlib (Agg, headless) draws each frame into its canvas, pillow writes the GIF
-with one palette for all frames; one panel per run side by side: the top view in sand colours by height, the perimeter in black, the perimeter sinks
-that have received a grain in red (lit as they start to receive), and a caption with the grain
-count and the active perimeter fraction.
+Drawing: matplotlib (Agg, headless) draws the static parts once and each frame's changing
+artists over them (blitting), pillow writes the GIF with one palette for all frames; one panel
+per run side by side: the top view in sand colours by height, the perimeter in black, the
+perimeter sinks that have received a grain in red (lit as they start to receive), and a caption
+with the grain count and the active perimeter fraction.
 """
 
 from __future__ import annotations
