@@ -12,6 +12,8 @@ import numpy as np
 from continuum.polylines import polyline_points
 
 __all__ = [
+    "DPI",
+    "PNG_LEVEL",
     "plot_binary",
     "plot_convergence",
     "plot_height_difference",
@@ -19,7 +21,15 @@ __all__ = [
     "plot_ridge_overlay",
     "plot_ridge_panels",
     "plot_screening",
+    "save_png_or_other",
 ]
+
+#: Resolution of every figure (dots per inch).
+DPI = 150
+#: zlib level of the PNGs: as small as matplotlib's RGBA PNGs at level 6 (the image is opaque, so
+#: RGB), encoded in about 60 % of the time (higher levels gain a few per cent for a third more time).
+PNG_LEVEL = 3
+
 
 _LATTICE_GREY = "0.5"
 _CONTINUUM = "tab:red"
@@ -36,21 +46,50 @@ def _plt():
 
 
 def _finish(plt, fig, path, title=""):
-    """Title (if any), tight layout, save at 150 dpi, close: every figure ends the same way."""
+    """Title (if any), tight layout, save at :data:`DPI`, close: every figure ends the same way."""
+    from matplotlib.layout_engine import TightLayoutEngine
+
     if title:
         fig.suptitle(title, fontsize=9)
     bottom = 0.07 if fig.legends else 0  # room for a figure legend below
     # the suptitle gets its own band (tight_layout would let two-line panel titles run into it)
     top = 1 - 0.4 / fig.get_figheight() if title else 1
-    fig.tight_layout(rect=(0, bottom, 1, top))
-    fig.savefig(path, dpi=150)
+    # Laid out at the dpi it is drawn at (text measured once, not at two dpi), and once: as the
+    # figure's engine (fig.tight_layout) the layout would be run again by savefig.
+    fig.set_dpi(DPI)
+    TightLayoutEngine(rect=(0, bottom, 1, top)).execute(fig)
+    save_png_or_other(fig, path)
     plt.close(fig)
+
+
+def save_png_or_other(fig, path):
+    """Save ``fig`` at its dpi: a PNG drawn once and written as RGB by PIL, other suffixes by savefig.
+
+    One draw: a figure with a layout engine (constrained) is laid out inside it, where savefig
+    would lay it out in a draw of its own first.
+    """
+    from pathlib import Path
+
+    if Path(path).suffix.lower() != ".png":
+        fig.savefig(path, dpi=fig.dpi, format=Path(path).suffix.lower()[1:])
+        return
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image, PngImagePlugin
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Software", f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/")
+    Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3]).save(
+        path, format="png", compress_level=PNG_LEVEL, dpi=(fig.dpi, fig.dpi), pnginfo=info)
 
 
 def _perimeter(ax, base, lw=1.2):
     from matplotlib.collections import LineCollection
 
-    ax.add_collection(LineCollection([np.vstack([r, r[:1]]) for r in base.rings], colors="k", linewidths=lw))
+    return ax.add_collection(LineCollection([np.vstack([r, r[:1]]) for r in base.rings], colors="k",
+                                            linewidths=lw))
 
 
 def _square_axes(ax):
@@ -274,6 +313,31 @@ def plot_binary(path, base, example, size, title=""):
     _finish(plt, fig, path, title)
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+
+
+def _plain_log_formatter(**kw):
+    """Log-axis labels as matplotlib's (10^-2, 6 x 10^-4, the same ones shown) in plain text.
+
+    Unicode superscripts instead of mathtext: mathtext's parser costs about 0.2 s of CPU the first
+    time it is used in a process, for a dozen tick labels.
+    """
+    import re
+
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class Plain(LogFormatterSciNotation):
+        def __call__(self, x, pos=None):
+            s = super().__call__(x, pos)
+            m = re.fullmatch(r"\$\\mathdefault\{(.*)\}\$", s)
+            if m is None:
+                return s
+            s = m.group(1).replace("\\times", "\u2009\u00d7\u2009")  # thin spaces, as mathtext sets them
+            return re.sub(r"\^\{(-?\d+)\}", lambda e: e.group(1).translate(_SUPERSCRIPT), s)
+
+    return Plain(**kw)
+
+
 def plot_convergence(path, rows, title=""):
     """L-infinity error against solve time, one panel per study, one line per method (log-log).
 
@@ -300,6 +364,9 @@ def plot_convergence(path, rows, title=""):
             for r, x in ((rr[0], t[0]), (rr[-1], t[-1])):
                 ax.annotate(f"h={r['h']:.3g}", (x, r["linf"]), fontsize=5, xytext=(2, 2), textcoords="offset points")
         ax.set_title(f"{base} {norm}, {mesh} mesh".strip(), fontsize=8)
+        for axis in (ax.xaxis, ax.yaxis):  # after loglog, which sets the mathtext formatters
+            axis.set_major_formatter(_plain_log_formatter())
+            axis.set_minor_formatter(_plain_log_formatter(labelOnlyBase=False))
         ax.tick_params(which="both", labelsize=6)
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes.ravel()[len(studies):]:
