@@ -52,11 +52,14 @@ def _finish(plt, fig, path, title=""):
     if title:
         fig.suptitle(title, fontsize=9)
     bottom = 0.07 if fig.legends else 0  # room for a figure legend below
-    # the suptitle gets its own band (tight_layout would let two-line panel titles run into it)
-    top = 1 - 0.4 / fig.get_figheight() if title else 1
     # Laid out at the dpi it is drawn at (text measured once, not at two dpi), and once: as the
     # figure's engine (fig.tight_layout) the layout would be run again by savefig.
     fig.set_dpi(DPI)
+    # The suptitle's band: the tight layout leaves one by itself, but it places fixed-aspect axes
+    # (maps) as if they filled their cells, so their (two-line) titles then run into the
+    # suptitle; they get a band of their own. Plots with free aspect get none (it doubled).
+    maps = any(ax.get_visible() and ax.get_aspect() != "auto" for ax in fig.axes)
+    top = 1 - 0.4 / fig.get_figheight() if title and maps else 1
     TightLayoutEngine(rect=(0, bottom, 1, top)).execute(fig)
     save_png_or_other(fig, path)
     plt.close(fig)
