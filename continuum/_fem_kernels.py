@@ -61,6 +61,23 @@ def edge_min(hj, hl, vx, vy, ex, ey, norm):
     return best
 
 
+@njit(inline="always")
+def _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm):
+    """The local solver at node i: the least update over its elements (never above ``h[i]``)."""
+    new = h[i]
+    xi = p[0, i]
+    yi = p[1, i]
+    for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
+        e = n2e_elem[s]
+        m = n2e_local[s]
+        j = tri[(m + 1) % 3, e]
+        k = tri[(m + 2) % 3, e]
+        v = edge_min(h[j], h[k], p[0, j] - xi, p[1, j] - yi, p[0, k] - p[0, j], p[1, k] - p[1, j], norm)
+        if v < new:
+            new = v
+    return new
+
+
 @njit
 def hopf_lax_sweeps(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm, tol, max_sweeps):
     """Gauss-Seidel ``h_i <- min(h_i, min_T edge_min(...))`` over ``order``, forwards then backwards.
@@ -77,18 +94,7 @@ def hopf_lax_sweeps(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm,
             i = order[q] if sweep % 2 == 0 else order[n_order - 1 - q]
             if fixed[i]:
                 continue
-            new = h[i]
-            xi = p[0, i]
-            yi = p[1, i]
-            for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
-                e = n2e_elem[s]
-                m = n2e_local[s]
-                j = tri[(m + 1) % 3, e]
-                k = tri[(m + 2) % 3, e]
-                v = edge_min(h[j], h[k], p[0, j] - xi, p[1, j] - yi,
-                             p[0, k] - p[0, j], p[1, k] - p[1, j], norm)
-                if v < new:
-                    new = v
+            new = _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm)
             if h[i] - new > last:
                 last = h[i] - new
             h[i] = new
@@ -221,52 +227,6 @@ def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
                     state[a] = 1
                     size = _heap_push(hv, hi, size, c, a)
     return order[:n_acc]
-
-
-@njit
-def sweep_in_order(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm, tol, max_sweeps):
-    """Forward Gauss-Seidel sweeps ``h_i <- min(h_i, update)`` over ``order`` until no drop exceeds ``tol``."""
-    last = np.inf
-    for sweep in range(max_sweeps):
-        last = 0.0
-        for q in range(order.shape[0]):
-            i = order[q]
-            if fixed[i]:
-                continue
-            new = h[i]
-            xi = p[0, i]
-            yi = p[1, i]
-            for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
-                e = n2e_elem[s]
-                m = n2e_local[s]
-                j = tri[(m + 1) % 3, e]
-                k = tri[(m + 2) % 3, e]
-                v = edge_min(h[j], h[k], p[0, j] - xi, p[1, j] - yi,
-                             p[0, k] - p[0, j], p[1, k] - p[1, j], norm)
-                if v < new:
-                    new = v
-            if h[i] - new > last:
-                last = h[i] - new
-            h[i] = new
-        if last <= tol:
-            return sweep + 1, last
-    return max_sweeps, last
-
-
-@njit
-def _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm):
-    new = h[i]
-    xi = p[0, i]
-    yi = p[1, i]
-    for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
-        e = n2e_elem[s]
-        m = n2e_local[s]
-        j = tri[(m + 1) % 3, e]
-        k = tri[(m + 2) % 3, e]
-        v = edge_min(h[j], h[k], p[0, j] - xi, p[1, j] - yi, p[0, k] - p[0, j], p[1, k] - p[1, j], norm)
-        if v < new:
-            new = v
-    return new
 
 
 @njit
