@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FrameRecorder", "animated_run", "growth_animation", "write_growth_gif"]
+__all__ = ["FrameRecorder", "animated_run", "growth_animation", "growth_runs", "write_growth_gif"]
 
 #: RGBA bytes of an inactive (transparent) and an active (red) perimeter sink.
 _RED = np.array([[0, 0, 0, 0], [255, 0, 0, 255]], np.uint8)
@@ -198,14 +198,11 @@ def _save_gif(path, rgb, fps):
                    optimize=False)
 
 
-def growth_animation(path, lat, zcs=(1, 4), *, grains_per_site: float = 8.0, frames: int = 40, seed: int = 0) -> dict:
-    """Centre-fed piles on ``lat`` at each z_c of ``zcs``, side by side in one GIF.
+def growth_runs(lat, zcs=(1, 4), *, grains_per_site: float = 8.0, frames: int = 40, seed: int = 0):
+    """The centre-fed runs of :func:`growth_animation`: ``(recorders, info)`` without the GIF.
 
-    Returns
-    -------
-    dict
-        ``frames``, ``width``, ``height``, ``bytes`` of the GIF, ``grains_per_frame``,
-        ``final_active_fraction`` per z_c, ``base``, ``L``, ``zcs``.
+    ``info`` holds ``grains_per_frame``, ``final_active_fraction`` per z_c, ``base``, ``L``,
+    ``zcs``, ``grains`` and ``titles`` (one per run, for :func:`write_growth_gif`).
     """
     G = max(1, int(round(grains_per_site * lat.n_sites)))
     every = max(1, G // int(frames))
@@ -215,7 +212,18 @@ def growth_animation(path, lat, zcs=(1, 4), *, grains_per_site: float = 8.0, fra
                                 stop=f"grains={G}", seed=seed)
         recs.append(rec)
         finals.append(res.active_perimeter_fraction)
-    info = write_growth_gif(path, recs, [f"{lat.name}, L={lat.size}, z_c={z}" for z in zcs], lat.base)
-    info.update(grains_per_frame=every, final_active_fraction=finals, base=lat.name, L=lat.size, zcs=list(zcs),
-                grains=G)
-    return info
+    return recs, {"grains_per_frame": every, "final_active_fraction": finals, "base": lat.name, "L": lat.size,
+                  "zcs": list(zcs), "grains": G, "titles": [f"{lat.name}, L={lat.size}, z_c={z}" for z in zcs]}
+
+
+def growth_animation(path, lat, zcs=(1, 4), *, grains_per_site: float = 8.0, frames: int = 40, seed: int = 0) -> dict:
+    """Centre-fed piles on ``lat`` at each z_c of ``zcs``, side by side in one GIF.
+
+    Returns
+    -------
+    dict
+        ``frames``, ``width``, ``height``, ``bytes`` of the GIF, ``grains_per_frame``,
+        ``final_active_fraction`` per z_c, ``base``, ``L``, ``zcs``, ``grains``.
+    """
+    recs, info = growth_runs(lat, zcs, grains_per_site=grains_per_site, frames=frames, seed=seed)
+    return {**write_growth_gif(path, recs, info.pop("titles"), lat.base), **info}

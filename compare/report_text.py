@@ -219,13 +219,19 @@ def _convergence(s, cfg) -> list[str]:
 
 
 def _timing(s, cfg) -> list[str]:
-    """Wall and CPU time per section."""
+    """Wall and CPU time per section, in this process and in the background one."""
+    bg = s.get("background_seconds", {})
     return [
         "## Time per section", "",
-        "Wall time and CPU time of this process (numba kernels may use a second thread; a shared machine "
-        "stretches the wall time, not the CPU time).", "",
-        table([{"section": k, "seconds": v, "cpu_seconds": s["cpu_seconds"].get(k)} for k, v in s["seconds"].items()],
-              ["section", "seconds", "cpu_seconds"]),
+        "Two processes share the work (`compare.background`): figures, convergence studies and the steady-rain "
+        "runs are queued, and a second process takes them while the main one goes on. `seconds`: wall time of the "
+        "section in the main process (with the queued calls it ran meanwhile); `background_seconds`: wall time of "
+        "the section's calls that the second process ran; `cpu_seconds`: CPU time of both. `finish`: the main "
+        "process running what was left in the queue and waiting for the rest. `total` is the wall time of the "
+        "whole run, `cpu_seconds` there the CPU time of both processes (a shared machine stretches the wall time, "
+        "not the CPU time).", "",
+        table([{"section": k, "seconds": v, "background_seconds": bg.get(k), "cpu_seconds": s["cpu_seconds"].get(k)}
+               for k, v in s["seconds"].items()], ["section", "seconds", "background_seconds", "cpu_seconds"]),
     ]
 
 

@@ -127,12 +127,14 @@ def _family(spec: str) -> str:
     return spec.split(":")[0]
 
 
-def _steady(cfg, cat, lat):
-    """Rain to the steady state and the extra grains (compare.outflow.steady_outflow), once per lattice."""
+def _steady(cfg, cat, bg, lat):
+    """Rain to the steady state and the extra grains (compare.outflow.steady_outflow), once per
+    lattice: a Job, which either process may run (the lattice goes with its mask)."""
     from compare.outflow import steady_outflow
 
-    return cat.once(("steady", id(lat), cfg.z_c), lambda: steady_outflow(
-        lat, cfg.z_c, seed=0, grains_per_site=cfg.outflow_grains_per_site))
+    lat.mask  # noqa: B018 - rasterised here, once, and sent along
+    return cat.once(("steady", id(lat), cfg.z_c), lambda: bg.submit(
+        steady_outflow, lat, cfg.z_c, seed=0, grains_per_site=cfg.outflow_grains_per_site))
 
 
 def _max_pile_ridges(cfg, cat, spec, lat):
@@ -147,7 +149,7 @@ def _max_pile_ridges(cfg, cat, spec, lat):
 # -- sections: each returns (rows for summary.json, names of the figures it wrote) -------------------
 
 
-def section_fig1(cfg, cat, out):
+def section_fig1(cfg, cat, out, bg):
     """Figure 1: the bases, each with its lattice ridge sites and exact l1 / l2 ridges."""
     from compare import figures
 
@@ -158,13 +160,13 @@ def section_fig1(cfg, cat, out):
         panels.append({"base": lat.base, "ridge_mask": rc["ridge_mask"], "size": L, "ridges": rc["ridges_l1_all"],
                        "ridges_l2": rc["ridges_l2_all"], "title": f"{title}, L={L}"})
         rows.append({"base": spec, "L": L, **_scalars(rc)})
-    figures.plot_ridge_panels(out / "fig1_bases.png", panels,
-                              f"Figure 1: perimeter (black), lattice ridge sites of the maximal pile z_c={cfg.z_c} "
-                              "(grey), exact l1 ridges (red), exact l2 medial axis (blue dotted)")
+    bg.submit(figures.plot_ridge_panels, out / "fig1_bases.png", panels,
+              f"Figure 1: perimeter (black), lattice ridge sites of the maximal pile z_c={cfg.z_c} "
+              "(grey), exact l1 ridges (red), exact l2 medial axis (blue dotted)", here=False)
     return rows, ["fig1_bases.png"]
 
 
-def section_ridge_convergence(cfg, cat, out):
+def section_ridge_convergence(cfg, cat, out, bg):
     """Lattice ridges against the exact and the FEM ones as L grows."""
     from compare.ridges import fem_ridge_comparison
 
@@ -179,17 +181,18 @@ def section_ridge_convergence(cfg, cat, out):
     return rows, []
 
 
-def section_fig5(cfg, cat, out):
+def section_fig5(cfg, cat, out, bg):
     """Figure 5: the ridge network at z_c = 2, rain to the steady state and a centre source."""
     from compare import figures
     from compare.lattice_ridges import ridge_sites
     from compare.ridges import ridge_comparison
 
     rows, panels, extra = [], [], {}
+    rains = bg.wait([_steady(cfg, cat, bg, cat.lattice(spec, L)) for spec, L in cfg.fig5])
     for k, (spec, L) in enumerate(cfg.fig5):
         lat = cat.lattice(spec, L)
         # The end of the rain (steady state, then the extra grains): the pile the old replay reached.
-        flow, rain, _ = _steady(cfg, cat, lat)
+        flow, rain, _ = rains[k]
         rc = ridge_comparison(lat, cfg.z_c, rain.height, continuum_ridges=cat.ridge_pair(spec))
         G = int(round(cfg.centre_grains_per_site * lat.n_sites))
         centre = lat.run(cfg.z_c, source="centre", stop=f"grains={G}", seed=0)
@@ -214,15 +217,15 @@ def section_fig5(cfg, cat, out):
         panels.append({"base": lat.base, "ridge_mask": r_centre, "size": L, "ridges": None, "height": centre.height,
                        "site_color": "0.2", "title": f"{name}, centre source\n{cfg.centre_grains_per_site:g} "
                                                      f"grains/site: pile (orange), ridges"})
-    figures.plot_ridge_panels(out / "fig5_fractal_ridges.png", panels,
-                              f"Figure 5: ridge network at z_c = {cfg.z_c}; the centre-fed pile reaches "
-                              + ", ".join(f"{r['centre_active_perimeter_fraction']:.2f} ({r['base']})" for r in rows)
-                              + " of the perimeter sinks")
+    bg.submit(figures.plot_ridge_panels, out / "fig5_fractal_ridges.png", panels,
+              f"Figure 5: ridge network at z_c = {cfg.z_c}; the centre-fed pile reaches "
+              + ", ".join(f"{r['centre_active_perimeter_fraction']:.2f} ({r['base']})" for r in rows)
+              + " of the perimeter sinks", here=False)
     cat.keep("fig5", extra)
     return rows, ["fig5_fractal_ridges.png"]
 
 
-def section_heights(cfg, cat, out):
+def section_heights(cfg, cat, out, bg):
     """Lattice maximal pile against z_c d_1 and z_c d_2: orders over L, difference maps."""
     from compare import figures
     from compare.heights import height_comparison, height_convergence
@@ -240,24 +243,26 @@ def section_heights(cfg, cat, out):
     for spec, L in cfg.height_maps:
         lat = cat.lattice(spec, L)
         name = f"heights_{_family(spec)}.png"
-        figures.plot_height_difference(out / name, lat.base, height_comparison(lat, cfg.z_c), L,
-                                       title=f"{spec}, L={L}, z_c={cfg.z_c}: lattice maximal pile minus the "
-                                             "continuum surfaces (grains)")
+        bg.submit(figures.plot_height_difference, out / name, lat.base, height_comparison(lat, cfg.z_c), L,
+                  title=f"{spec}, L={L}, z_c={cfg.z_c}: lattice maximal pile minus the continuum surfaces "
+                        "(grains)", here=False)
         names.append(name)
     return rows, names
 
 
-def section_outflow(cfg, cat, out):
+def section_outflow(cfg, cat, out, bg):
     """Outflow under steady rain against the normal-ray prediction."""
     from compare import figures
     from compare.outflow import outflow_comparison
 
     rows, plot = [], []
+    lattices = [cat.lattice(spec, L) for spec, sizes in cfg.outflow_sizes.items() for L in sizes]
+    flows = iter(bg.wait([_steady(cfg, cat, bg, lat) for lat in lattices]))  # the runs side by side
     for spec, sizes in cfg.outflow_sizes.items():
         per_unit = cfg.outflow_bins[spec]
         for L in sizes:
             lat = cat.lattice(spec, L)
-            flow, _, _ = _steady(cfg, cat, lat)
+            flow, _, _ = next(flows)
             # Bins fixed in base units and centred on the vertex grid, so the comparison converges
             # as L grows and no corner atom sits on a bin edge.
             oc = outflow_comparison(lat, flow, bin_sites=L / per_unit)
@@ -265,11 +270,12 @@ def section_outflow(cfg, cat, out):
                          "correlation": oc["outflow_correlation"], "l1": oc["outflow_l1"], "ks": oc["outflow_ks"],
                          "active_sinks": oc["active_sinks"]})
         plot.append((f"{spec}, L={L}, bins 1/{per_unit}", oc))
-    figures.plot_outflow(out / "outflow.png", plot, f"Outflow per perimeter bin under steady rain, z_c={cfg.z_c}")
+    bg.submit(figures.plot_outflow, out / "outflow.png", plot,
+              f"Outflow per perimeter bin under steady rain, z_c={cfg.z_c}", here=False)
     return rows, ["outflow.png"]
 
 
-def section_screening(cfg, cat, out):
+def section_screening(cfg, cat, out, bg):
     """Centre source: the pile at first contact against the inscribed cone; active perimeter against z_c."""
     from compare import figures
     from compare.screening import SCREENING_KEYS, cone_comparison, screening_study
@@ -288,10 +294,10 @@ def section_screening(cfg, cat, out):
         studies.append({k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in st.items()
                         if k != "per_seed"})
     g = cfg.screening_grains[-1]
-    figures.plot_screening(out / "screening.png", studies, cone_plot,
-                           f"Screening: centre source, {g:g} grains per base site, down-side moves, mean +- s.d. over "
-                           f"{len(cfg.screening_seeds)} seeds; right: pile at first contact vs inscribed l1 cone "
-                           f"({cfg.cone[0][0]}, L={cfg.cone[0][1]})")
+    bg.submit(figures.plot_screening, out / "screening.png", studies, cone_plot,
+              f"Screening: centre source, {g:g} grains per base site, down-side moves, mean +- s.d. over "
+              f"{len(cfg.screening_seeds)} seeds; right: pile at first contact vs inscribed l1 cone "
+              f"({cfg.cone[0][0]}, L={cfg.cone[0][1]})", here=False)
     rows = []
     for st in studies:
         for a, z in enumerate(st["zcs"]):
@@ -302,7 +308,7 @@ def section_screening(cfg, cat, out):
     return {"cone": cone_rows, "studies": studies, "at_fixed_grains": rows}, ["screening.png"]
 
 
-def section_segregation(cfg, cat, out):
+def section_segregation(cfg, cat, out, bg):
     """Figure 6: binary piles z = 5,4,3,3; species-1 top fraction near valleys and near ridges."""
     from compare import figures
     from compare.segregation import segregation_study
@@ -323,16 +329,17 @@ def section_segregation(cfg, cat, out):
         if source == "centre" and spec in cfg.fig6_bases:
             name = "fig6_binary.png" if spec == cfg.paper_base else f"fig6_binary_{_family(spec)}.png"
             z = ",".join(map(str, cfg.binary_z))
-            figures.plot_binary(out / name, lat.base, s["example"], L,
-                                f"Figure 6: binary pile on {spec}, L={L}, z = {z}, centre source, "
-                                f"{cfg.binary_grains_per_site:g} grains per site, mix 1/2, seed {cfg.binary_seeds[0]}")
+            bg.submit(figures.plot_binary, out / name, lat.base, s["example"], L,
+                      f"Figure 6: binary pile on {spec}, L={L}, z = {z}, centre source, "
+                      f"{cfg.binary_grains_per_site:g} grains per site, mix 1/2, seed {cfg.binary_seeds[0]}",
+                      here=False)
             names.append(name)
             examples[spec] = s["example"]
     cat.keep("fig6", examples)
     return rows, names
 
 
-def section_pile3d(cfg, cat, out):
+def section_pile3d(cfg, cat, out, bg):
     """Figure 2 (the photograph) as a lit 3-D view: the centre-fed pile with its ridges, the binary pile."""
     from compare.pile3d import plot_pile3d_panels
 
@@ -349,40 +356,53 @@ def section_pile3d(cfg, cat, out):
                                 "top species: 1 brown, 2 white"})
     from compare.pile3d import EXAGGERATION
 
-    info = plot_pile3d_panels(out / "fig2_pile3d.png", panels,
-                              f"Figure 2 as a lit view: light from the west, heights x {EXAGGERATION} (one grain = "
-                              "one site); left the 3-D surface, middle the hillshade with ridge sites, right the "
-                              "binary pile by top species")
+    info = bg.submit(plot_pile3d_panels, out / "fig2_pile3d.png", panels,
+                     f"Figure 2 as a lit view: light from the west, heights x {EXAGGERATION} (one grain = "
+                     "one site); left the 3-D surface, middle the hillshade with ridge sites, right the "
+                     "binary pile by top species", here=False)
     return info, ["fig2_pile3d.png"]
 
 
-def section_growth(cfg, cat, out):
+def section_growth(cfg, cat, out, bg):
     """The screening in time: growth.gif of the centre-fed pile at two z_c side by side."""
-    from compare.growth import growth_animation
+    from compare.growth import growth_runs, write_growth_gif
 
     spec, L, grains, frames = cfg.growth
     lat = cat.lattice(spec, L)
-    info = growth_animation(out / "growth.gif", lat, cfg.growth_zcs, grains_per_site=grains, frames=frames)
-    return info, ["growth.gif"]
+    recs, info = growth_runs(lat, cfg.growth_zcs, grains_per_site=grains, frames=frames)
+    return bg.submit(write_growth_gif, out / "growth.gif", recs, info.pop("titles"), lat.base,
+                     then=lambda gif: {**gif, **info}, here=False), ["growth.gif"]
 
 
-def section_convergence(cfg, cat, out):
-    """Continuum solvers: speed against error over the convergence studies."""
-    from compare import figures
+def convergence_group(base, studies) -> tuple[list, list]:
+    """The convergence studies of one base (``continuum.convergence_study``): rows and fitted orders.
+
+    The studies of one base in l1 and l2 share their Gmsh meshes, so they run together.
+    """
+    from compare.lattice_value import Catalogue
     from continuum.convergence import convergence_study, fitted_orders
 
+    cat = Catalogue()
     rows, orders = [], []
-    for st in cfg.convergence:
+    for st in studies:
         kw = {} if st.methods is None else {"methods": st.methods}
-        if st.mesh == "gmsh":  # the studies of one base in l1 and l2 share their meshes
+        if st.mesh == "gmsh":
             kw["mesher"] = cat.mesh
-        rs = convergence_study(cat.base(st.base), st.norm, levels=st.levels, h0=st.h0, mesh=st.mesh, **kw)
+        rs = convergence_study(cat.base(base), st.norm, levels=st.levels, h0=st.h0, mesh=st.mesh, **kw)
         for r in rs:
             r["base"], r["mesh"] = st.base, st.mesh
         rows += rs
         for m, fit in fitted_orders(rs).items():
             orders.append({"base": st.base, "norm": st.norm, "mesh": st.mesh, "method": m, "order_linf": fit["linf"],
                            "order_l2": fit["l2"], "order_ridges": fit["ridge_hausdorff"]})
+    return rows, orders
+
+
+def convergence_outputs(out, *groups) -> dict:
+    """``convergence.csv`` and ``convergence.png`` of every group of :func:`convergence_group`, in order."""
+    from compare import figures
+
+    rows = [r for g in groups for r in g[0]]
     with open(out / "convergence.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=["base", "mesh", "method", "norm", "h", "nodes", "linf", "linf_nodes",
                                           "l2", "ridge_hausdorff", "solve_seconds"])
@@ -391,11 +411,23 @@ def section_convergence(cfg, cat, out):
             w.writerow({k: r[k] for k in w.fieldnames})
     figures.plot_convergence(out / "convergence.png", rows, "Continuum solvers: L-infinity error of h against "
                              "solve time (h at the ends of each line), every study of the report")
-    return {"rows": rows, "orders": orders}, ["convergence.png", "convergence.csv"]
+    return {"rows": rows, "orders": [o for g in groups for o in g[1]]}
+
+
+def section_convergence(cfg, cat, out, bg):
+    """Continuum solvers: speed against error over the convergence studies (queued for later)."""
+    by_base: dict = {}
+    for st in cfg.convergence:
+        by_base.setdefault(st.base, []).append(st)
+    # The studies read nothing else of the run: either process takes them when it is free.
+    groups = [bg.submit(convergence_group, cat.base(b), tuple(sts)) for b, sts in by_base.items()]
+    return bg.submit(convergence_outputs, out, *groups, here=False), ["convergence.png", "convergence.csv"]
 
 
 #: The sections in order: (summary key, progress message, function).
 SECTIONS = (
+    # First: its studies read nothing else, so the background process starts on them at once.
+    ("convergence", "continuum solvers: speed against error (scikit-fem), in the background", section_convergence),
     ("fig1", "Figure 1: bases and their ridge networks", section_fig1),
     ("ridge_convergence", "ridge networks against the exact and FEM ones as L grows", section_ridge_convergence),
     ("fig5", "Figure 5: ridge network at z_c = 2 (rain and centre source)", section_fig5),
@@ -405,7 +437,6 @@ SECTIONS = (
     ("segregation", "Figure 6: binary piles, segregation near valleys and ridges", section_segregation),
     ("pile3d", "Figure 2: lit 3-D view of the piles", section_pile3d),
     ("growth", "growth.gif: the pile in time at two z_c", section_growth),
-    ("convergence", "continuum solvers: speed against error (scikit-fem)", section_convergence),
 )
 
 
@@ -420,12 +451,21 @@ class _Progress:
                   file=sys.stderr, flush=True)
 
 
-def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Config | None = None) -> dict:
+def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Config | None = None,
+              background: bool = True) -> dict:
     """Run every section into the folder ``out`` (which must exist); returns the summary.
 
     ``config`` replaces :data:`QUICK` / :data:`FULL` (tests use a tiny one); ``summary["mode"]``
-    is ``"quick"``, ``"full"`` or ``"custom"`` accordingly.
+    is ``"quick"``, ``"full"`` or ``"custom"`` accordingly. ``background``: draw the figures and
+    run the convergence studies in a second process (:class:`compare.background.Background`)
+    while the lattice sections go on; the numbers are the same either way.
+    ``summary["seconds"]`` holds each section's wall time in this process (with the calls of
+    the queue it ran meanwhile), ``finish`` (running what the worker had not started, and
+    waiting for the rest) and the run's ``total``; ``background_seconds`` the wall time of each
+    section's calls that the worker ran; ``cpu_seconds`` the CPU time of this process during the
+    section plus that of its calls in the worker.
     """
+    from compare.background import Background, Job
     from compare.claims import evaluate_claims
     from compare.lattice_value import Catalogue
     from compare.outputs import write_json
@@ -437,18 +477,31 @@ def reproduce(out: Path, quick: bool = False, progress: bool = True, config: Con
     t_start = time.perf_counter()
     mode = "quick" if cfg is QUICK else "full" if cfg is FULL else "custom"
     summary: dict = {"mode": mode, "z_c": cfg.z_c, "paper_base": cfg.paper_base, "figures": {}, "seconds": {},
-                     "cpu_seconds": {}}
+                     "background_seconds": {}, "cpu_seconds": {}}
     cat = Catalogue()
-    for key, msg, fn in SECTIONS:
-        pr.step(msg)
+    c_start = time.process_time()
+    with Background(enabled=background) as bg:
+        for key, msg, fn in SECTIONS:
+            pr.step(msg)
+            bg.section = key
+            t0, c0 = time.perf_counter(), time.process_time()
+            summary[key], summary["figures"][key] = fn(cfg, cat, out, bg)
+            summary["seconds"][key] = time.perf_counter() - t0
+            summary["cpu_seconds"][key] = time.process_time() - c0
+        pr.step("the figures and studies the background process has not finished" if bg.in_worker
+                else "writing report.md")
         t0, c0 = time.perf_counter(), time.process_time()
-        summary[key], summary["figures"][key] = fn(cfg, cat, out)
-        summary["seconds"][key] = time.perf_counter() - t0
-        summary["cpu_seconds"][key] = time.process_time() - c0
-    pr.step("writing report.md")
+    # "finish": this process running what the worker had not started, and waiting for the rest.
+    summary["seconds"]["finish"], summary["cpu_seconds"]["finish"] = time.perf_counter() - t0, time.process_time() - c0
+    for key, *_ in SECTIONS:  # a section handed to the background process returned its Job
+        if isinstance(summary[key], Job):
+            summary[key] = summary[key].result()
+        summary["background_seconds"][key], cpu = bg.seconds(key)
+        summary["cpu_seconds"][key] += cpu
     summary["claims"] = evaluate_claims(summary)
     summary["seconds"]["total"] = time.perf_counter() - t_start
-    summary["cpu_seconds"]["total"] = sum(summary["cpu_seconds"].values())
+    summary["cpu_seconds"]["total"] = time.process_time() - c_start + sum(
+        bg.seconds(key)[1] for key in summary["background_seconds"])
     (out / "report.md").write_text(report_markdown(summary, cfg))
     write_json(out / "summary.json", summary, drop_arrays=True)
     return summary

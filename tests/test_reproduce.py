@@ -59,7 +59,7 @@ def tiny(tmp_path_factory):
 
     mp.setattr(continuum, "exact_ridges", er.exact_ridges)
     try:
-        s = reproduce(out, config=TINY, progress=False)
+        s = reproduce(out, config=TINY, progress=False, background=False)
     finally:
         mp.undo()
     return out, s, calls
@@ -77,7 +77,7 @@ def test_tiny_writes_every_figure_and_section(tiny):
         assert (out / n).stat().st_size > 0, n
         if not n.endswith(".csv"):
             assert f"]({n})" in report, n
-    assert [k for k, *_ in SECTIONS] == [k for k in summary["seconds"] if k != "total"]
+    assert [k for k, *_ in SECTIONS] == [k for k in summary["seconds"] if k not in ("finish", "total")]
 
 
 def test_tiny_numbers_meet_their_claims(tiny):
@@ -120,6 +120,28 @@ def test_no_work_done_twice(tiny):
     runs = sum(n for k, n in calls.items() if k[0] in ("run", "run_binary"))
     fp = collections.Counter({k: n for k, n in calls.items() if k[0] == "full_pile"})
     assert sum(fp.values()) <= len(fp) + 2 * runs
+
+
+def _without_timings(x):
+    """The summary without what depends on the machine's speed (every key ending in ``seconds``)."""
+    if isinstance(x, dict):
+        return {k: _without_timings(v) for k, v in x.items() if not str(k).endswith("seconds")}
+    if isinstance(x, (list, tuple)):
+        return [_without_timings(v) for v in x]
+    return x
+
+
+def test_the_background_process_changes_no_number_and_no_figure(tiny, tmp_path):
+    out, s, _ = tiny  # run with background=False
+    s2 = reproduce(tmp_path, config=TINY, progress=False, background=True)
+    a, b = (json.loads((d / "summary.json").read_text()) for d in (out, tmp_path))
+    assert _without_timings(a) == _without_timings(b)
+    assert set(s2["background_seconds"]) == {k for k, *_ in SECTIONS}
+    for key, *_ in SECTIONS:
+        assert s2["background_seconds"][key] <= s2["cpu_seconds"][key] + s2["seconds"]["total"]
+        for name in s["figures"][key]:
+            if not name.startswith("convergence."):  # they hold the measured solve times
+                assert (out / name).read_bytes() == (tmp_path / name).read_bytes(), name
 
 
 def test_configs_are_complete_and_aligned():

@@ -1,0 +1,303 @@
+"""Work that no later step reads, shared between this process and one worker process.
+
+``sandpile reproduce`` spends a third of its CPU time drawing figures and a fifth in the
+continuum convergence studies, and no section reads what they produce. :class:`Background`
+queues such calls; one spawned worker process takes them one at a time, in order, while the main
+process goes on with the lattice sections, and when the main process is done with its own work
+(:meth:`Background.close`) it takes what the worker has not started yet. So on two cores the
+two overlap and finish together, whatever the split of the work.
+
+A call is a module-level function with picklable arguments (arrays, bases, ridge sets: a few
+hundred kB per figure). Where it runs changes when it is done, never what it computes: each
+call depends on its arguments only (and seeds its own randomness, if any). With one usable
+core, or ``enabled=False``, every call runs at once, in this process.
+
+While the worker lives both processes run numba kernels on one thread each (a parallel
+kernel's second thread would only wait for a core the other process holds). The worker ignores
+Ctrl-C: the main process takes it, and an exception there stops the worker
+(:meth:`Background.terminate`), so nothing is written into an output folder after it is abandoned.
+"""
+
+from __future__ import annotations
+
+import collections
+import os
+import pickle
+import signal
+import threading
+import time
+import traceback
+
+__all__ = ["Background", "Job"]
+
+
+def _timed(fn, args, kw):
+    """``fn(*args, **kw)`` with its wall and CPU seconds (of the process that runs it)."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    value = fn(*args, **kw)
+    return value, time.perf_counter() - t0, time.process_time() - c0
+
+
+def _one_thread() -> int:
+    """Numba kernels on one thread; returns the number they had."""
+    import numba
+
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    return n
+
+
+def _serve(conn) -> None:
+    """The worker: run each ``(fn, args, kw)`` received, send back ``("ok", (value, wall, cpu))``
+    or ``("error", exception)``; stop at ``None`` or when the main process is gone."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _one_thread()
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        try:
+            reply = ("ok", _timed(*task))
+        except BaseException as exc:  # noqa: BLE001 - every failure goes back to the caller
+            exc.add_note("in the background process:\n" + traceback.format_exc())
+            try:
+                pickle.dumps(exc)
+            except Exception:
+                exc = RuntimeError(f"{type(exc).__name__}: {exc}\n" + "\n".join(exc.__notes__))
+            reply = ("error", exc)
+        conn.send(reply)
+
+
+class Job:
+    """One call of :meth:`Background.submit`: its value, and the seconds it took where it ran."""
+
+    def __init__(self, fn, args, kw, then=None, here=True):
+        self._task, self._then, self.here = (fn, args, kw), then, here
+        self._done = threading.Event()
+        self._reply = None
+        self.seconds = self.cpu_seconds = 0.0
+        self.ran_here = False
+
+    @property
+    def ready(self) -> bool:
+        """Every Job among its arguments is done."""
+        return all(a._done.is_set() for a in self._task[1] if isinstance(a, Job))
+
+    def _resolved(self):
+        """The task with each Job argument replaced by its value."""
+        fn, args, kw = self._task
+        return fn, tuple(a.result() if isinstance(a, Job) else a for a in args), kw
+
+    def _finish(self, status, payload) -> None:
+        if status == "ok":
+            value, self.seconds, self.cpu_seconds = payload
+            try:
+                payload = value if self._then is None else self._then(value)
+            except Exception as exc:  # noqa: BLE001 - raised again by result()
+                status, payload = "error", exc
+        self._reply = (status, payload)
+        self._done.set()
+
+    def _run_here(self) -> None:
+        self.ran_here = True
+        try:
+            payload = _timed(*self._resolved())
+        except BaseException as exc:  # noqa: BLE001 - raised again by result()
+            self._finish("error", exc)
+            if not isinstance(exc, Exception):
+                raise
+            return
+        self._finish("ok", payload)
+
+    def result(self):
+        """Wait for the call; its value (after ``then``), or its exception raised here."""
+        self._done.wait()
+        status, payload = self._reply
+        if status == "error":
+            raise payload
+        return payload
+
+
+def _usable_cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+class Background:
+    """A queue of calls shared by one worker process and, at :meth:`close`, this process.
+
+    Parameters
+    ----------
+    enabled : bool
+        False, or a machine with one usable core: every call runs at once, here.
+
+    Use as a context manager: a clean exit runs or waits for every call (re-raising the first
+    failure); an exception terminates the worker without waiting.
+    """
+
+    def __init__(self, enabled: bool = True):
+        #: The label of the calls submitted now (``reproduce`` sets it to the running section).
+        self.section = ""
+        self.jobs: list[tuple[str, Job]] = []
+        self._queue: collections.deque = collections.deque()
+        self._cond = threading.Condition()
+        self._closing = False
+        self._proc = None
+        if enabled and _usable_cores() > 1:
+            import multiprocessing
+
+            # spawn, not fork: this process may already run numba's OpenMP threads, which a
+            # forked child would inherit half-initialised.
+            ctx = multiprocessing.get_context("spawn")
+            self._conn, child = ctx.Pipe()
+            self._proc = ctx.Process(target=_serve, args=(child,), daemon=True, name="sandpile-background")
+            self._proc.start()
+            child.close()
+            self._threads = _one_thread()
+            self._dispatcher = threading.Thread(target=self._dispatch, daemon=True, name="sandpile-dispatch")
+            self._dispatcher.start()
+
+    @property
+    def in_worker(self) -> bool:
+        """True while a worker process takes calls."""
+        return self._proc is not None
+
+    def submit(self, fn, *args, then=None, here: bool = True, **kw) -> Job:
+        """Queue ``fn(*args, **kw)``; its seconds are counted to :attr:`section`.
+
+        A :class:`Job` among ``args`` stands for its value: the call waits until it is done.
+        ``here=False``: only the worker takes the call (e.g. a figure: the worker has matplotlib
+        loaded, this process has not); the worker takes such calls first, so that those this
+        process may take are left for it at :meth:`close`. ``then``: applied to the value in this
+        process (e.g. merging it with what this process computed); never sent to the worker.
+        """
+        job = Job(fn, args, kw, then, here)
+        self.jobs.append((self.section, job))
+        if self._proc is None:
+            job._run_here()
+            if job._reply[0] == "error":  # here, a failure stops the job at once
+                self.jobs.pop()
+                job.result()
+        else:
+            with self._cond:
+                self._queue.append(job)
+                self._cond.notify_all()
+        return job
+
+    def _take(self, wait: bool, here: bool, prefer=()):
+        """The next ready call for the worker (``here=False``) or for this process (``prefer``:
+        those of these calls first)."""
+        with self._cond:
+            while True:
+                ready = [j for j in self._queue if j.ready and (j.here or not here)]
+                if here:
+                    job = next((j for j in ready if j in prefer), ready[0] if ready else None)
+                else:  # the worker: the calls only it may run first
+                    job = next((j for j in ready if not j.here), ready[0] if ready else None)
+                if job is not None:
+                    self._queue.remove(job)
+                    return job
+                if not wait or self._closing:
+                    return None
+                self._cond.wait()
+
+    def _dispatch(self) -> None:
+        """Feed the worker one call at a time (pickling happens here, off the main thread)."""
+        while (job := self._take(wait=True, here=False)) is not None:
+            try:
+                self._conn.send(job._resolved())
+            except Exception as exc:  # noqa: BLE001 - an argument that does not pickle
+                job._finish("error", exc)
+                self._notify()
+                continue
+            try:
+                job._finish(*self._conn.recv())
+                self._notify()
+            except (EOFError, OSError):
+                job._finish("error", RuntimeError(
+                    f"the background process ended unexpectedly (exit code {self._proc.exitcode})"))
+                return  # the worker is gone (terminated, or killed from outside)
+        try:
+            self._conn.send(None)
+        except OSError:
+            pass
+
+    def _notify(self) -> None:
+        with self._cond:  # a finished call may make another one ready
+            self._cond.notify_all()
+
+    def seconds(self, key: str) -> tuple[float, float]:
+        """Wall and CPU seconds of the finished calls labelled ``key`` that the worker ran (those run
+        here are in this process's own time)."""
+        done = [j for k, j in self.jobs if k == key and not j.ran_here]
+        return sum(j.seconds for j in done), sum(j.cpu_seconds for j in done)
+
+    def wait(self, jobs) -> list:
+        """The values of ``jobs``; meanwhile this process takes the queued calls it may run
+        (those of ``jobs`` first)."""
+        jobs = list(jobs)
+        for job in jobs:
+            while not job._done.is_set() and (mine := self._take(wait=False, here=True, prefer=jobs)) is not None:
+                mine._run_here()
+                self._notify()
+        return [job.result() for job in jobs]
+
+    def _take_backlog(self):
+        """A call from the back of the worker's queue while two or more wait there (the worker
+        will not reach the last of them soon; a first figure here costs the matplotlib import)."""
+        with self._cond:
+            ready = [j for j in self._queue if j.ready]
+            if len(ready) < 2:
+                return None
+            self._queue.remove(ready[-1])
+            return ready[-1]
+
+    def close(self) -> None:
+        """Run here what the worker has not started (all the calls this process may take, and
+        the worker's backlog), wait for the rest (raising the first failure)."""
+        try:
+            while (job := self._take(wait=False, here=True) or self._take_backlog()) is not None:
+                job._run_here()
+                self._notify()
+            self.wait(job for _, job in self.jobs)
+        except BaseException:
+            self.terminate()
+            raise
+        self._stop(join=True)
+
+    def terminate(self) -> None:
+        """Stop the worker now, whatever it is doing."""
+        if self._proc is not None:
+            self._proc.terminate()
+        self._stop(join=False)
+
+    def _stop(self, join: bool) -> None:
+        with self._cond:
+            self._closing = True
+            self._queue.clear()
+            self._cond.notify_all()
+        if self._proc is None:
+            return
+        import numba
+
+        if join:
+            self._dispatcher.join()
+        self._proc.join()
+        self._conn.close()
+        numba.set_num_threads(self._threads)
+        self._proc = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is None:
+            self.close()
+        else:
+            self.terminate()
+        return False
