@@ -261,6 +261,29 @@ def unpad_in_place(out):
     return flat
 
 
+# ---------------------------------------------------------------------------- steps
+
+
+@njit
+def step_masks(sink, n, m, out):
+    """``out[k]`` (uint8, flat padded (n, m) grid): 0 on a sink or the border ring, else bit ``d``
+    set for each step ``d`` that exists from the site: the axis steps +x, -x, +y, -y (bits 0-3,
+    always) and the diagonal steps +x+y, +x-y, -x+y, -x-y (bits 4-7) that pass a base site on
+    at least one of their two axis sites (no corner cutting). No temporaries (it runs at a
+    run's start-up, next to its large arrays)."""
+    for i in range(n):
+        for j in range(m):
+            k = i * m + j
+            if sink[k] or i == 0 or j == 0 or i == n - 1 or j == m - 1:
+                out[k] = 0
+                continue
+            px = sink[k + m] == 0
+            mx = sink[k - m] == 0
+            py = sink[k + 1] == 0
+            my = sink[k - 1] == 0
+            out[k] = 15 | (int(px or py) << 4) | (int(px or my) << 5) | (int(mx or py) << 6) | (int(mx or my) << 7)
+
+
 # ---------------------------------------------------------------------------- random stream
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -294,13 +317,17 @@ DONE_CHUNK, DONE_FIRST, DONE_STEADY, DONE_MOVES = 0, 1, 2, 3
 
 
 @njit
-def _walk(h, sink, top, p, dirs, offs, cnt_tab, unnb, downside, binary, eight, zo0, zo1, zo2, zd0, zd1, zd2,
+def _walk(h, steps, top, p, dirs, offs, cnt_tab, unnb, downside, binary, eight, zo0, zo1, zo2, zd0, zd1, zd2,
           s, buf, have):
     """Roll one grain from ``p`` until it rests or falls into a sink (see :func:`roll`).
 
     Bit ``d`` of ``down`` is set when neighbour ``d`` is low enough for the grain to roll there
     (orthogonal threshold on bits 0-3, diagonal on 4-7 when ``eight``); with ``downside`` the
     grain picks uniformly among the neighbours not higher than its column, else among ``down``.
+    With ``eight``, both masks keep only the steps that exist from ``p``, ``steps[p]`` (no
+    corner cutting; dropping a missing diagonal from ``down`` never changes whether the grain
+    rests: such a site has a sink as axis neighbour, whose bit is then set too). ``steps[p]`` is
+    read once per site, where the sink test needs it anyway (0 on a sink).
     Returns ``(p, hp, s, buf, have, moves)``: the final site, the height of the column it stood
     on last, the random stream's state and the number of moves.
     """
@@ -308,6 +335,7 @@ def _walk(h, sink, top, p, dirs, offs, cnt_tab, unnb, downside, binary, eight, z
     moves = 0
     d0, d1, d2, d3 = dirs[0], dirs[1], dirs[2], dirs[3]
     d4, d5, d6, d7 = (dirs[4], dirs[5], dirs[6], dirs[7]) if eight else (d0, d0, d0, d0)
+    ok = int(steps[p])
     while True:
         hp = h[p]
         b = top[p] if binary else 0
@@ -324,12 +352,14 @@ def _walk(h, sink, top, p, dirs, offs, cnt_tab, unnb, downside, binary, eight, z
             h6 = h[p + d6]
             h7 = h[p + d7]
             down |= (int(h4 < td) << 4) | (int(h5 < td) << 5) | (int(h6 < td) << 6) | (int(h7 < td) << 7)
+            down &= ok
         if down == 0:
             break
         if downside:
             sel = int(h0 <= hp) | (int(h1 <= hp) << 1) | (int(h2 <= hp) << 2) | (int(h3 <= hp) << 3)
             if eight:
                 sel |= (int(h4 <= hp) << 4) | (int(h5 <= hp) << 5) | (int(h6 <= hp) << 6) | (int(h7 <= hp) << 7)
+                sel &= ok
         else:
             sel = down
         if have:
@@ -342,17 +372,20 @@ def _walk(h, sink, top, p, dirs, offs, cnt_tab, unnb, downside, binary, eight, z
         c = np.uint64(cnt_tab[sel])
         p += offs[np.uint64(sel) * unnb + ((r * c) >> _S32)]
         moves += 1
-        if sink[p]:
+        ok = int(steps[p])
+        if ok == 0:  # a sink
             break
     return p, hp, s, buf, have, moves
 
 
 @njit
-def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, downside, binary,
+def roll(h, steps, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, downside, binary,
          sites, source, batch, mix_thr, rng, cnt, max_dropped, max_moves, stop_first, window):
     """Drop batches and roll grains until a stop condition; returns a ``DONE_*`` code.
 
-    ``h`` int32 padded flat heights (sinks 0), ``sink`` uint8 flags, ``top`` uint8 top species
+    ``h`` int32 padded flat heights (sinks 0), ``steps`` uint8 per site: 0 on a sink, else the
+    direction mask of the steps that exist there (see :func:`step_masks`; the diagonal bits are
+    read only when ``nnb = 8``), ``top`` uint8 top species
     (0 on a bare column), ``stack``/``start`` the flat species stacks (binary only),
     ``outflow`` int64 per padded site. ``zo[a, b]``/``zd[a, b]`` the orthogonal/diagonal
     thresholds of a species-``a`` grain on a column whose top is ``b`` (``b = 0`` bare).
@@ -413,13 +446,13 @@ def roll(h, sink, top, stack, start, outflow, zo, zd, dirs, offs, cnt_tab, nnb, 
             zd0, zd1, zd2 = zd[a, 0], zd[a, 1], zd[a, 2]
             # Two call sites with a literal ``eight`` so each compiles without the other's branch.
             if nnb == 4:
-                p, hp, s, buf, have, n = _walk(h, sink, top, p, dirs, offs, cnt_tab, unnb, downside, binary, False,
+                p, hp, s, buf, have, n = _walk(h, steps, top, p, dirs, offs, cnt_tab, unnb, downside, binary, False,
                                                zo0, zo1, zo2, zd0, zd1, zd2, s, buf, have)
             else:
-                p, hp, s, buf, have, n = _walk(h, sink, top, p, dirs, offs, cnt_tab, unnb, downside, binary, True,
+                p, hp, s, buf, have, n = _walk(h, steps, top, p, dirs, offs, cnt_tab, unnb, downside, binary, True,
                                                zo0, zo1, zo2, zd0, zd1, zd2, s, buf, have)
             moves += n
-            if sink[p]:
+            if steps[p] == 0:  # a sink
                 outflow[p] += 1
                 lost_here += 1
                 cnt[LOST] += 1

@@ -8,7 +8,11 @@ sites around the lattice are sinks, at height 0 for ever. A grain of species ``a
 
 .. math:: (h_p + 1) - h_q \le z_{ab} \quad \text{for every neighbour } q,
 
-with :math:`\lfloor z_{ab}\sqrt2\rfloor` on the diagonal neighbours when ``neighbours=8``.
+with :math:`\lfloor z_{ab}\sqrt2\rfloor` on the diagonal neighbours when ``neighbours=8``. A
+diagonal neighbour counts only when one of the two axis sites between them is a base site
+(no corner cutting, :func:`lattice.masks.steps_grid`): no grain steps through a single point,
+across a pinch or off a convex corner. The largest stable pile is unchanged by it (a site
+missing a diagonal has a sink as axis neighbour, so its height is at most ``z_c`` anyway).
 A stable grain stays (:math:`h_p \mathrel{+}= 1`). Otherwise it steps to a uniformly random
 neighbour of its move set and is tested again there: ``down`` = the neighbours that break the
 rule, ``down-side`` (default) = the neighbours with :math:`h_q \le h_p`. A grain stepping onto a
@@ -38,7 +42,7 @@ import numpy as np
 from lattice import _kernels as K
 from lattice.checkpoint import Interrupted, State, load, save
 from lattice.full import check_zc, diagonal_threshold, full_pile_padded, pad
-from lattice.masks import as_mask
+from lattice.masks import as_mask, steps_grid
 from lattice.memory import check_memory
 from lattice.raster import rasterise
 from lattice.result import LatticeResult
@@ -208,16 +212,17 @@ def _check_size(mask, zo, neighbours, batch, binary, n_sites):
 
 
 def _grids(mask, neighbours):
-    """The kernel's geometry: ``(sink, sites, dirs, offs, cnt_tab)`` on the padded flat grid."""
+    """The kernel's geometry: ``(steps, sites, dirs, offs, cnt_tab)`` on the padded flat grid
+    (``steps``: 0 on sinks, else the steps that exist from the site, :func:`lattice.masks.steps_grid`)."""
     sel_dir, cnt_tab = _tables(neighbours)
     # Unsigned offsets (two's complement) so that flat indices are uint64: numba then skips the
     # negative-index wraparound test on every array access of the hot loop.
     dirs = _dirs(mask.shape[1], neighbours).astype(np.uint64)
     offs = dirs[sel_dir]
-    sink = pad(mask).ravel()
+    steps = steps_grid(mask).ravel()
     # int32 site indices while they fit (4 bytes a base site, not 8).
-    sites = np.flatnonzero(sink == 0).astype(np.int32 if len(sink) < 2**31 else np.int64)
-    return sink, sites, dirs, offs, cnt_tab
+    sites = np.flatnonzero(steps).astype(np.int32 if len(steps) < 2**31 else np.int64)
+    return steps, sites, dirs, offs, cnt_tab
 
 
 def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, batch, stop, window,
@@ -242,7 +247,7 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     }
     st = State(mask, zmat, neighbours, batch, src, seed)
     st.series_k = k_series
-    sink, sites, dirs, offs, cnt_tab = _grids(mask, neighbours)
+    steps, sites, dirs, offs, cnt_tab = _grids(mask, neighbours)
     ckpt = Path(checkpoint) if checkpoint is not None else None
     seconds, reason = 0.0, None
     if ckpt is not None and ckpt.exists():
@@ -256,19 +261,19 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     with _deferred_signals(ckpt is not None) as signals:
         reason, final, seconds = _loop(st, params, series, reason, seconds, k_series, max_grains, max_moves,
                                        max_seconds, ckpt, checkpoint_every, progress, signals, t_start, t_ckpt,
-                                       (sink, zo, zd, dirs, offs, cnt_tab, neighbours, move == "down-side", binary,
-                                        sites, src_flat, int(batch), mix_thr, stop_first, win))
-    del sites  # not needed by the final checks, which need room
+                                       (steps, zo, zd, dirs, offs, cnt_tab, neighbours, move == "down-side",
+                                        binary, sites, src_flat, int(batch), mix_thr, stop_first, win))
+    del sites, steps  # not needed by the final checks, which need room
     if st.series_k != params["series_every"]:
         params = {**params, "series_every_used": st.series_k}  # thinned to stay within MAX_SERIES samples
-    return _finish(mask, sink, st, params, final, reason, seconds, binary, zo, neighbours)
+    return _finish(mask, st, params, final, reason, seconds, binary, zo, neighbours)
 
 
 def _loop(st, params, series, reason, seconds, k_series, max_grains, max_moves, max_seconds, ckpt, checkpoint_every,
           progress, signals, t_start, t_ckpt, kargs):
     """Kernel calls until a stop reason; returns ``(reason, final series, seconds)``."""
-    (sink, zo, zd, dirs, offs, cnt_tab, neighbours, downside, binary, sites, src_flat, batch, mix_thr, stop_first,
-     win) = kargs
+    (steps, zo, zd, dirs, offs, cnt_tab, neighbours, downside, binary, sites, src_flat, batch, mix_thr,
+     stop_first, win) = kargs
     final = series
     while reason is None:
         c = st.cnt
@@ -279,8 +284,8 @@ def _loop(st, params, series, reason, seconds, k_series, max_grains, max_moves, 
         if max_moves is not None:
             mm = min(mm, int(max_moves))
         t0 = time.perf_counter()
-        code = K.roll(st.h, sink, st.top, st.stack, st.start, st.outflow, zo, zd, dirs, offs, cnt_tab, neighbours,
-                      downside, binary, sites, src_flat, batch, mix_thr, st.rng, st.cnt, target, mm, stop_first, win)
+        code = K.roll(st.h, steps, st.top, st.stack, st.start, st.outflow, zo, zd, dirs, offs, cnt_tab,
+                      neighbours, downside, binary, sites, src_flat, batch, mix_thr, st.rng, st.cnt, target, mm, stop_first, win)
         seconds += time.perf_counter() - t0
         dropped = int(c[K.DROPPED])
         sample = (dropped, dropped - int(c[K.LOST]), int(c[K.FOOTPRINT]), int(c[K.LOST]), int(c[K.MOVES]))
@@ -321,8 +326,9 @@ def _loop(st, params, series, reason, seconds, k_series, max_grains, max_moves, 
     return reason, final, seconds
 
 
-def _finish(mask, sink, st, params, series, reason, seconds, binary, zo, neighbours):
+def _finish(mask, st, params, series, reason, seconds, binary, zo, neighbours):
     L, M = mask.shape
+    sink = pad(mask)  # built again here, where the kernel's steps grid is gone
     h = st.h.reshape(L + 2, M + 2)
     c = st.cnt
     # Exact integer conservation and the slope invariant: a violation is a bug, not bad input.

@@ -57,7 +57,9 @@ def full_pile(mask: np.ndarray, z_c: int, neighbours: int = 4) -> np.ndarray:
 
     and ``F`` itself is stable and maximal. For 4 neighbours ``F = z_c`` times the taxicab
     distance to the nearest off-base site (the lattice outside the mask counts as sinks).
-    Computed by a two-pass chamfer scan, O(sites).
+    Computed by a two-pass chamfer scan, O(sites). The chamfer also takes the diagonal steps
+    the automaton lacks (through a corner point, :func:`lattice.masks.steps_grid`): harmless,
+    as both ends of such a step have a sink as axis neighbour, so ``F <= z_c`` there already.
 
     Parameters
     ----------

@@ -6,20 +6,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lattice.masks import as_mask
+from lattice.masks import DIAGONALS, as_mask, steps_grid
 
 __all__ = ["LatticeResult", "perimeter_sinks"]
 
 
 def perimeter_sinks(mask: np.ndarray, neighbours: int = 4) -> np.ndarray:
-    """Padded (L+2, M+2) bool grid of the sinks a grain can step onto: neighbours of base sites."""
+    """Padded (L+2, M+2) bool grid of the sinks a grain can step onto: one step (that exists,
+    :func:`lattice.masks.steps_grid`) from a base site."""
     m = np.pad(as_mask(mask), 1)
     near = np.zeros_like(m)
-    steps = [(1, 0), (-1, 0), (0, 1), (0, -1)]
-    if neighbours == 8:
-        steps += [(1, 1), (1, -1), (-1, 1), (-1, -1)]
-    for di, dj in steps:
+    for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
         near |= np.roll(np.roll(m, di, 0), dj, 1)
+    if neighbours == 8:
+        ok = steps_grid(mask)
+        for bit, (di, dj) in enumerate(DIAGONALS, 4):
+            near |= np.roll(np.roll(m & (ok >> bit & 1).view(bool), di, 0), dj, 1)
     return near & ~m
 
 

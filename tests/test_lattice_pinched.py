@@ -5,6 +5,7 @@ import pytest
 import shapely
 
 import lattice
+import meshes
 import naive
 from test_lattice_automaton import check_invariants, compare_with_twin
 
@@ -59,3 +60,42 @@ def test_single_species_and_binary_runs_on_the_papers_base(koch_quadratic3, sour
     z = res2.params["z"]
     compare_with_twin(res2, naive.run(mask, [z[:2], z[2:]], mix=res2.params["mix"], source=src, n_batches=4000, seed=3))
     assert set(np.unique(res2.top_species[res2.height > 0])) <= {1, 2}
+
+
+def _corner_pinches(mask):
+    """Pairs of base sites diagonal to each other whose two common axis neighbours are sinks."""
+    m = np.pad(mask, 1)
+    a = m[:-1, :-1] & m[1:, 1:] & ~m[1:, :-1] & ~m[:-1, 1:]
+    b = m[1:, :-1] & m[:-1, 1:] & ~m[:-1, :-1] & ~m[1:, 1:]
+    return int(a.sum() + b.sum())
+
+
+def test_eight_neighbour_grains_do_not_cross_a_corner_pinch():
+    # Two 6 x 6 squares touching at one corner: sand dropped on one never reaches the other, nor
+    # the sinks only the other touches (a diagonal step needs one of its two axis sites on the base).
+    mask = np.zeros((12, 12), bool)
+    mask[:6, :6] = mask[6:, 6:] = True
+    assert _corner_pinches(mask) == 1
+    one = mask.copy()
+    one[6:, 6:] = False
+    for move in ("down-side", "down"):
+        res = lattice.run(mask, 2, source="point:0.2,0.3", move=move, neighbours=8, stop="grains=3000", seed=5)
+        check_invariants(res)
+        assert res.grains_lost > 0 and np.all(res.height[6:, 6:] == 0)
+        assert np.all(naive.perimeter_sinks(one, 8)[res.outflow > 0]), "a grain left through the other square"
+        compare_with_twin(res, naive.run(mask, 2, source=(2, 3), move=move, neighbours=8, n_batches=3000, seed=5))
+
+
+@pytest.mark.parametrize("source", ["centre", "rain"])
+def test_eight_neighbour_runs_on_koch_quadratic_2_step_round_its_pinches(source):
+    # L = 2 * 17 (the denominator): every pinch is a lattice corner with base sites diagonal across it.
+    mask = lattice.rasterise(meshes.parse_base("koch-quadratic:2"), 34)
+    assert _corner_pinches(mask) == 8
+    # The missing diagonal steps leave the largest stable pile as it was (the chamfer has them all).
+    np.testing.assert_array_equal(lattice.full_pile(mask, 3, 8), naive.full_pile(mask, 3, 8))
+    src = lattice.parse_source(source, mask)
+    res = lattice.run(mask, 2, source=source, neighbours=8, stop="grains=6000", seed=2)
+    check_invariants(res)
+    assert res.volume > 0.9 * lattice.full_pile(mask, 2, 8).sum()  # filled: the pinch sites are reached
+    compare_with_twin(res, naive.run(mask, 2, source="rain" if src == -1 else src, neighbours=8, n_batches=6000,
+                                     seed=2))

@@ -2,7 +2,7 @@
 
 from .compare import ridge_sites
 from .continuum import edge_min, exact_distance, hopf_lax, seg_dist
-from .lattice import ORDER, SplitMix64, full_pile, perimeter_sinks, rasterise, run
+from .lattice import ORDER, SplitMix64, full_pile, passable, perimeter_sinks, rasterise, run
 from .meshes import (
     annulus,
     area,
@@ -36,6 +36,7 @@ __all__ = [
     "integer_base",
     "lshape",
     "minkowski",
+    "passable",
     "perimeter_sinks",
     "rasterise",
     "rect",

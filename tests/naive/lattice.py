@@ -14,6 +14,16 @@ import numpy as np
 ORDER = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
 
 
+def passable(mask, i, j, di, dj):
+    """Whether the step ``(di, dj)`` from site ``(i, j)`` exists: always for an axis step; a
+    diagonal step only when one of the two axis sites it passes, ``(i + di, j)`` or
+    ``(i, j + dj)``, is a base site (no corner cutting: no step through a single point)."""
+    if di == 0 or dj == 0:
+        return True
+    L, M = mask.shape
+    return any(0 <= a < L and 0 <= b < M and bool(mask[a, b]) for a, b in ((i + di, j), (i, j + dj)))
+
+
 def rasterise(base, L):
     """Twin of ``lattice.rasterise``: sites whose centre is strictly inside the base.
 
@@ -50,7 +60,8 @@ def rasterise(base, L):
 
 def full_pile(mask, z_c, neighbours=4):
     """Twin of ``lattice.full_pile``: Dijkstra from all sinks over the padded grid, with weights
-    ``z_c`` (axis steps) and ``floor(z_c sqrt 2)`` (diagonal steps, ``neighbours=8``).
+    ``z_c`` (axis steps) and ``floor(z_c sqrt 2)`` (diagonal steps, ``neighbours=8``; only the
+    :func:`passable` ones).
 
     ``full_pile(mask, 1)`` is the taxicab distance, in sites, from every site to the nearest sink.
     """
@@ -73,7 +84,7 @@ def full_pile(mask, z_c, neighbours=4):
         dist[i, j] = d
         for di, dj, w in steps:
             a, b = i + di, j + dj
-            if 0 <= a < L and 0 <= b < M and (a, b) not in dist:
+            if 0 <= a < L and 0 <= b < M and (a, b) not in dist and passable(mask, i, j, di, dj):
                 heapq.heappush(heap, (d + w, a, b))
     out = np.zeros((L, M), np.int32)
     for i in range(L):
@@ -84,7 +95,7 @@ def full_pile(mask, z_c, neighbours=4):
 
 def perimeter_sinks(mask, neighbours):
     """Twin of ``lattice.perimeter_sinks``: the padded grid of the sinks one step (4 or 8
-    neighbours) from a base site, by loops."""
+    neighbours; a diagonal one only if :func:`passable`) from a base site, by loops."""
     L, M = mask.shape
     out = np.zeros((L + 2, M + 2), bool)
     steps = ORDER[:neighbours]
@@ -92,7 +103,8 @@ def perimeter_sinks(mask, neighbours):
         for j in range(-1, M + 1):
             if 0 <= i < L and 0 <= j < M and mask[i, j]:
                 continue
-            out[i + 1, j + 1] = any(0 <= i + di < L and 0 <= j + dj < M and mask[i + di, j + dj] for di, dj in steps)
+            out[i + 1, j + 1] = any(0 <= i + di < L and 0 <= j + dj < M and mask[i + di, j + dj]
+                                    and passable(mask, i, j, di, dj) for di, dj in steps)
     return out
 
 
@@ -181,6 +193,8 @@ def run(mask, z, *, mix=None, source="centre", move="down-side", neighbours=4, b
                 hp = H[i][j]
                 down, side = [], []
                 for d, (di, dj) in enumerate(dirs):
+                    if not passable(mask, i, j, di, dj):
+                        continue  # no such neighbour: it takes part neither in the rule nor in the moves
                     hq = height(i + di, j + dj)
                     if hp + 1 - hq > threshold(a, i, j, d >= 4):
                         down.append((di, dj))
