@@ -9,6 +9,12 @@ active perimeter sinks as a bool block maximum), and at most ``max_frames`` fram
 past that, the capture interval doubles and only the frames on its grid stay, so memory stays
 bounded by ``max_frames * max_side**2 * 3`` bytes whatever the run's length.
 
+A run given its own checkpoint can be resumed, frames included: the recorder keeps its frames
+in a file beside the checkpoint (:func:`frames_file`, rewritten after each capture) and, started
+again on that checkpoint, reads them back and first takes the frame the interrupted run owed at
+the checkpoint's grain count (an interrupt ends the run after its last kernel call, before
+its progress call). The frames are then those of the uninterrupted run, bit for bit.
+
 Drawing: matplotlib (Agg, headless) draws the static parts once and each frame's changing
 artists over them (blitting), pillow writes the GIF with one palette for all frames; one panel
 per run side by side: the top view in sand colours by height, the perimeter in black, the
@@ -18,15 +24,23 @@ with the grain count and the active perimeter fraction.
 
 from __future__ import annotations
 
+import json
+import os
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FrameRecorder", "animated_run", "growth_animation", "write_growth_gif"]
+__all__ = ["FrameRecorder", "animated_run", "frames_file", "growth_animation", "write_growth_gif"]
 
 #: RGBA bytes of an inactive (transparent) and an active (red) perimeter sink.
 _RED = np.array([[0, 0, 0, 0], [255, 0, 0, 255]], np.uint8)
+
+
+def frames_file(checkpoint) -> Path:
+    """The file of a recorder's frames beside the run's checkpoint: ``X.npz`` -> ``X.frames.npz``."""
+    p = Path(checkpoint)
+    return p.with_name(p.stem + ".frames.npz")
 
 
 class FrameRecorder:
@@ -41,10 +55,13 @@ class FrameRecorder:
         Grains between frames (the run's ``series_every``).
     max_frames, max_side : int
         The memory bound (see the module docstring).
+    persist : bool
+        Keep the frames in :func:`frames_file` after each capture, so that :meth:`resume` can
+        read them back when the run is resumed from its checkpoint.
     """
 
     def __init__(self, mask, checkpoint, every: int, *, max_frames: int = 60, max_side: int = 200,
-                 neighbours: int = 4):
+                 neighbours: int = 4, persist: bool = False):
         import lattice
 
         from compare.pile3d import downsample_step
@@ -58,12 +75,22 @@ class FrameRecorder:
         self.n_sinks = int(self.sinks.sum())
         self.frames: list[dict] = []
         self._next = self.every
+        self.store = frames_file(self.path) if persist else None
+        # What a frames file must match to be this recorder's (the run's own parameters apart).
+        self._settings = {"every": self.every, "max_frames": self.max_frames, "step": self.step,
+                          "shape": list(self.mask.shape)}
+        self._run = ""  # the checkpoint's parameters, read at each capture
 
     def __call__(self, dropped, max_grains=None, reason=None):
         if dropped < self._next and reason is None:
             return
+        if reason == "seconds":  # a time budget is no end (the run goes on from its checkpoint): not stored
+            self._save()
+            store, self.store = self.store, None
         self._next = (dropped // self.every + 1) * self.every
         self.capture(dropped, final=reason is not None)
+        if reason == "seconds":
+            self.store = store
 
     def capture(self, dropped: int, final: bool = False) -> None:
         """Read the checkpoint now (``final``: the run's last state, kept through any thinning)."""
@@ -73,6 +100,7 @@ class FrameRecorder:
         with np.load(self.path) as z:
             h = z["h"].reshape(L + 2, M + 2)[1:-1, 1:-1]
             active = (z["outflow"].reshape(L + 2, M + 2) > 0) & self.sinks
+            self._run = str(z["params"])
         self.frames.append({"grains": int(dropped), "height": _strided(h, self.step).astype(np.uint16),
                             "active": _block_any(active, self.step),
                             "active_fraction": float(active.sum() / max(1, self.n_sinks))})
@@ -82,6 +110,50 @@ class FrameRecorder:
             keep = self.frames[-1:] if final else []
             self.frames = [f for f in self.frames[: len(self.frames) - len(keep)] if f["grains"] % self.every == 0] + keep
             self._next = (dropped // self.every + 1) * self.every
+        self._save()
+
+    def _save(self) -> None:
+        """Write the frames and the capture state to :attr:`store` atomically (temporary file, rename)."""
+        if self.store is None or not self.frames:
+            return
+        meta = {**self._settings, "run": self._run, "every_now": self.every, "next": self._next}
+        tmp = self.store.with_name(self.store.name + ".tmp")
+        with open(tmp, "wb") as f:
+            np.savez(f, meta=np.array(json.dumps(meta)), grains=np.array([g["grains"] for g in self.frames]),
+                     height=np.stack([g["height"] for g in self.frames]),
+                     active=np.stack([g["active"] for g in self.frames]),
+                     active_fraction=np.array([g["active_fraction"] for g in self.frames]))
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, self.store)
+
+    def resume(self) -> None:
+        """Before a run resumes from :attr:`path`: read the frames back and take the one owed there.
+
+        Raises ``InputError`` (naming the checkpoint) when a frame is due by the checkpoint's
+        grain count but the frames file is missing or is another run's.
+        """
+        from lattice import _kernels as K
+        from meshes.errors import InputError
+
+        with np.load(self.path) as z:
+            run, dropped, reason = str(z["params"]), int(z["cnt"][K.DROPPED]), str(z["reason"]) or None
+        meta = None
+        if self.store is not None and self.store.exists():
+            with np.load(self.store) as f:
+                meta = json.loads(str(f["meta"]))
+                if meta["run"] == run and all(meta[k] == v for k, v in self._settings.items()):
+                    self.frames = [{"grains": int(g), "height": h, "active": a, "active_fraction": float(r)}
+                                   for g, h, a, r in zip(f["grains"], f["height"], f["active"], f["active_fraction"])]
+                    self.every, self._next, self._run = meta["every_now"], meta["next"], run
+                else:
+                    meta = None
+        if meta is None and (dropped >= self.every or reason is not None):
+            raise InputError(f"checkpoint {str(self.path)!r}: its animation frames before {dropped:,} grains are lost "
+                             f"({str(frames_file(self.path))!r} is missing or another run's), so the animation cannot "
+                             f"be resumed; delete {str(self.path)!r} to start afresh")
+        if not (self.frames and self.frames[-1]["grains"] == dropped):
+            self(dropped, None, reason)  # the progress call the interrupt cut off, if it was a capture
 
 
 def animated_run(mask, z, *, binary: bool = False, mix: float = 0.5, every: int, max_frames: int = 60,
@@ -89,7 +161,8 @@ def animated_run(mask, z, *, binary: bool = False, mix: float = 0.5, every: int,
     """``lattice.run`` (or ``run_binary``) with a :class:`FrameRecorder`; returns ``(result, recorder)``.
 
     ``every``: grains between frames (it becomes the run's ``series_every``). ``checkpoint``: the
-    run's own checkpoint file (a temporary one by default); ``progress`` is called too.
+    run's own checkpoint file (a temporary one by default), resumed from with its frames when it
+    exists (the frames in :func:`frames_file` beside it); ``progress`` is called too.
     """
     import lattice
 
@@ -98,7 +171,9 @@ def animated_run(mask, z, *, binary: bool = False, mix: float = 0.5, every: int,
     with tempfile.TemporaryDirectory(prefix="sandpile-growth-", dir=scratch_dir()) as d:
         ckpt = Path(checkpoint) if checkpoint is not None else Path(d) / "run.npz"
         rec = FrameRecorder(mask, ckpt, every, max_frames=max_frames, max_side=max_side,
-                            neighbours=kw.get("neighbours", 4))
+                            neighbours=kw.get("neighbours", 4), persist=checkpoint is not None)
+        if ckpt.exists():
+            rec.resume()
 
         def hook(dropped, max_grains, reason):
             rec(dropped, max_grains, reason)

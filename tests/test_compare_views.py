@@ -94,3 +94,45 @@ def test_lattice_cli_writes_pile3d_and_growth_gif(tmp_path, capsys):
     assert main(["lattice", "run", "vicsek:2", "--size", "27", "--stop", "grains=3000", "--animate", "500",
                  "--series-every", "100", "--out", str(bad)]) == 2
     assert "--series-every" in capsys.readouterr().err and not bad.exists()
+
+
+def _same_frames(a, b):
+    assert [f["grains"] for f in a.frames] == [f["grains"] for f in b.frames]
+    for f, g in zip(a.frames, b.frames):
+        assert np.array_equal(f["height"], g["height"]) and np.array_equal(f["active"], g["active"])
+        assert f["active_fraction"] == g["active_fraction"]
+    assert a.every == b.every
+
+
+def test_an_interrupted_animated_run_resumes_with_every_frame(tmp_path):
+    import os
+    import signal
+
+    import pytest
+
+    from lattice.checkpoint import Interrupted
+    from meshes.errors import InputError
+
+    lat = Lattice("vicsek:2", 27)
+    kw = dict(every=50, max_frames=8, source="centre", stop=f"grains={40 * 50}", seed=3)
+    ref_res, ref = animated_run(lat.mask, 1, **kw)
+    sent = []
+
+    def interrupt(dropped, max_grains, reason):  # SIGINT once, mid-run, past a thinning of the frames
+        if dropped >= 1150 and not sent:  # stops after the next kernel call, at 1200: a frame is owed there
+            sent.append(dropped)
+            os.kill(os.getpid(), signal.SIGINT)
+
+    ckpt = tmp_path / "run.checkpoint.npz"
+    with pytest.raises(Interrupted):
+        animated_run(lat.mask, 1, checkpoint=ckpt, progress=interrupt, **kw)
+    res, rec = animated_run(lat.mask, 1, checkpoint=ckpt, **kw)
+    assert np.array_equal(res.height, ref_res.height)
+    _same_frames(rec, ref)
+    # Without the frames' record the animation cannot be resumed: refused, naming the checkpoint.
+    sent.clear()
+    with pytest.raises(Interrupted):
+        animated_run(lat.mask, 1, checkpoint=tmp_path / "b.npz", progress=interrupt, **kw)
+    (tmp_path / "b.frames.npz").unlink()
+    with pytest.raises(InputError, match="b.npz.*frames"):
+        animated_run(lat.mask, 1, checkpoint=tmp_path / "b.npz", **kw)

@@ -148,3 +148,32 @@ def test_seconds_budget_pieces_continue_to_the_same_end(tmp_path, monkeypatch):
     part = lattice.run(_mask(), 2, checkpoint=ckpt, max_seconds=1e-9, **kw)
     assert part.stop_reason == "seconds" and part.grains_dropped < 30000
     _same(ref, lattice.run(_mask(), 2, checkpoint=ckpt, **kw))
+
+
+def test_an_interrupted_animated_run_resumes_to_the_same_animation(tmp_path):
+    """--animate: the resumed run's growth.gif is the uninterrupted run's, byte for byte (its frames
+    before the interrupt are kept beside the checkpoint), and no file of the checkpoint remains."""
+    from compare.cli import main
+
+    args = ["lattice", "run", "square", "--size", "48", "--zc", "2", "--stop", f"grains={GRAINS}", "--seed", "9",
+            "--animate", "50000", "--quiet"]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    proc = subprocess.Popen(CLI + args + ["--out", "o"], cwd=tmp_path, stderr=subprocess.PIPE, env=env)
+    try:
+        t0 = time.monotonic()
+        while not (tmp_path / "o.checkpoint.frames.npz").exists():  # a frame is stored: rolling is under way
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() - t0 < 60
+            time.sleep(0.01)
+        proc.send_signal(signal.SIGINT)
+        err = proc.stderr.read().decode()
+    finally:
+        proc.wait(timeout=60)
+    assert proc.returncode == 130, err
+    with np.load(tmp_path / "o.checkpoint.npz") as z:
+        assert str(z["reason"]) == "" and 0 < z["cnt"][0] < GRAINS, "interrupted mid-run"
+    again = subprocess.run(CLI + args + ["--out", "o"], cwd=tmp_path, capture_output=True, env=env)
+    assert again.returncode == 0, again.stderr.decode()
+    assert main(args + ["--out", str(tmp_path / "ref")]) == 0
+    assert (tmp_path / "o" / "growth.gif").read_bytes() == (tmp_path / "ref" / "growth.gif").read_bytes()
+    assert not list(tmp_path.glob("o.checkpoint*"))

@@ -269,8 +269,11 @@ def run(args) -> int:
     if progress.pending_resume and not args.quiet:  # a finished run's checkpoint: no kernel call, no progress call
         print(f"lattice run: resumed from {str(ckpt)!r} (the run had finished)", file=sys.stderr, flush=True)
     metrics = _write_run(args, base, res, rec, t_command)
-    if ckpt.exists():
-        os.remove(ckpt)
+    from compare.growth import frames_file
+
+    for done in (ckpt, frames_file(ckpt)):  # the checkpoint and, with --animate, its frames
+        if done.exists():
+            os.remove(done)
     print(f"lattice run {args.spec}: {res.grains_dropped} grains ({res.stop_reason}), volume {res.volume}, "
           f"{metrics['moves_per_second'] or 0:.3g} moves/s -> {args.out}")
     return 0
