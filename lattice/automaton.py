@@ -242,7 +242,8 @@ def _simulate(mask, zmat_or_zc, *, binary, mix, name, source, move, neighbours, 
     _check_size(mask, zo, neighbours, batch, binary, n_sites)
     params = {
         "base": name, "shape": [L, M], ("z" if binary else "z_c"): zcode, "species": 2 if binary else 1, "mix": float(mix) if binary else None,
-        "source": source, "move": move, "neighbours": neighbours, "batch": int(batch), "stop": stop,
+        "source": "centre" if source == "center" else source, "move": move, "neighbours": neighbours,
+        "batch": int(batch), "stop": stop,
         "window": win or None, "max_moves": max_moves, "seed": int(seed), "series_every": k_series,
     }
     st = State(mask, zmat, neighbours, batch, src, seed)
@@ -285,7 +286,8 @@ def _loop(st, params, series, reason, seconds, k_series, max_grains, max_moves, 
             mm = min(mm, int(max_moves))
         t0 = time.perf_counter()
         code = K.roll(st.h, steps, st.top, st.stack, st.start, st.outflow, zo, zd, dirs, offs, cnt_tab,
-                      neighbours, downside, binary, sites, src_flat, batch, mix_thr, st.rng, st.cnt, target, mm, stop_first, win)
+                      neighbours, downside, binary, sites, src_flat, batch, mix_thr, st.rng, st.cnt, target, mm,
+                      stop_first, win)
         seconds += time.perf_counter() - t0
         dropped = int(c[K.DROPPED])
         sample = (dropped, dropped - int(c[K.LOST]), int(c[K.FOOTPRINT]), int(c[K.LOST]), int(c[K.MOVES]))

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import os
+import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +22,24 @@ OPTIONS = {"base": "SPEC", "shape": "--size", "z_c": "--zc", "z": "--z", "specie
            "source": "--source", "move": "--move", "neighbours": "--neighbours", "batch": "--batch",
            "stop": "--stop", "window": "--window", "max_moves": "--max-moves", "seed": "--seed",
            "series_every": "--series-every"}
+
+
+#: The checkpoint format: 2 since the 8-neighbour corner rule (a diagonal step needs one of its
+#: axis sites on the base); files without a ``format`` entry are format 1.
+FORMAT = 2
+
+
+def _upgrade(old: dict) -> tuple[dict, list[str]]:
+    """An older checkpoint's parameters in today's spelling, and a note per renamed one: the
+    single-species slope ``z`` (before ``z_c``) and the source ``center`` (before ``centre``)."""
+    new, notes = dict(old), []
+    if "z" in new and "z_c" not in new and new.get("species") == 1:
+        new["z_c"] = new.pop("z")
+        notes.append("old key 'z' read as 'z_c'")
+    if new.get("source") == "center":
+        new["source"] = "centre"
+        notes.append("source 'center' read as 'centre'")
+    return new, notes
 
 
 class Interrupted(KeyboardInterrupt):
@@ -79,12 +99,8 @@ def _fingerprint(params):
     return json.dumps(params, sort_keys=True)
 
 
-def _differences(stored: str, params: dict) -> str:
+def _differences(old: dict, params: dict) -> str:
     """``"--seed 1 there, 2 here; ..."``: the options whose values differ."""
-    try:
-        old = json.loads(stored)
-    except ValueError:
-        return "its parameters cannot be read"
     new = json.loads(_fingerprint(params))
     keys = sorted(set(old) | set(new), key=lambda k: (k not in OPTIONS, k))
     diff = [f"{OPTIONS.get(k, k)} {json.dumps(old.get(k))} there, {json.dumps(new.get(k))} here"
@@ -101,23 +117,54 @@ def save(path: Path, st: State, params: dict, seconds: float, reason: str | None
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(tmp, "wb") as f:
         np.savez(f, **{k: getattr(st, k) for k in State.ARRAYS}, params=np.array(_fingerprint(params)),
-                 seconds=np.array(seconds), reason=np.array(reason or ""), series_k=np.array(st.series_k))
+                 seconds=np.array(seconds), reason=np.array(reason or ""), series_k=np.array(st.series_k),
+                 format=np.array(FORMAT))
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
 
 
 def load(path: Path, st: State, params: dict) -> tuple[float, str | None]:
-    """Fill ``st`` from ``path``; returns ``(seconds, reason)``. Refuses another run's checkpoint."""
-    with np.load(path) as z:
-        if str(z["params"]) != _fingerprint(params):
-            raise InputError(f"checkpoint {str(path)!r} is another run's: {_differences(str(z['params']), params)}; "
-                             f"give the same options to resume it, or delete {str(path)!r} to start afresh")
-        if "series_k" in z.files:
+    """Fill ``st`` from ``path``; returns ``(seconds, reason)``.
+
+    An older version's checkpoint is read when its run goes on the same (renamed parameters
+    mapped, with a note on stderr); another run's, an unreadable, an incomplete, a newer
+    version's or an 8-neighbour one from before the corner rule are refused (``InputError``).
+    """
+    where = f"checkpoint {str(path)!r}"
+    fresh = f"delete {str(path)!r} to start afresh"
+    try:
+        z = np.load(path)
+        files = set(z.files)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise InputError(f"{where} cannot be read ({' '.join(str(exc).split())}): {fresh}") from None
+    with z:
+        missing = [k for k in (*State.ARRAYS, "params", "seconds", "reason") if k not in files]
+        if missing:
+            raise InputError(f"{where} lacks {', '.join(missing)} (not a lattice run's checkpoint): {fresh}")
+        try:
+            old, notes = _upgrade(json.loads(str(z["params"])))
+        except (ValueError, TypeError, AttributeError):
+            raise InputError(f"{where}: its parameters cannot be read: {fresh}") from None
+        if _fingerprint(old) != _fingerprint(params):
+            raise InputError(f"{where} is another run's: {_differences(old, params)}; "
+                             f"give the same options to resume it, or {fresh}")
+        fmt = int(z["format"]) if "format" in files else 1
+        if fmt > FORMAT:
+            raise InputError(f"{where} has format {fmt}, newer than this version's {FORMAT}: resume it with the "
+                             f"version that wrote it, or {fresh}")
+        if fmt < 2 and params["neighbours"] == 8:
+            raise InputError(f"{where} was written before the 8-neighbour corner rule (a diagonal step needs one of "
+                             f"its axis sites on the base), so its run cannot go on the same: {fresh}")
+        if notes:
+            print(f"lattice: {where}: {'; '.join(notes)}", file=sys.stderr, flush=True)
+        if "series_k" in files:
             st.series_k = int(z["series_k"])
         for k in State.ARRAYS:
             a = z[k]
             if a.shape != getattr(st, k).shape and k != "series":
-                raise InputError(f"checkpoint {path.name!r} is corrupt ({k} has shape {a.shape})")
+                if k in ("top", "stack") and params["species"] == 1:
+                    continue  # older versions stored these full size for one species too (unread, all 0)
+                raise InputError(f"{where} is corrupt ({k} has shape {a.shape}): {fresh}")
             setattr(st, k, a.astype(getattr(st, k).dtype))
         return float(z["seconds"]), str(z["reason"]) or None

@@ -177,3 +177,76 @@ def test_an_interrupted_animated_run_resumes_to_the_same_animation(tmp_path):
     assert main(args + ["--out", str(tmp_path / "ref")]) == 0
     assert (tmp_path / "o" / "growth.gif").read_bytes() == (tmp_path / "ref" / "growth.gif").read_bytes()
     assert not list(tmp_path.glob("o.checkpoint*"))
+
+
+def _rewrite(path, params=None, drop=(), **arrays):
+    """The checkpoint at ``path`` as an older version wrote it: ``params`` edited, keys dropped."""
+    import json
+
+    with np.load(path) as z:
+        a = {k: z[k] for k in z.files if k not in drop}
+    if params is not None:
+        a["params"] = np.array(json.dumps(params(json.loads(str(a["params"]))), sort_keys=True))
+    a.update(arrays)
+    np.savez(path, **a)
+
+
+def _before_the_renames(p):
+    """Single-species slope under 'z' (before z_c) and the source spelt 'center' (before centre)."""
+    p["z"] = p.pop("z_c")
+    p["source"] = "center"
+    return p
+
+
+def test_a_checkpoint_from_before_the_renames_is_read_exactly(tmp_path, capsys):
+    from compare.cli import main
+
+    kw = {**KW, "stop": "grains=30000", "series_every": 5000}
+    ckpt = tmp_path / "o.checkpoint.npz"
+    lattice.run(_mask(), 2, checkpoint=ckpt, max_seconds=1e-9, **kw)
+    _rewrite(ckpt, _before_the_renames, drop=("format",))
+    with np.load(ckpt) as z:
+        assert 0 < z["cnt"][0] < 30000, "stopped mid-run"
+    capsys.readouterr()
+    resumed = lattice.run(_mask(), 2, checkpoint=ckpt, **kw)
+    assert f"checkpoint {str(ckpt)!r}: old key 'z' read as 'z_c'; source 'center' read as 'centre'" in \
+        capsys.readouterr().err
+    _same(resumed, lattice.run(_mask(), 2, **kw))
+    # The same through the command line, which spells the source centre by default.
+    ckpt.unlink()
+    lattice.run(_mask(), 2, checkpoint=ckpt, max_seconds=1e-9, **{**kw, "series_every": 2304})
+    _rewrite(ckpt, lambda p: {**_before_the_renames(p), "base": "square"}, drop=("format",))
+    argv = ["lattice", "run", "square", "--size", "48", "--stop", "grains=30000", "--seed", "9", "--quiet",
+            "--out", str(tmp_path / "o")]
+    assert main(argv) == 0, capsys.readouterr().err
+    with np.load(tmp_path / "o" / "fields.npz") as f:
+        np.testing.assert_array_equal(f["height"], lattice.run(_mask(), 2, **{**kw, "series_every": 2304}).height)
+
+
+@pytest.mark.parametrize("edit, match", [
+    (dict(drop=("series",)), "lacks series"),
+    (dict(params=lambda p: {**p, "neighbours": 8}, drop=("format",)), "before the 8-neighbour corner rule"),
+    (dict(format=np.array(99)), "format 99, newer than this version's"),
+])
+def test_an_unreadable_or_incompatible_checkpoint_is_refused_in_one_line(tmp_path, edit, match):
+    ckpt = tmp_path / "o.checkpoint.npz"
+    nb = 8 if "corner" in match else 4
+    kw = {**KW, "stop": "grains=30000", "series_every": 5000}
+    lattice.run(_mask(), 2, checkpoint=ckpt, max_seconds=1e-9, neighbours=nb, **kw)
+    edit = dict(edit)
+    more = edit.pop("params", lambda p: p)
+    _rewrite(ckpt, params=lambda p: {**more(p), "base": "square"}, **edit)  # the CLI's run of a mask named square
+    argv = ["lattice", "run", "square", "--size", "48", "--stop", "grains=30000", "--seed", "9", "--neighbours",
+            str(nb), "--series-every", "5000", "--quiet", "--out", str(tmp_path / "o")]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    r = subprocess.run(CLI + argv, capture_output=True, text=True, env=env)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert match in r.stderr and str(ckpt) in r.stderr, r.stderr
+
+
+def test_a_truncated_checkpoint_is_refused_in_one_line(tmp_path):
+    ckpt = tmp_path / "c.npz"
+    lattice.run(_mask(), 2, checkpoint=ckpt, **{**KW, "stop": "grains=100"})
+    ckpt.write_bytes(ckpt.read_bytes()[:200])
+    with pytest.raises(meshes.InputError, match=f"checkpoint {str(ckpt)!r} cannot be read"):
+        lattice.run(_mask(), 2, checkpoint=ckpt, **{**KW, "stop": "grains=100"})
