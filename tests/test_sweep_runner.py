@@ -226,3 +226,26 @@ def test_a_second_sweep_on_a_busy_folder_is_refused(clients, tmp_path):
             run_sweep(plan, out, client=clients[1], kinds=KINDS, progress=False)
     res = run_sweep(plan, out, client=clients[1], kinds=KINDS, progress=False)  # released: runs
     assert res.ran == 3  # the damaged task and the two failing ones
+
+
+@pytest.mark.parametrize("older, why", [({"source": "center"}, "source 'center', before the 'centre' rename"),
+                                        ({"neighbours": 8}, "8 neighbours, before the corner rule")])
+def test_a_sweep_folder_of_an_older_version_is_refused_not_run_again(clients, tmp_path, older, why):
+    import dataclasses
+
+    from compare.sweep import KINDS as BUILTIN
+
+    # The older version's ids: the source spelt center (its default), or 8-neighbour tasks without
+    # the corner rule's revision in their identity.
+    old_kinds = {k: dataclasses.replace(v, revision=None) for k, v in BUILTIN.items()}
+    group = {"base": "square", "size": 8, "z_c": [1, 2], "stop": "grains=50"}
+    out = tmp_path / "s"
+    old = parse_plan({"seed": 3, "lattice": [{**group, **older}]}, old_kinds)
+    run_sweep(old, out, client=clients[1], kinds=old_kinds, progress=False)
+    new = parse_plan({"seed": 3, "lattice": [{**group, **({"neighbours": 8} if "neighbours" in older else {})}]},
+                     BUILTIN)
+    assert not {t.id for t in new.tasks} & {t.id for t in old.tasks}
+    before = sorted(p.name for p in (out / "tasks").iterdir())
+    with pytest.raises(InputError, match=f"2 finished tasks in .*sweep.json.*{why}.*new --out"):
+        run_sweep(new, out, client=clients[1], progress=False)
+    assert sorted(p.name for p in (out / "tasks").iterdir()) == before  # nothing run again

@@ -179,12 +179,18 @@ def _lattice_params(**extra) -> dict:
     }
 
 
+def _corner_rule(params: dict) -> int | None:
+    """Revision 2 of the 8-neighbour automaton: a diagonal step needs one of its axis sites on the base."""
+    return 2 if params["neighbours"] == 8 else None
+
+
 _LATTICE = Kind(
     name="lattice",
     params=_lattice_params(z_c=Param(positive_int, axis=True, doc="critical height difference(s)")),
     run=run_lattice,
     doc="a single-species rolling-grain run (lattice.run)",
     label=("base", "size", "z_c", "source"),
+    revision=_corner_rule,
 )
 
 _BINARY = Kind(
@@ -196,6 +202,7 @@ _BINARY = Kind(
     run=run_binary,
     doc="a binary Head-Rodgers run (lattice.run_binary)",
     label=("base", "size", "mix"),
+    revision=_corner_rule,
 )
 
 _CONTINUUM = Kind(

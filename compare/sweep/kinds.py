@@ -75,6 +75,10 @@ class Kind:
     doc: str = ""
     #: Parameters whose values name the task's folder, in order (the rest only enter its hash).
     label: tuple[str, ...] = field(default=())
+    #: ``revision(params)``: the revision of the model a task runs when it is not the first (None):
+    #: it enters the task's id and seed, so a finished task of an earlier model is never taken
+    #: for one of the revised model.
+    revision: Callable[[dict], int | None] | None = None
 
 
 # -- value checks ------------------------------------------------------------------------------

@@ -35,8 +35,8 @@ import numpy as np
 from compare.sweep.kinds import Kind
 from meshes.errors import InputError
 
-__all__ = ["MAX_PLAN_BYTES", "MAX_TASKS", "Plan", "Task", "content_digest", "load_plan", "parse_plan", "plan_size",
-           "task_seed"]
+__all__ = ["MAX_PLAN_BYTES", "MAX_TASKS", "OLD_VALUES", "Plan", "Task", "content_digest", "load_plan", "parse_plan",
+           "plan_size", "same_task", "task_seed"]
 
 #: Keys of a plan's top level besides the kind names.
 TOP_KEYS = ("name", "seed")
@@ -89,14 +89,30 @@ class Plan:
         return len(self.tasks)
 
 
-def _identity(kind: str, params: dict, replicate: int | None) -> str:
-    return json.dumps({"kind": kind, "params": params, "replicate": replicate}, sort_keys=True, separators=(",", ":"))
+def _identity(kind: str, params: dict, replicate: int | None, revision: int | None = None) -> str:
+    ident = {"kind": kind, "params": params, "replicate": replicate}
+    if revision is not None:  # absent for a kind's first model, so that its ids stay as they were
+        ident["revision"] = revision
+    return json.dumps(ident, sort_keys=True, separators=(",", ":"))
 
 
-def task_seed(root: int, kind: str, params: dict, replicate: int) -> int:
+#: Parameter values older versions wrote that now have another spelling (the same task).
+OLD_VALUES = {"source": {"center": "centre"}}
+
+
+def same_task(kind: str, params: dict, replicate) -> str:
+    """A key equal for the tasks that are the same whatever version named them (old spellings
+    mapped, the model revision left out): :func:`compare.sweep.runner.run_sweep` finds with it
+    finished tasks an older version gave other ids."""
+    params = {k: OLD_VALUES.get(k, {}).get(v, v) if isinstance(v, str) else v for k, v in dict(params).items()}
+    return _identity(kind, params, replicate)
+
+
+def task_seed(root: int, kind: str, params: dict, replicate: int, revision: int | None = None) -> int:
     """The integer seed of one task, a function of the root seed and the task's identity only.
 
     The spawn key is the SHA-256 digest of the canonical JSON of ``(kind, params, replicate)``
+    (and the kind's model ``revision`` when it is not the first)
     cut into eight 32-bit words, so two tasks share a seed only if they are the same task.
 
     Returns
@@ -104,7 +120,7 @@ def task_seed(root: int, kind: str, params: dict, replicate: int) -> int:
     int
         A 64-bit unsigned integer, ``SeedSequence(root, spawn_key=key).generate_state(1, uint64)``.
     """
-    digest = hashlib.sha256(_identity(kind, params, replicate).encode()).digest()
+    digest = hashlib.sha256(_identity(kind, params, replicate, revision).encode()).digest()
     key = tuple(int.from_bytes(digest[i : i + 4], "little") for i in range(0, 32, 4))
     ss = np.random.SeedSequence(root, spawn_key=key)
     return int(ss.generate_state(1, np.uint64)[0])
@@ -141,7 +157,8 @@ def _contents(params: dict, digests: dict) -> str:
 def _task_id(kind: Kind, params: dict, replicate, seed, content: str = "") -> str:
     # A file's content enters the id (not the seed): the same spec over an edited file is
     # another task, so a resumed sweep runs it instead of skipping it as finished.
-    ident = _identity(kind.name, params, replicate) + f"|seed={seed}" + (f"|content={content}" if content else "")
+    revision = kind.revision(params) if kind.revision is not None else None
+    ident = _identity(kind.name, params, replicate, revision) + f"|seed={seed}" + (f"|content={content}" if content else "")
     h = hashlib.sha256(ident.encode()).hexdigest()[:10]
     parts = [kind.name] + [_slug(params[k]) for k in kind.label if k in params]
     if replicate is not None:
@@ -265,7 +282,8 @@ def _expand_group(kind: Kind, group: dict, where: str, root: int, digests: dict 
         params = dict(zip(names, combo))
         content = _contents(params, digests)
         for r in reps:
-            seed = task_seed(root, kind.name, params, r) if kind.random else None
+            revision = kind.revision(params) if kind.revision is not None else None
+            seed = task_seed(root, kind.name, params, r, revision) if kind.random else None
             tasks.append(Task(kind.name, params, r, seed, _task_id(kind, params, r, seed, content)))
     return tasks
 

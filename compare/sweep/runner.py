@@ -17,6 +17,7 @@ workers share, at the same path.
 from __future__ import annotations
 
 import contextlib
+import json
 import logging
 import os
 import shutil
@@ -28,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from compare.outputs import write_json
-from compare.sweep.plan import Plan
+from compare.sweep.plan import OLD_VALUES, Plan, same_task
 from compare.sweep.table import write_table
 from compare.sweep.tasks import finish, is_finished, read_result, run_task
 from meshes.errors import InputError
@@ -173,6 +174,34 @@ def _unlock(out: Path, f) -> None:
         f.close()
 
 
+def _refuse_older_tasks(out: Path, plan: Plan) -> None:
+    """Refuse a sweep folder holding finished tasks of ``plan`` under the ids an older version gave
+    them (an old spelling, an earlier model): this version would run them again beside the old
+    ones, with other seeds, and leave the old ones out of the table."""
+    try:
+        stored = json.loads((out / MARKER).read_text())["tasks"]
+        stored = [(str(t["id"]), t["kind"], dict(t["params"]), t["replicate"]) for t in stored]
+    except (OSError, ValueError, KeyError, TypeError):
+        return  # no earlier sweep, or one this check cannot read: nothing to compare
+    ids = {t.id for t in plan.tasks}
+    mine = {same_task(t.kind, t.params, t.replicate) for t in plan.tasks}
+    # A file: base's content enters its id: the same parameters over an edited file are a new task.
+    old = [(tid, params) for tid, kind, params, rep in stored
+           if tid not in ids and not any(isinstance(v, str) and v.startswith("file:") for v in params.values())
+           and same_task(kind, params, rep) in mine and is_finished(out / "tasks", tid)]
+    if not old:
+        return
+    tid, params = old[0]
+    spelt = [f"{k} {v!r}, before the {OLD_VALUES[k][v]!r} rename" for k, v in params.items()
+             if isinstance(v, str) and v in OLD_VALUES.get(k, {})]
+    why = spelt[0] if spelt else "8 neighbours, before the corner rule" if params.get("neighbours") == 8 else \
+        "another version's ids"
+    raise InputError(f"sweep folder {str(out)!r}: {len(old)} finished tasks in {MARKER} (e.g. {tid}) are this plan's "
+                     f"under the ids an older version gave them ({why}); this version gives them other ids and seeds "
+                     "and would run them again beside the old ones: finish the sweep with the version that started it, "
+                     "or use a new --out")
+
+
 def _clean_partials(tasks_dir: Path):
     for p in tasks_dir.glob(".*.partial"):
         shutil.rmtree(p, ignore_errors=True)
@@ -206,6 +235,7 @@ def run_sweep(plan: Plan, out: str | os.PathLike, *, scheduler: str | None = Non
     if kinds is None:
         from compare.sweep.builtin import KINDS as kinds
     out = prepare_out(out)
+    _refuse_older_tasks(out, plan)
     tasks_dir = out / "tasks"
     pending = [t for t in plan.tasks if not is_finished(tasks_dir, t.id)]
     skipped = len(plan) - len(pending)
