@@ -15,7 +15,7 @@ __all__ = ["BYTES_PER_SITE", "available_bytes", "check_memory", "needed_bytes"]
 #: the int32 labels of the connectivity check); "full" ``sandpile lattice full`` (measured 6.8
 #: bytes a site between L = 2048 and 4374: the padded int32 chamfer grid, its interior copy, the
 #: mask); "run" a single-species ``sandpile lattice run`` (measured 18.0: int32 heights, int64
-#: outflow, the mask, the sinks, int32 source sites, then the final checks); "binary" a
+#: outflow, the mask, the steps grid (one byte a site), int32 source sites, then the final checks); "binary" a
 #: two-species run, whose int64 stack offsets and their cumulative sum add about 40 bytes a site,
 #: plus its species stack of one byte per grain of the largest stable pile (``extra_per_site``,
 #: known once that pile is computed: :func:`lattice.run_binary`).
