@@ -2,7 +2,7 @@
 
 ``sandpile reproduce`` spends a third of its CPU time drawing figures and a fifth in the
 continuum convergence studies, and no section reads what they produce. :class:`Background`
-queues such calls; one spawned worker process takes them one at a time, in order, while the main
+queues such calls; one worker process (a second Python interpreter) takes them one at a time, in order, while the main
 process goes on with the lattice sections, and when the main process is done with its own work
 (:meth:`Background.close`) it takes what the worker has not started yet. So on two cores the
 two overlap and finish together, whatever the split of the work.
@@ -47,11 +47,34 @@ def _one_thread() -> int:
     return n
 
 
-def _serve(conn) -> None:
+class _Channel:
+    """Whole pickled objects over a pair of pipes (a pickle stream delimits itself)."""
+
+    def __init__(self, read_fd: int, write_fd: int):
+        self._r, self._w = os.fdopen(read_fd, "rb"), os.fdopen(write_fd, "wb")
+
+    def send(self, obj) -> None:
+        data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)  # whole, so a failure writes nothing
+        self._w.write(data)
+        self._w.flush()
+
+    def recv(self):
+        return pickle.load(self._r)
+
+    def close(self) -> None:
+        for f in (self._w, self._r):
+            try:
+                f.close()
+            except OSError:
+                pass
+
+
+def _serve(read_fd: int, write_fd: int) -> None:
     """The worker: run each ``(fn, args, kw)`` received, send back ``("ok", (value, wall, cpu))``
     or ``("error", exception)``; stop at ``None`` or when the main process is gone."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _one_thread()
+    conn = _Channel(read_fd, write_fd)
     while True:
         try:
             task = conn.recv()
@@ -68,7 +91,29 @@ def _serve(conn) -> None:
             except Exception:
                 exc = RuntimeError(f"{type(exc).__name__}: {exc}\n" + "\n".join(exc.__notes__))
             reply = ("error", exc)
-        conn.send(reply)
+        try:
+            conn.send(reply)
+        except Exception as exc:  # noqa: BLE001 - a value that does not pickle
+            conn.send(("error", RuntimeError(f"the background call's value does not pickle: {exc}")))
+
+
+def _start_worker():
+    """``python -c`` running :func:`_serve` on two pipes: a plain child process, which (unlike
+    multiprocessing's spawn) never runs the caller's ``__main__`` script again."""
+    import subprocess
+    import sys
+
+    task_r, task_w = os.pipe()
+    reply_r, reply_w = os.pipe()
+    # The child imports this package from where this process did.
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p or os.getcwd() for p in sys.path))
+    code = f"from compare.background import _serve; _serve({task_r}, {reply_w})"
+    # Its own session: a Ctrl-C on the terminal reaches this process only, which stops the child.
+    proc = subprocess.Popen([sys.executable, "-c", code], pass_fds=(task_r, reply_w), env=env,
+                            stdin=subprocess.DEVNULL, start_new_session=True)
+    os.close(task_r)
+    os.close(reply_w)
+    return proc, _Channel(reply_r, task_w)
 
 
 class Job:
@@ -149,15 +194,9 @@ class Background:
         self._closing = False
         self._proc = None
         if enabled and _usable_cores() > 1:
-            import multiprocessing
-
-            # spawn, not fork: this process may already run numba's OpenMP threads, which a
-            # forked child would inherit half-initialised.
-            ctx = multiprocessing.get_context("spawn")
-            self._conn, child = ctx.Pipe()
-            self._proc = ctx.Process(target=_serve, args=(child,), daemon=True, name="sandpile-background")
-            self._proc.start()
-            child.close()
+            # A new interpreter, not a fork: this process may already run numba's OpenMP threads,
+            # which a forked child would inherit half-initialised.
+            self._proc, self._conn = _start_worker()
             self._threads = _one_thread()
             self._dispatcher = threading.Thread(target=self._dispatch, daemon=True, name="sandpile-dispatch")
             self._dispatcher.start()
@@ -218,9 +257,9 @@ class Background:
             try:
                 job._finish(*self._conn.recv())
                 self._notify()
-            except (EOFError, OSError):
+            except (EOFError, OSError, ValueError, pickle.UnpicklingError):
                 job._finish("error", RuntimeError(
-                    f"the background process ended unexpectedly (exit code {self._proc.exitcode})"))
+                    f"the background process ended unexpectedly (exit code {self._proc.poll()})"))
                 return  # the worker is gone (terminated, or killed from outside)
         try:
             self._conn.send(None)
@@ -273,7 +312,7 @@ class Background:
     def terminate(self) -> None:
         """Stop the worker now, whatever it is doing."""
         if self._proc is not None:
-            self._proc.terminate()
+            self._proc.kill()
         self._stop(join=False)
 
     def _stop(self, join: bool) -> None:
@@ -287,7 +326,10 @@ class Background:
 
         if join:
             self._dispatcher.join()
-        self._proc.join()
+            # Every call is answered and the worker idles: its interpreter's teardown (0.4 s with
+            # numba and matplotlib loaded) would only delay the end.
+            self._proc.kill()
+        self._proc.wait()
         self._conn.close()
         numba.set_num_threads(self._threads)
         self._proc = None

@@ -67,7 +67,7 @@ def test_a_failure_in_the_worker_is_raised_at_close_with_its_traceback():
     with pytest.raises(ValueError, match="math domain error") as info:
         bg.close()
     assert any("in the background process" in n for n in info.value.__notes__)
-    assert not proc.is_alive()
+    assert proc.poll() is not None
 
 
 def test_an_argument_that_does_not_pickle_fails_its_call_only():
@@ -88,7 +88,7 @@ def test_an_exception_here_stops_the_worker_without_waiting():
             proc = bg._proc
             bg.submit(time.sleep, 30, here=False)
             raise KeyboardInterrupt
-    assert time.perf_counter() - t0 < 10 and not proc.is_alive()
+    assert time.perf_counter() - t0 < 10 and proc.poll() is not None
 
 
 def test_numba_threads_are_restored():
