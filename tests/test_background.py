@@ -99,3 +99,22 @@ def test_numba_threads_are_restored():
         if bg.in_worker:
             assert numba.get_num_threads() == 1
     assert numba.get_num_threads() == n
+
+
+def test_a_script_without_a_main_guard_runs_once(tmp_path):
+    """The worker is a fresh interpreter that imports this package only: the caller's script is
+    not run again in it (multiprocessing's spawn would)."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "unguarded.py"
+    script.write_text("import os\nfrom compare.background import Background\nprint('top')\n"
+                      "with Background() as bg:\n"
+                      "    print(bg.in_worker, bg.submit(os.getpid, here=False).result() != os.getpid())\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p or os.getcwd() for p in sys.path))
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    from compare.background import _usable_cores
+
+    expect = "top\nTrue True\n" if _usable_cores() > 1 else "top\nFalse False\n"
+    assert r.stdout == expect and r.stderr == ""
