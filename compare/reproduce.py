@@ -1,8 +1,11 @@
 """``sandpile reproduce``: the paper's figures and every agreement number, into one folder.
 
 Declarative: :class:`Config` names every base and size (:data:`QUICK`, :data:`FULL`); each
-section is one function ``section(cfg, cat, out) -> (rows, figure names)`` run in order by
-:func:`reproduce`, and :mod:`compare.report_text` turns the rows into ``report.md``. The
+section is one function ``section(cfg, cat, out, bg) -> (rows, figure names)`` run in order by
+:func:`reproduce`, and :mod:`compare.report_text` turns the rows into ``report.md``. What no
+later section reads (figures, convergence studies, steady-rain runs) goes to the queue ``bg``
+(:class:`compare.background.Background`), shared with a second process; a section that has
+handed its rows to it returns the :class:`~compare.background.Job` instead. The
 paper's base is ``cfg.paper_base`` (``koch-quadratic:3``, Figure 1d), with ``vicsek:3``, a
 second fractal of the same dimension, beside it. Bases, lattices, exact ridges and meshes are built once
 per run (:class:`compare.Catalogue`).
