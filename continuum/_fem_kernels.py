@@ -309,3 +309,66 @@ def correct_descending(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, no
                         return -1
                     size = _heap_push(hv, hi, size, new, a)
     return work
+
+
+@njit
+def nearest_distance(pts, src, norm):
+    """Distance (Euclidean, or l1 for ``NORM_L1``) from each of ``pts`` (2, n) to the nearest of ``src`` (m, 2).
+
+    The sources are binned on a square grid of about one per cell; each point searches the
+    rings of cells around its own (which may lie off the grid) until the next ring is no
+    nearer than the best found: a cell k rings away is at least (k - 1) cells away in both
+    norms. A few cells per point, where a k-d tree query cost 0.2 us.
+    """
+    m = src.shape[0]
+    n = pts.shape[1]
+    out = np.full(n, np.inf)
+    if m == 0:
+        return out
+    x0, y0 = src[:, 0].min(), src[:, 1].min()
+    span = max(src[:, 0].max() - x0, src[:, 1].max() - y0)
+    g = max(1, int(np.sqrt(m)))
+    cell = span / g if span > 0 else 1.0
+    # Counting sort of the sources into cells.
+    cx = np.minimum((((src[:, 0] - x0) / cell).astype(np.int64)), g - 1)
+    cy = np.minimum((((src[:, 1] - y0) / cell).astype(np.int64)), g - 1)
+    key = cx * g + cy
+    start = np.zeros(g * g + 1, dtype=np.int64)
+    for s in range(m):
+        start[key[s] + 1] += 1
+    for c in range(g * g):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    sx = np.empty(m)
+    sy = np.empty(m)
+    for s in range(m):
+        sx[fill[key[s]]] = src[s, 0]
+        sy[fill[key[s]]] = src[s, 1]
+        fill[key[s]] += 1
+    for i in range(n):
+        px, py = pts[0, i], pts[1, i]
+        ix = int(np.floor((px - x0) / cell))
+        iy = int(np.floor((py - y0) / cell))
+        best = np.inf
+        r = 0
+        while True:
+            for a in range(ix - r, ix + r + 1):
+                if a < 0 or a >= g:
+                    continue
+                step = 1 if (a == ix - r or a == ix + r) else 2 * r
+                for b in range(iy - r, iy + r + 1, max(step, 1)):
+                    if b < 0 or b >= g:
+                        continue
+                    c = a * g + b
+                    for s in range(start[c], start[c + 1]):
+                        dx = px - sx[s]
+                        dy = py - sy[s]
+                        d = abs(dx) + abs(dy) if norm == NORM_L1 else np.sqrt(dx * dx + dy * dy)
+                        if d < best:
+                            best = d
+            # Ring r + 1 lies at least r cells away; past the grid on every side nothing is left.
+            if best <= r * cell or (ix - r <= 0 and iy - r <= 0 and ix + r >= g - 1 and iy + r >= g - 1):
+                break
+            r += 1
+        out[i] = best
+    return out

@@ -162,9 +162,7 @@ def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: st
     if source_heights is not None:
         h = np.array(source_heights, dtype=float)  # a copy: the pass overwrites it
     elif sources is not None and len(sources):
-        from scipy.spatial import cKDTree
-
-        h = cKDTree(np.asarray(sources, dtype=float)).query(p.T, p=1 if norm == "l1" else 2)[0]
+        h = K.nearest_distance(p, np.ascontiguousarray(sources, dtype=float).reshape(-1, 2), code)
     order = K.ordered_upper(h, tri, p, ptr, elem, local, fixed, code)
     if order.size < n:
         raise InputError(f"{n - order.size} mesh nodes are not connected to the boundary")

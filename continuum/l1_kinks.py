@@ -19,7 +19,13 @@ The valleys are not the only kinks the l1 pile carries along its characteristics
 on an axis line (e.g. between two corners' cones, :math:`|x - c_1|_1 = |x - c_2|_1`) rises
 along itself at the full slope, so it is an l1 geodesic too, and a mesh that cuts it smears it
 like a valley (measured on vicsek:2). :func:`axis_crests` picks those from
-:func:`continuum.exact_ridges`.
+:func:`continuum.exact_ridges`, and adds the crests that its sampling grid steps over: the
+mid-line of a strip narrower than a grid step between two parallel valleys from corners
+facing each other (the neck of a dumbbell: two corners c1, c2 on one line across an axis e,
+:math:`d_1(m + t e) = t + |c_1 - c_2|_1 / 2` on the mid-line from :math:`m = (c_1 + c_2)/2`
+while both corners are the nearest features; cut by the mesh, that 5e-4 tent of a 1e-3
+neck was carried 0.22 along the strip, an error no refinement short of the neck width
+reduces, so u_M and u_F shared it).
 
 Ends of different valleys that meet (collinear valleys from facing corners, a valley ending
 on another) are found in floats up to a few ulps apart; coordinates within :data:`SNAP` of
@@ -209,4 +215,53 @@ def axis_crests(base: Base, tol: float = 1e-12) -> list[np.ndarray]:
                     seg = np.array([a, b], dtype=float)
                     seg[:, axis] = 0.5 * (a[axis] + b[axis])
                     out.append(seg)
+    return out + _strip_crests(base, l1_valleys(base), out)
+
+
+def _strip_crests(base: Base, lines: list[ValleyLine], known: list[np.ndarray]) -> list[np.ndarray]:
+    r"""Mid-lines of strips between facing parallel valleys, as far as both corners are nearest.
+
+    Valleys of one direction whose corners share the coordinate along it, sorted across it:
+    each neighbouring pair c1, c2 gives the ray :math:`m + t e`, a crest over
+    :math:`0 < t < T` where :math:`t + w/2 - d_1 \le` the tie (w the corners' l1 distance;
+    that difference is non-decreasing, :math:`d_1` being 1-Lipschitz), found by bisection as
+    the valleys' ends. Pairs with no crest (a side between them) have T = 0; crests lying on
+    one the ridge network already holds are not repeated.
+    """
+    groups: dict = {}
+    for v in lines:
+        e = v.direction
+        key = (tuple(e), round(float(v.corner @ e) / SNAP))
+        groups.setdefault(key, []).append(v)
+    starts, dirs, half = [], [], []
+    for (e, _), vs in groups.items():
+        e = np.array(e)
+        perp = np.array([-e[1], e[0]])
+        vs = sorted(vs, key=lambda v: float(v.corner @ perp))
+        for a, b in zip(vs[:-1], vs[1:]):
+            starts.append(0.5 * (a.corner + b.corner))
+            dirs.append(e)
+            half.append(0.5 * float(np.abs(a.corner - b.corner).sum()))
+    if not starts:
+        return []
+    starts, dirs, half = np.array(starts), np.array(dirs), np.array(half)
+    lo, hi = np.zeros(len(starts)), np.full(len(starts), 4.0)
+    for _ in range(64):
+        mid = 0.5 * (lo + hi)
+        tie = mid + half - exact_distance(base, starts + mid[:, None] * dirs, "l1") <= _TIE
+        lo = np.where(tie, mid, lo)
+        hi = np.where(tie, hi, mid)
+    out = []
+    for m, e, t in zip(starts, dirs, lo):
+        if t <= SNAP or not base.contains((m + 0.5 * t * e)[None])[0]:
+            continue
+        seg = np.array([m, m + t * e])
+        if not any(_on_segment(seg[0], k) and _on_segment(seg[1], k) for k in known):
+            out.append(seg)
     return out
+
+
+def _on_segment(x: np.ndarray, seg: np.ndarray) -> bool:
+    a, b = seg
+    s = np.clip((x - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+    return float(np.abs(a + s * (b - a) - x).max()) <= SNAP

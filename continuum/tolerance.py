@@ -12,7 +12,9 @@ Start from a coarse Gmsh mesh :math:`M_0` and repeat:
        \eta = C \max_{x} |u_M(x) - u_F(x)|, \qquad C = 2 \ (l2), \ 2.5 \ (l1);
 
    safeguarded by the slope deficit of :math:`u_M` (below);
-3. stop if :math:`\eta \le T`, returning :math:`u_M` with ``estimate`` :math:`\eta`;
+3. stop if the estimate is :math:`\le T`, returning it with the solution it is of: for l2
+   the fine :math:`u_F` with :math:`\eta_F = C_F \max_x |u_M - u_F|`, :math:`C_F = 1.5`
+   (below), for l1 :math:`u_M` with :math:`\eta`;
 4. otherwise refine the marked elements of :math:`M_j` (red-green-blue, no re-meshing;
    :func:`continuum.bisection.refine_marked`) into :math:`M_{j+1}`.
 
@@ -30,13 +32,46 @@ crests (:mod:`continuum.l1_kinks`, computed from the polygon) are mesh edges, wh
 brings it back to order ~0.9, and C = 2.5 (p = 0.75) for l1. Measured :math:`\eta / e_M`:
 tests/test_tolerance.py.
 
+*Returning u_F (l2), C_F = 1.5.* The same expansion bounds the fine error,
+:math:`e_F \approx 2^{-p} e_M \lesssim |u_M - u_F|\, 2^{-p} / (1 - 2^{-p}) = C_F |u_M - u_F|`:
+1 for p = 1, 1.5 for p = 0.74. The loop then stops when :math:`C_F |u_M - u_F| \le T`
+instead of :math:`C |u_M - u_F| \le T` and returns the more accurate of the two solutions it
+has computed anyway. The spread of :math:`\eta_F / e_F` is wider than that of
+:math:`\eta / e_M` (:math:`|u_M - u_F| / e_F = 2^p - 1` against
+:math:`|u_M - u_F| / e_M = 1 - 2^{-p}`), and measured on the table of tests/test_tolerance.py:
+with :math:`C_F = 1` (p = 1) convex:9:3 and minkowski:2 at T = 4e-4 ended at 0.89-0.95 x
+the true error (a ridge junction, where p < 1), with 1.25 (p = 0.85) convex:9:3 still at
+0.91; with 1.5 every l2 row lies in 1.05-2.8. For l1 no single constant fits: with 1.5 the
+ratio spans exactly 1.00 (convex:9:3, T = 4e-4) to 3.00 (vicsek:3, where the kinks give
+:math:`|u_M - u_F| = 2 e_F`), so l1 keeps returning :math:`u_M`. The returned mesh is the
+refinement, ``nodes`` its nodes; ``levels`` lists both. It also made disk:64 at T = 1e-2
+honest (1.3 x the true error, where :math:`u_M`'s estimate ended at 0.91 x).
+
+*Focusing characteristics (disk:64, l2, T <= 1e-3: not reached within 1e6 nodes).* The
+spokes of a 64-gon converge at its centre, and where they are closer than the mesh size
+the level sets look curved: every element then puts the chord under the concave front,
+:math:`\sim h^2/(8r)`, and the scheme carries it inwards along the characteristics, so the
+error at the centre is :math:`\approx \int h(r)/(8r)\,dr`, the sum of what every radius
+contributed. The two-level difference sees that sum, not where it was made: at T = 1e-3
+(marking by :math:`\eta`) it is above T on 77 % of the elements at level 5, nearly all
+within r < 0.3 (refined every level, the nodes tripling per level), while the outer ring
+0.4 < r < 0.6, whose elements of size up to 0.05 made about half of it, stays just below T
+and unrefined; the error at the centre falls at order 0.3-0.5 per level (measured: the
+uniform refinement :math:`u_F` of level 5, 346k nodes, has 1.03e-3, the marked level 6
+:math:`u_M` 1.53e-3 with 288k nodes). Marking also where the variation of
+:math:`u_M - u_F` across an element exceeds T/4 or T/8 (where the error is made), or
+everything above T/2, did not reach T = 1e-3 within 1e6 nodes either: a mesh graded
+:math:`h \propto T r` over the whole disk is what the sum asks for, ~3.5e5 nodes by that
+model. The loop raises SolverError there rather than return a wrong estimate.
+
 *Safeguard.* Where the pile's structure sits inside an element whose edges all lie on single
 planes of :math:`d` (e.g. the apex of the l1 pyramid at the tip of an arm, inside the middle
 child of a triangle spanning the tip), :math:`u_M` and :math:`u_F` agree on the whole element
 and the difference sees nothing. The slope does: :math:`|\nabla d| = 1` almost everywhere, and
 the interpolant of a kinked :math:`d` has a shorter gradient (an average of unit vectors), so
 each element also contributes :math:`\rho_T = \tfrac12 h_T (1 - |\nabla u_T|)_+`, which is below
-the kink error :math:`\sim h_T [\nabla d] / 4` at ordinary ridges.
+the kink error :math:`\sim h_T [\nabla d] / 4` at ordinary ridges. For :math:`u_F` the same
+bound is taken on each of the four children (half the size).
 
 *Reflex corners as sources.* In the cone of a reflex corner c the pile is
 :math:`\|x - c\|`; the plain scheme overestimates it on every element (the chord above a
@@ -48,11 +83,16 @@ the exact pile (:math:`d(x) \le \|x - c\|` for every boundary point c) and is ex
 cones; what is left is the O(h) kink at the ridges, which is not carried (characteristics
 end there).
 
-*Marking.* Element T is refined where its own estimate exceeds T or its slope deficit
-exceeds T/2 (never nothing while the estimate, their maximum, is above T).
-Marking also where the injection, the second difference of :math:`u_F` along an edge, exceeds
-T/4 (refining ridges ahead of need) cost 13-66 % more nodes for the same tolerance (vicsek:3
-87k against 77k, lshape 58k against 35k at T = 4e-4, l2).
+*Marking.* Element T is refined where its own estimate (:math:`\eta_F` for l2) exceeds T
+or its slope deficit exceeds T/2 (never nothing while the estimate, their maximum, is above
+T). Marking also where the injection, the second difference of :math:`u_F` along an edge,
+exceeds T/4 (refining ridges ahead of need) cost 13-66 % more nodes for the same tolerance
+(vicsek:3 87k against 77k, lshape 58k against 35k at T = 4e-4, l2). Refining twice per level
+where the estimate exceeds 3T (it halves per red refinement at order 1) cost more too:
+vicsek:3 at T = 4e-4 223k fine nodes and 0.89 s CPU against 157k and 0.54 s for l2, 69k
+and 2.1 s against 61k and 1.06 s for l1 (measured with :math:`C_F = 1.25`; the estimates
+of the coarse levels are not yet asymptotic, as for bisection in
+:mod:`continuum.bisection`).
 
 *Warm start.* The previous level's solution is not used as the initial guess: interpolated
 onto the refined mesh it lies *below* the new solution across every ridge (the coarse chord
@@ -69,12 +109,14 @@ import time
 import numpy as np
 
 from continuum import bisection
+from continuum._estimate_kernels import two_level_estimate as estimate_kernel
+from continuum._fem_kernels import NORM_L1, NORM_L2, nearest_distance
 from continuum.errors import SolverError
 from continuum.hopf_lax import hopf_lax_ordered
 from continuum.p1 import check_norm
 from meshes.errors import InputError
 
-__all__ = ["ESTIMATE_FACTOR", "solve_to_tolerance", "two_level"]
+__all__ = ["ESTIMATE_FACTOR", "FINE_FACTOR", "solve_to_tolerance", "two_level"]
 
 #: :math:`C = 1/(1 - 2^{-p})` of the two-level estimate per norm (module docstring): p = 1 for
 #: l2; p = 0.75 for l1, whose order stays below 1 even with its kinks embedded (measured
@@ -83,47 +125,34 @@ ESTIMATE_FACTOR = {"l2": 2.0, "l1": 2.5}
 #: The smallest tolerance accepted, relative to the base's size 1 (below it the node count
 #: explodes: every halving of T doubles the nodes along the ridges).
 MIN_TOL = 1e-5
-
-
-def _sizes_and_slopes(p, t, edges, t2e, u, norm) -> tuple[np.ndarray, np.ndarray]:
-    """Longest edge of each element and the length (dual to ``norm``) of the P1 gradient of ``u``."""
-    h_t = np.hypot(*(p[:, edges[0]] - p[:, edges[1]]))[t2e].max(axis=0)
-    x, y, uu = p[0, t], p[1, t], u[t]
-    det = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0])
-    gx = ((uu[1] - uu[0]) * (y[2] - y[0]) - (uu[2] - uu[0]) * (y[1] - y[0])) / det
-    gy = ((x[1] - x[0]) * (uu[2] - uu[0]) - (x[2] - x[0]) * (uu[1] - uu[0])) / det
-    return h_t, (np.maximum(np.abs(gx), np.abs(gy)) if norm == "l1" else np.hypot(gx, gy))
+#: :math:`C_F = 2^{-p} / (1 - 2^{-p})` of the estimate of the fine solution :math:`u_F`, for
+#: the norms whose result is :math:`u_F` (module docstring): p = 0.74 for l2.
+FINE_FACTOR = {"l2": 1.5}
 
 
 def two_level(p, t, norm: str, sources=None) -> dict:
-    """Solve on the mesh ``(p, t)`` and on its uniform refinement; the per-element estimate.
+    """Solve on the mesh ``(p, t)`` and on its uniform refinement; the per-element estimates.
 
-    Returns a dict with ``u`` (on the mesh), ``eta`` (per element: the largest
-    :math:`|u_M - u_F|` at its nodes, edge midpoints and centroid, times
-    :data:`ESTIMATE_FACTOR`, or the slope deficit ``rho`` if larger), ``rho``,
-    ``fine_nodes``, ``corrections``.
+    Returns a dict with ``u`` (on the mesh), ``pf``, ``tf``, ``uf`` (the refinement and its
+    solution), ``delta`` (per element: the largest :math:`|u_M - u_F|` at its nodes, edge
+    midpoints and centroid), ``eta`` (the estimate of ``u``'s error: ``delta`` times
+    :data:`ESTIMATE_FACTOR`, or the slope deficit ``rho`` if larger), ``eta_fine`` (of ``uf``'s
+    error on the element's four children: ``delta`` times :data:`FINE_FACTOR`, or their slope
+    deficit ``rho_fine`` if larger), ``rho``, ``rho_fine``, ``corrections``.
     """
     b = bisection.boundary(p, t)
     pf, tf, fixed_f = bisection.uniform(p, t, b)  # new node n + j is the midpoint of edge j
+    code = NORM_L1 if norm == "l1" else NORM_L2
     sd = None
     if sources is not None and len(sources):
-        from scipy.spatial import cKDTree
-
-        sd = cKDTree(sources).query(pf.T, p=1 if norm == "l1" else 2)[0]
+        sd = nearest_distance(pf, np.ascontiguousarray(sources, dtype=float).reshape(-1, 2), code)
     n, t2e = p.shape[1], b["t2e"]
     u, info = hopf_lax_ordered(p, t, b["boundary_nodes"], norm, source_heights=None if sd is None else sd[:n])
     uf, info_f = hopf_lax_ordered(pf, tf, fixed_f, norm, source_heights=sd)
-    e = b["edges"]
-    mid_f = uf[n:]
-    d_node = np.abs(u - uf[:n])
-    d_mid = np.abs(0.5 * (u[e[0]] + u[e[1]]) - mid_f)
-    # The centroid lies in the middle child, whose nodes are the three edge midpoints.
-    d_cen = np.abs(u[t].mean(axis=0) - mid_f[t2e].mean(axis=0))
-    eta = np.maximum(np.maximum(d_node[t].max(axis=0), d_mid[t2e].max(axis=0)), d_cen)
-    h_t, slope = _sizes_and_slopes(p, t, e, t2e, u, norm)
-    rho = 0.5 * h_t * np.maximum(0.0, 1.0 - slope)
-    return {"u": u, "eta": np.maximum(ESTIMATE_FACTOR[norm] * eta, rho), "rho": rho,
-            "fine_nodes": int(uf.size),
+    delta, rho, rho_f = estimate_kernel(p, pf, t, b["edges"], t2e, u, uf, code)
+    return {"u": u, "pf": pf, "tf": tf, "uf": uf, "delta": delta, "rho": rho, "rho_fine": rho_f,
+            "eta": np.maximum(ESTIMATE_FACTOR[norm] * delta, rho),
+            "eta_fine": np.maximum(FINE_FACTOR.get(norm, np.nan) * delta, rho_f),
             "corrections": (info["corrections"], info_f["corrections"])}
 
 
@@ -150,9 +179,11 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
     Returns
     -------
     FemSolution
+        On the last level's uniform refinement (l2) or on its mesh (l1; module docstring).
         ``method="hopf-lax"``; ``seconds`` is the whole wall time (meshing, every level, every
-        solve); ``info`` holds ``estimate`` (of the L-infinity error, in units of k), ``tol``,
-        ``levels`` (per level: nodes, fine nodes, estimate, seconds so far), ``seconds_mesh``.
+        solve); ``info`` holds ``estimate`` (of the L-infinity error of the returned pile, in
+        units of k), ``tol``, ``levels`` (per level: nodes of the solution it would return,
+        fine nodes, estimate, seconds so far), ``seconds_mesh``.
 
     Raises
     ------
@@ -190,19 +221,22 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
             raise SolverError(f"tolerance {tol:g} not reached within {max_nodes:,} nodes "
                               f"(estimate {best:.3g} at {p.shape[1]:,} nodes)")
         lev = two_level(p, t, norm, sources)
-        est = float(lev["eta"].max())
-        levels.append({"nodes": int(p.shape[1]), "fine_nodes": lev["fine_nodes"], "estimate": est,
-                       "corrections": list(lev["corrections"]), "seconds": time.perf_counter() - t0})
+        fine = norm in FINE_FACTOR
+        eta, rho = (lev["eta_fine"], lev["rho_fine"]) if fine else (lev["eta"], lev["rho"])
+        est = float(eta.max())
+        levels.append({"nodes": int(lev["uf"].size if fine else p.shape[1]), "fine_nodes": int(lev["uf"].size),
+                       "estimate": est, "corrections": list(lev["corrections"]),
+                       "seconds": time.perf_counter() - t0})
         if progress is not None:
-            progress(f"level {len(levels) - 1}: {p.shape[1]} nodes, estimate {est:.3g} (target {tol:g})")
+            progress(f"level {len(levels) - 1}: {levels[-1]['nodes']} nodes, estimate {est:.3g} (target {tol:g})")
         if est <= tol:
             break
         # Refine where the estimate is above T or the slope deficit above T/2 (not empty: est > T).
-        p, t = bisection.refine_marked(p, t, (lev["eta"] > tol) | (lev["rho"] > 0.5 * tol))
+        p, t = bisection.refine_marked(p, t, (eta > tol) | (rho > 0.5 * tol))
     seconds = time.perf_counter() - t0
-    mesh = skfem.MeshTri(p, t)
+    mesh = skfem.MeshTri(lev["pf"], lev["tf"]) if fine else skfem.MeshTri(p, t)
     p1 = P1Mesh.from_mesh(mesh)
-    h = k * lev["u"]
+    h = k * (lev["uf"] if fine else lev["u"])
     info = {"solver": "hopf-lax", "start": "ordered", "estimate": est, "tol": tol, "levels": levels,
             "seconds_mesh": t_mesh}
     return FemSolution(mesh=mesh, h=h, grad=p1.element_gradients(h), norm=norm, k=k, method="hopf-lax",

@@ -113,3 +113,26 @@ def test_cli_convergence_gmsh_valleys(tmp_path, lshape):
     assert int(row["nodes"]) == ref["nodes"]
     # The CSV writes floats as %.6e: 7 significant digits, a relative rounding of at most 5e-7.
     assert_allclose([float(row["h"]), float(row["linf"])], [ref["h"], ref["linf"]], rtol=5e-7, atol=0)
+
+
+def test_dumbbell_neck_strip_crests_are_added():
+    # The exact ridge network's grid steps over the 1e-3 strip behind each mouth of the neck:
+    # there the two corners' cones meet on the mid-line y = 1/2, d1 = t + w/2 at distance t
+    # from the mouth, until the far side x = 0 (resp. 1) is as near: t + w/2 = a - t, the end
+    # at x = a - t = (a + w/2)/2 for the left mouth x = a = 0.45 (and mirrored).
+    from test_hard_cases import dumbbell
+
+    w, a = 1e-3, 0.45
+    base = dumbbell(w)
+    crests = [np.sort(c, axis=0) for c in axis_crests(base) if np.all(c[:, 1] == 0.5)]
+    end = (a + w / 2) / 2
+    want = [np.array([[end, 0.5], [a, 0.5]]), np.array([[1 - a, 0.5], [1 - end, 0.5]])]
+    assert len(crests) == 2
+    for c, ref in zip(sorted(crests, key=lambda c: c[0, 0]), want):
+        np.testing.assert_allclose(c, ref, rtol=0, atol=1e-9)
+    # On the left crest d1 is the cone's, and lower just off it (a crest, not a flat).
+    x = np.linspace(end + 1e-3, a - 1e-3, 7)
+    on = exact_distance(base, np.column_stack([x, np.full_like(x, 0.5)]), "l1")
+    np.testing.assert_allclose(on, a - x + w / 2, rtol=0, atol=1e-12)
+    off = exact_distance(base, np.column_stack([x, np.full_like(x, 0.5 + w / 4)]), "l1")
+    assert np.all(off < on - w / 8)

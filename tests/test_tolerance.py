@@ -78,16 +78,13 @@ def test_true_error_below_tolerance_and_estimate_within_3(name, norm, tol):
 
 #: Rows of the full table where the claim fails today (measured; strict xfail, so a fix shows).
 KNOWN_FAILURES = {
-    # The 64 spokes of the polygonal disk focus at its centre: characteristics converge there and
-    # the error decays at order ~0.4 (1.6e-3, 1.3e-3, 1.2e-3 over three levels), not the order 1
-    # the factor C assumes: T = 1e-2 ends with true 1.1e-2 > T, smaller T are not reached within
-    # 2e6 nodes. (disk:16 holds, with estimate / true 1.1.)
-    ("disk:64", "l2", 1e-2): "focusing centre: order ~0.4",
+    # The 64 spokes of the polygonal disk focus at its centre: where they are closer than the
+    # mesh size every element adds a chord error, carried inwards, and the marking refines
+    # where the sum shows, not where it is made (continuum/tolerance.py, "Focusing
+    # characteristics"): the estimate stays above T at 1e6 fine nodes, an honest SolverError.
+    # (T = 1e-2 holds since the l2 loop returns u_F: estimate / true 1.3.)
     ("disk:64", "l2", 1e-3): "focusing centre: not reached within max_nodes",
     ("disk:64", "l2", 4e-4): "focusing centre: not reached within max_nodes",
-    # An l1 underestimate of 4.48e-4 beside the neck (x = 0.774, y = 0.5 - 8e-6) that does not
-    # shrink between levels and that u_M and u_F share: estimate 4.0e-4 < true 4.6e-4.
-    ("dumbbell", "l1", 4e-4): "neck: an error both levels share",
 }
 
 
@@ -283,3 +280,42 @@ def test_previous_level_is_no_upper_bound_for_the_next(square):
     uf, _ = hopf_lax_ordered(pf, tf, fixed_f, "l2")
     interp = np.concatenate([u, u[b["edges"]].mean(axis=0)])
     assert (uf - interp).max() > 1e-3
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+def test_estimate_kernel_matches_its_naive_twin(norm, lshape):
+    # A partially refined Gmsh mesh (green and blue elements too), the two solutions of the
+    # loop, and a perturbed pair (slopes below and above 1, so both sides of every deficit).
+    import naive
+    from continuum import _estimate_kernels as E
+    from continuum import bisection
+
+    m = meshes.mesh(lshape, 0.1)
+    p, t = bisection.start(m.p, m.t)
+    p, t = bisection.refine_marked(p, t, np.arange(0, t.shape[1], 4))
+    b = bisection.boundary(p, t)
+    pf, tf, fixed_f = bisection.uniform(p, t, b)
+    u, _ = hopf_lax_ordered(p, t, b["boundary_nodes"], norm)
+    uf, _ = hopf_lax_ordered(pf, tf, fixed_f, norm)
+    rng = np.random.default_rng(3)
+    code = K.NORM_L1 if norm == "l1" else K.NORM_L2
+    for a, c in ((u, uf), (u * rng.uniform(0.5, 1.5, u.size), uf * rng.uniform(0.5, 1.5, uf.size))):
+        got = E.two_level_estimate(p, pf, t, b["edges"], b["t2e"], a, c, code)
+        want = naive.two_level_estimate(p, t, b["edges"], a, c, norm)
+        for g, w in zip(got, want):
+            np.testing.assert_allclose(g, w, rtol=0, atol=ROUNDOFF)
+        assert (want[1] > 0).any() and (want[2] > 0).any() and (want[0] > 0).any()
+
+
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+@pytest.mark.parametrize("spec", ["vicsek:2", "lshape", "koch:2"])
+def test_nearest_source_kernel_matches_brute_force(norm, spec, rng):
+    # Points inside and far outside the sources' box (the ring search must leave the grid),
+    # and exactly on sources; one source (lshape) has a zero-size grid.
+    import naive
+
+    src = np.ascontiguousarray(np.asarray(meshes.parse_base(spec).reflex_vertices, dtype=float).reshape(-1, 2))
+    pts = np.concatenate([rng.uniform(-1.0, 2.0, (2, 400)), src.T], axis=1)
+    got = K.nearest_distance(np.ascontiguousarray(pts), src, K.NORM_L1 if norm == "l1" else K.NORM_L2)
+    np.testing.assert_allclose(got, naive.nearest_distance(pts, src, norm), rtol=0, atol=ROUNDOFF)
+    assert np.all(got[-len(src):] == 0.0)

@@ -1,7 +1,7 @@
 """Slow, obviously correct twins of the library, one per API function, and hand-built test bases."""
 
 from .compare import ridge_sites
-from .continuum import edge_min, exact_distance, hopf_lax, seg_dist
+from .continuum import edge_min, exact_distance, hopf_lax, nearest_distance, seg_dist, two_level_estimate
 from .lattice import ORDER, SplitMix64, full_pile, perimeter_sinks, rasterise, run
 from .meshes import (
     annulus,
@@ -36,6 +36,7 @@ __all__ = [
     "integer_base",
     "lshape",
     "minkowski",
+    "nearest_distance",
     "perimeter_sinks",
     "rasterise",
     "rect",
@@ -47,5 +48,6 @@ __all__ = [
     "square",
     "square_with_hole",
     "triangle",
+    "two_level_estimate",
     "vicsek",
 ]

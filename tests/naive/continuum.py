@@ -86,3 +86,48 @@ def hopf_lax(p, tri, boundary, norm, iters=10_000):
             break
         h = new
     return h
+
+
+def two_level_estimate(p, t, edges, u, uf, norm):
+    """Twin of ``continuum._estimate_kernels.two_level_estimate``, by loops and point evaluation.
+
+    The fine mesh is rebuilt here (node n + j the midpoint of edge j, children by corner);
+    differences are taken at the element's nodes, edge midpoints and centroid, the fine value
+    at the centroid by evaluating u_F on the middle child.
+    """
+    n, ne = len(u), t.shape[1]
+    index = {frozenset(map(int, edges[:, j])): n + j for j in range(edges.shape[1])}
+
+    def deficit(xy, vals):
+        a = np.array([xy[1] - xy[0], xy[2] - xy[0]])
+        g = np.linalg.solve(a, np.array([vals[1] - vals[0], vals[2] - vals[0]]))
+        s = np.abs(g).max() if norm == "l1" else math.hypot(*g)
+        return max(0.0, 1.0 - s)
+
+    delta, rho, rho_f = np.empty(ne), np.empty(ne), np.empty(ne)
+    for e in range(ne):
+        v = [int(i) for i in t[:, e]]
+        mids = [index[frozenset((v[(r + 1) % 3], v[(r + 2) % 3]))] for r in range(3)]  # opposite node r
+        d = [abs(u[i] - uf[i]) for i in v]
+        d += [abs(0.5 * (u[v[(r + 1) % 3]] + u[v[(r + 2) % 3]]) - uf[mids[r]]) for r in range(3)]
+        d.append(abs(sum(u[i] for i in v) / 3 - sum(uf[i] for i in mids) / 3))
+        delta[e] = max(d)
+        xy = p[:, v].T
+        h = max(math.dist(xy[r], xy[(r + 1) % 3]) for r in range(3))
+        rho[e] = 0.5 * h * deficit(xy, [u[i] for i in v])
+        mxy = [0.5 * (xy[(r + 1) % 3] + xy[(r + 2) % 3]) for r in range(3)]
+        kids = [[xy[r], mxy[(r + 2) % 3], mxy[(r + 1) % 3]] for r in range(3)] + [mxy]
+        kvals = [[uf[v[r]], uf[mids[(r + 2) % 3]], uf[mids[(r + 1) % 3]]] for r in range(3)]
+        kvals.append([uf[i] for i in mids])
+        rho_f[e] = 0.25 * h * max(deficit(np.array(k), kv) for k, kv in zip(kids, kvals))
+    return delta, rho, rho_f
+
+
+def nearest_distance(points, sources, norm):
+    """Twin of ``continuum._fem_kernels.nearest_distance``: every point against every source."""
+    out = []
+    for x, y in np.asarray(points, dtype=float).T:
+        d = [abs(x - a) + abs(y - b) if norm == "l1" else math.sqrt((x - a) ** 2 + (y - b) ** 2)
+             for a, b in np.asarray(sources, dtype=float).reshape(-1, 2)]
+        out.append(min(d, default=math.inf))
+    return np.array(out)
