@@ -316,9 +316,9 @@ def nearest_distance(pts, src, norm):
     """Distance (Euclidean, or l1 for ``NORM_L1``) from each of ``pts`` (2, n) to the nearest of ``src`` (m, 2).
 
     The sources are binned on a square grid of about one per cell; each point searches the
-    rings of cells around its own (which may lie off the grid) until the next ring is no
-    nearer than the best found: a cell k rings away is at least (k - 1) cells away in both
-    norms. A few cells per point, where a k-d tree query cost 0.2 us.
+    rings of cells around its own until the next ring is no nearer than the best found: a
+    cell k rings away is at least (k - 1) cells away in both norms. A few cells per point,
+    where a k-d tree query cost 0.2 us.
     """
     m = src.shape[0]
     n = pts.shape[1]
@@ -347,8 +347,10 @@ def nearest_distance(pts, src, norm):
         fill[key[s]] += 1
     for i in range(n):
         px, py = pts[0, i], pts[1, i]
-        ix = int(np.floor((px - x0) / cell))
-        iy = int(np.floor((py - y0) / cell))
+        # The cell of the point, clamped onto the grid: a point off it lies beyond its clamped
+        # cell, so the ring bound below still holds, and the rings end with the grid.
+        ix = min(max(int(np.floor((px - x0) / cell)), 0), g - 1)
+        iy = min(max(int(np.floor((py - y0) / cell)), 0), g - 1)
         best = np.inf
         r = 0
         while True:
@@ -366,7 +368,7 @@ def nearest_distance(pts, src, norm):
                         d = abs(dx) + abs(dy) if norm == NORM_L1 else np.sqrt(dx * dx + dy * dy)
                         if d < best:
                             best = d
-            # Ring r + 1 lies at least r cells away; past the grid on every side nothing is left.
+            # Ring r + 1 lies at least r cells away; once the rings cover the grid nothing is left.
             if best <= r * cell or (ix - r <= 0 and iy - r <= 0 and ix + r >= g - 1 and iy + r >= g - 1):
                 break
             r += 1

@@ -308,13 +308,14 @@ def test_estimate_kernel_matches_its_naive_twin(norm, lshape):
 
 
 @pytest.mark.parametrize("norm", ["l2", "l1"])
-@pytest.mark.parametrize("spec", ["vicsek:2", "lshape", "koch:2"])
+@pytest.mark.parametrize("spec", ["vicsek:2", "lshape", "koch:2", "slit"])
 def test_nearest_source_kernel_matches_brute_force(norm, spec, rng):
-    # Points inside and far outside the sources' box (the ring search must leave the grid),
+    # Points inside and far outside the sources' box (the search must stop with the grid:
+    # the slit's two corners 1e-6 apart make cells of 1e-6, a million cells from the points),
     # and exactly on sources; one source (lshape) has a zero-size grid.
     import naive
 
-    src = np.ascontiguousarray(np.asarray(meshes.parse_base(spec).reflex_vertices, dtype=float).reshape(-1, 2))
+    src = np.ascontiguousarray(np.asarray(base_of(spec).reflex_vertices, dtype=float).reshape(-1, 2))
     pts = np.concatenate([rng.uniform(-1.0, 2.0, (2, 400)), src.T], axis=1)
     got = K.nearest_distance(np.ascontiguousarray(pts), src, K.NORM_L1 if norm == "l1" else K.NORM_L2)
     np.testing.assert_allclose(got, naive.nearest_distance(pts, src, norm), rtol=0, atol=ROUNDOFF)
