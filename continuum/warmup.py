@@ -20,5 +20,17 @@ def warm_up(method: str, norm: str = "l2") -> None:
 
     from continuum.solve import solve
 
-    solve(skfem.MeshTri().refined(2), norm, 1.0, method)
+    mesh = skfem.MeshTri().refined(2)
+    solve(mesh, norm, 1.0, method)
+    if method == "hopf-lax":
+        # The tolerance loop's kernels too: ordered pass, two-level estimate, corner distances,
+        # refinement (solve(base, tol=T) uses this route).
+        import numpy as np
+
+        from continuum import bisection
+        from continuum.tolerance import two_level
+
+        p, t = bisection.start(mesh.p, mesh.t)
+        lev = two_level(p, t, norm, np.array([[0.5, 0.5]]))
+        bisection.refine_marked(p, t, lev["eta"] > np.median(lev["eta"]))
     _DONE.add((method, norm))
