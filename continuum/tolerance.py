@@ -41,7 +41,10 @@ has computed anyway. The spread of :math:`\eta_F / e_F` is wider than that of
 :math:`|u_M - u_F| / e_M = 1 - 2^{-p}`), and measured on the table of tests/test_tolerance.py:
 with :math:`C_F = 1` (p = 1) convex:9:3 and minkowski:2 at T = 4e-4 ended at 0.89-0.95 x
 the true error (a ridge junction, where p < 1), with 1.25 (p = 0.85) convex:9:3 still at
-0.91; with 1.5 every l2 row lies in 1.05-2.8. For l1 no single constant fits: with 1.5 the
+0.91; with 1.5 every l2 row lies in 1.05-2.8. (1.25 with the children's slope deficit
+weighted 3x, which covers the missed kink at convex:9:3, also passes, 1.11-2.95, but the
+deficit then drives the marking: at T = 4e-4 vicsek:3 171k nodes against 256k, lshape 113k
+against 101k, vicsek:2 214k against 172k; and 2.95 leaves no margin.) For l1 no single constant fits: with 1.5 the
 ratio spans exactly 1.00 (convex:9:3, T = 4e-4) to 3.00 (vicsek:3, where the kinks give
 :math:`|u_M - u_F| = 2 e_F`), so l1 keeps returning :math:`u_M`. The returned mesh is the
 refinement, ``nodes`` its nodes; ``levels`` lists both. It also made disk:64 at T = 1e-2
