@@ -210,9 +210,10 @@ class Background:
         """Queue ``fn(*args, **kw)``; its seconds are counted to :attr:`section`.
 
         A :class:`Job` among ``args`` stands for its value: the call waits until it is done.
-        ``here=False``: only the worker takes the call (e.g. a figure: the worker has matplotlib
-        loaded, this process has not); the worker takes such calls first, so that those this
-        process may take are left for it at :meth:`close`. ``then``: applied to the value in this
+        ``here=False``: a call for the worker (e.g. a figure: the worker has matplotlib loaded,
+        this process has not), which it takes before the others, so that those this process may
+        take are left for it; this process takes one only at :meth:`close`, from the back of a
+        backlog of two or more. ``then``: applied to the value in this
         process (e.g. merging it with what this process computed); never sent to the worker.
         """
         job = Job(fn, args, kw, then, here)
