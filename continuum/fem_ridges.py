@@ -1,31 +1,37 @@
-r"""Ridges of a P1 pile: the interior edges where the element gradients turn, as a polyline graph.
+r"""Ridges of a P1 pile: the interior edges where the pile's surface turns, as a polyline graph.
 
-A P1 function is smooth inside elements; its kinks are mesh edges. An interior edge between
-elements :math:`T_1, T_2` (unit normal :math:`n` from :math:`T_1` to :math:`T_2`) is a *ridge
-edge* when
+A P1 function is smooth inside elements; its kinks are mesh edges, but a scheme spreads a crest's
+kink over a band of about two element rows, so one edge sees only part of the turn (on
+koch-quadratic:3, hopf-lax, too little to pass the threshold along whole crests:
+``tests/test_fem_ridges.py::test_smeared_crest_is_seen_across_its_band``). An interior edge between elements :math:`T_1, T_2` (unit normal
+:math:`n` from :math:`T_1` to :math:`T_2`) is a *ridge edge* when
 
 .. math::
 
-    \angle(\nabla h|_{T_1}, \nabla h|_{T_2}) > \alpha
+    \max_{A \in P_1,\, B \in P_2,\ (\nabla h|_B - \nabla h|_A) \cdot n < 0}
+    \angle(\nabla h|_A, \nabla h|_B) > \alpha
     \quad\text{and}\quad (\nabla h|_{T_2} - \nabla h|_{T_1}) \cdot n < 0,
 
-i.e. the gradients turn by more than the threshold :math:`\alpha` and h is concave across the
-edge (a crest; the convex kinks are valleys, which sit at reflex corners).
+where :math:`P_i` is :math:`T_i` and its neighbours up to ``reach`` facet steps away (not
+through the edge): the surface turns by more than the threshold :math:`\alpha` across the band
+the edge lies in (the turn of the surface, not of one edge), and h is concave across the edge
+(a crest; the convex kinks are valleys, which sit at reflex corners).
 
 Four steps turn the marked edges into polylines (networkx):
 
 0. *bridging* -- a ridge that crosses the mesh obliquely may mark only every other edge it
    crosses; each end point is joined to the nearest marked node of another component within
    its own elements.
-1. *thinning* -- a ridge that crosses elements obliquely is seen on a band of one to two
-   edges: edges are visited in increasing turn angle and removed while their two ends stay
+1. *thinning* -- the marked edges form a band of one to three edges: edges are visited in
+   increasing turn angle and removed while their two ends stay
    joined by at most ``band`` other marked edges. Short cycles (the band) go, long cycles
    (a ridge loop around a hole) stay.
 2. *pruning* -- terminal branches (end point to junction) are removed, repeatedly, when
    (a) they end inside (height above :math:`k h_{max}`, more than an element from the
-   boundary) and are shorter than
-   :math:`5 h_{max}`: every true ridge ends at a convex boundary vertex, so these are spurs
-   of a thick band; or (b) they are shorter than ``min_branch``. Near a wiggly boundary every
+   boundary), are shorter than :math:`5 h_{max}` and end within ``BAND_WIDTH`` longest edges
+   of another node: spurs of a thick band (a ridge whose turn fades below the threshold
+   inside, e.g. the bisector of two reflex vertices, ends inside too, but reaches away from
+   the network); or (b) they are shorter than ``min_branch``. Near a wiggly boundary every
    small convex bump spawns a short branch that does reach the boundary: real medial axis,
    but describing boundary detail below ``min_branch``; (c) components shorter in total than
    ``min_branch`` (the ridges between two bumps, detached from the network) go too. The
@@ -46,6 +52,15 @@ import numpy as np
 from meshes.errors import InputError
 
 __all__ = ["FemRidge", "FemRidges", "fem_ridges", "ridge_edges"]
+
+#: A spur of a thick band (1 to 2 edges wide) ends within this many longest edges of a node off
+#: it; a ridge tip that reaches farther away from the network is kept (see ``_prune``).
+BAND_WIDTH = 2.0
+
+#: Facet steps from each side's element within which :func:`ridge_edges` compares gradients: the
+#: scheme spreads a crest's kink over about two rows of elements, one step each side spans them;
+#: two steps already mark false crests where the gradients turn smoothly (koch-quadratic:3).
+REACH = 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,29 +91,63 @@ class FemRidges:
         return np.concatenate(pts) if pts else np.empty((0, 2))
 
 
-def ridge_edges(sol, angle: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
+def _neighbours(mesh) -> np.ndarray:
+    """(3, n_elements): the element across each local facet, -1 on the boundary."""
+    t2f, f2t = np.asarray(mesh.t2f), np.asarray(mesh.f2t)
+    a, b = f2t[0, t2f], f2t[1, t2f]
+    return np.where(a == np.arange(t2f.shape[1]), b, a)
+
+
+def _side(nb: np.ndarray, t: np.ndarray, other: np.ndarray, reach: int) -> np.ndarray:
+    """(m, n): ``t`` and the elements up to ``reach`` facet steps from it that do not step into
+    ``other`` (the element across the edge), -1 where there is none. Repeats are harmless."""
+    cur, out = t[None], [t[None]]
+    for _ in range(reach):
+        nxt = np.where(np.repeat(cur >= 0, 3, axis=0), nb[:, cur].reshape(-1, len(t)), -1)
+        cur = np.where(nxt == other, -1, nxt)
+        out.append(cur)
+    return np.concatenate(out)
+
+
+def ridge_edges(sol, angle: float = 30.0, reach: int = REACH) -> tuple[np.ndarray, np.ndarray]:
     """Interior facets of ``sol.mesh`` that are crests turning by more than ``angle`` degrees.
 
-    Returns the facet indices and their turn angles in degrees.
+    The turn of a facet is the largest angle between the gradients of an element on one side
+    and an element on the other, among the elements up to ``reach`` facet steps from the
+    facet's two elements, over the pairs across which h is concave. Returns the facet indices
+    and their turn angles in degrees.
     """
     mesh = sol.mesh
     f2t = np.asarray(mesh.f2t)
     inner = np.flatnonzero(f2t[1] >= 0)
     t1, t2 = f2t[0, inner], f2t[1, inner]
-    g1, g2 = sol.grad[t1], sol.grad[t2]
-    n1, n2 = np.hypot(*g1.T), np.hypot(*g2.T)
-    # Flat elements (only on degenerate piles) have no direction: never a ridge.
-    ok = (n1 > 1e-9 * sol.k) & (n2 > 1e-9 * sol.k)
-    cos = np.einsum("ij,ij->i", g1, g2) / np.where(ok, n1 * n2, 1.0)
-    turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
     p = mesh.p
     a, b = p[:, mesh.facets[0, inner]], p[:, mesh.facets[1, inner]]
     normal = np.stack([b[1] - a[1], a[0] - b[0]])
     centre1 = p[:, mesh.t[:, t1]].mean(axis=1)
     # Orient the normal from T1 to T2: T1's centroid must lie behind it.
-    sign = np.sign(np.einsum("ij,ij->j", normal, a - centre1))
-    concave = np.einsum("ij,ji->i", g2 - g1, sign * normal) < 0
-    keep = ok & concave & (turn > angle)
+    normal = normal * np.sign(np.einsum("ij,ij->j", normal, a - centre1))
+    g = sol.grad
+    gn = np.hypot(*g.T)
+    # Flat elements (only on degenerate piles) have no direction: never a ridge.
+    flat = gn <= 1e-9 * sol.k
+    nb = _neighbours(mesh)
+    s1, s2 = _side(nb, t1, t2, reach), _side(nb, t2, t1, reach)
+    turn = np.zeros(len(inner))
+    for e1 in s1:
+        for e2 in s2:
+            ok = (e1 >= 0) & (e2 >= 0)
+            i1, i2 = np.where(ok, e1, 0), np.where(ok, e2, 0)
+            ok &= ~flat[i1] & ~flat[i2]
+            g1, g2 = g[i1], g[i2]
+            concave = np.einsum("ij,ji->i", g2 - g1, normal) < 0
+            cos = np.einsum("ij,ij->i", g1, g2) / np.where(ok, gn[i1] * gn[i2], 1.0)
+            pair = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+            turn = np.where(ok & concave, np.maximum(turn, pair), turn)
+    # The facet itself must be a concave kink too: near a reflex corner the gradients fan out
+    # (a convex cone) and scheme noise makes some far pair concave.
+    concave = np.einsum("ij,ji->i", g[t2] - g[t1], normal) < 0
+    keep = concave & (turn > angle)
     return inner[keep], turn[keep]
 
 
@@ -174,21 +223,32 @@ def _thin(g, p, band: int) -> None:
     g.remove_nodes_from([n for n in list(g.nodes) if g.degree(n) == 0])
 
 
-def _prune(g, heights, min_branch: float, spur_height: float, spur_length: float) -> int:
+def _in_band(tree, nodes, p, path, width: float) -> bool:
+    """Whether the branch's end point lies within ``width`` of a node off the branch: a spur of
+    a thick band, not a ridge reaching away from the network (one that fades out inside).
+    ``tree`` is a cKDTree of the graph's ``nodes`` (their coordinates, in that order)."""
+    on = set(path)
+    return any(int(nodes[i]) not in on for i in tree.query_ball_point(p[:, path[0]], width))
+
+
+def _prune(g, p, heights, min_branch: float, spur_height: float, spur_length: float, band_width: float) -> int:
     """Cut interior spurs (band artefacts), branches shorter than ``min_branch`` and whole
     components shorter than it (boundary detail that does not join the network); returns the
     number of edges cut."""
     import networkx as nx
+    from scipy.spatial import cKDTree
 
     pruned = 0
     while True:
         cut = []
+        nodes = np.fromiter(g.nodes, dtype=np.int64, count=g.number_of_nodes())
+        tree = cKDTree(p[:, nodes].T) if len(nodes) else None
         for path in _terminal_branches(g):
             if g.degree(path[-1]) < 3:
                 continue  # an isolated path: the whole component, never pruned away
             length = sum(g.edges[a, b]["length"] for a, b in zip(path[:-1], path[1:]))
-            interior = heights[path[0]] > spur_height
-            if length < min_branch or (interior and length < spur_length):
+            spur = heights[path[0]] > spur_height and length < spur_length and _in_band(tree, nodes, p, path, band_width)
+            if length < min_branch or spur:
                 cut.append(path)
         if not cut:
             break
@@ -251,10 +311,10 @@ def _node_paths(g) -> list[list[int]]:
     return ridges
 
 
-def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: int = 3) -> FemRidges:
+def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: int = 3, reach: int = REACH) -> FemRidges:
     """Ridge network of a P1 pile.
 
-    The mesh edges across which the pile turns by more than ``angle`` are bridged where a ridge
+    The mesh edges across whose band the pile's surface turns by more than ``angle`` are bridged where a ridge
     crosses the mesh obliquely, thinned to a one-edge-wide network, pruned of spurs and short
     branches, and cut into polylines between junctions and end points.
 
@@ -262,11 +322,16 @@ def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: 
     ----------
     sol : FemSolution
     angle : float
-        Turn angle threshold in degrees, in (0, 180).
+        Threshold in degrees, in (0, 180), on the turn of the surface's gradient across a crest
+        (the turn of :math:`\\nabla d` of ``exact_ridges``), measured across the band of elements
+        the scheme spreads the kink over.
     min_branch : float, optional
         Terminal branches shorter than this are pruned; default the longest mesh edge.
     band : int
         Thinning removes an edge while its ends stay joined by at most this many edges.
+    reach : int
+        Facet steps from an edge's two elements within which gradients are compared (0: the
+        edge's own two elements).
 
     Returns
     -------
@@ -277,7 +342,7 @@ def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: 
     if not 0 < angle < 180:
         raise InputError(f"ridge angle threshold must be in (0, 180) degrees, got {angle}")
     mesh = sol.mesh
-    facets, turn = ridge_edges(sol, angle)
+    facets, turn = ridge_edges(sol, angle, reach)
     p = mesh.p
     h_max = sol.p1.h_max
     if min_branch is None:
@@ -289,7 +354,8 @@ def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: 
     _bridge(g, sol)
     _thin(g, p, band)
     spur_length = 5.0 * h_max
-    pruned = _prune(g, sol.h, min_branch, spur_height=sol.k * h_max, spur_length=spur_length)
+    pruned = _prune(g, p, sol.h, min_branch, spur_height=sol.k * h_max, spur_length=spur_length,
+                    band_width=BAND_WIDTH * h_max)
     _merge_close_junctions(g, p, sol.h, spur_length)
     lines = [FemRidge(points=p[:, r].T.copy(), heights=sol.h[r].copy()) for r in _node_paths(g)]
     junctions = np.array([p[:, n] for n in g.nodes if g.degree(n) >= 3]).reshape(-1, 2)

@@ -1,8 +1,9 @@
 """Exact l2 ridges: the interior medial axis from the boundary's segment Voronoi diagram.
 
 Boost.Polygon's segment Voronoi diagram (pyvoronoi) of the base's integer form is exact; its
-primary, finite, interior edges are the ridges of :math:`h = k\\,d_2`, parabolic arcs sampled
-by arc length. Called through :func:`continuum.exact_ridges`.
+primary, finite, interior edges are the ridges of :math:`h = k\\,d_2`, parabolic arcs and the
+bisectors of two reflex vertices (whose turn varies along them) sampled by arc length. Called
+through :func:`continuum.exact_ridges`.
 """
 
 from __future__ import annotations
@@ -73,6 +74,16 @@ def _parabola_samples(focus, a, b, p0, p1, max_step) -> int:
     u = lambda t: ((t - tf) ** 2 + uf**2) / (2 * uf)  # noqa: E731
     tv = abs(u(t1) - u(t0)) if (t0 - tf) * (t1 - tf) >= 0 else abs(u(t0) - u(tf)) + abs(u(t1) - u(tf))
     return max(2, int(np.ceil((abs(t1 - t0) + tv) / max_step)) + 1)
+
+
+def _line_samples(p0, p1, fa, fb, max_step) -> int:
+    """Samples for a straight edge: its two ends, unless both features are vertices. Between two
+    sides grad d is constant on each side, so is the turn; between two reflex vertices it falls
+    from 180 degrees at their midpoint towards the ends, and a threshold may cut the edge inside
+    (koch-quadratic:3 has such edges turning by 13 to 180 degrees)."""
+    if fa.kind == "segment" or fb.kind == "segment":
+        return 2
+    return max(2, int(np.ceil(np.hypot(*(p1 - p0)) / max_step)) + 1)
 
 
 def _sample_parabola(focus, a, b, p0, p1, n):
@@ -173,7 +184,8 @@ def ridges_l2(base: Base, max_step: float = 1e-3) -> list[Ridge]:
 
 def _sampled_ridges(base, cand, segs, verts, max_step) -> list[Ridge]:
     """Sample the kept Voronoi edges (``(p0, p1, arc, mid, features)``) and measure them."""
-    counts = [2 if arc is None else _parabola_samples(*arc, p0, p1, max_step) for p0, p1, arc, _, _ in cand]
+    counts = [_line_samples(p0, p1, fa, fb, max_step) if arc is None else _parabola_samples(*arc, p0, p1, max_step)
+              for p0, p1, arc, _, (fa, fb) in cand]
     if sum(counts) > MAX_RIDGE_SAMPLES:
         raise InputError(f"ridges of {base.name!r}: {sum(counts):,} samples at max_step = {max_step:g}, more than "
                          f"the limit of {MAX_RIDGE_SAMPLES:,}; use a larger max_step")
@@ -184,7 +196,8 @@ def _sampled_ridges(base, cand, segs, verts, max_step) -> list[Ridge]:
     fsegs = base.segments
     out = []
     for (p0, p1, arc, _, (fa, fb)), n in zip(cand, counts):
-        pts = np.array([p0, p1]) if arc is None else _sample_parabola(*arc, p0, p1, n)
+        pts = np.linspace(p0, p1, n) if arc is None else _sample_parabola(*arc, p0, p1, n)
+        pts[0], pts[-1] = p0, p1
         d = np.minimum(_feature_distance(fa, pts, fsegs), _feature_distance(fb, pts, fsegs))
         ang = turning_angle(_direction(fa, pts, segs, verts), _direction(fb, pts, segs, verts))
         out.append(Ridge(pts, (fa, fb), d, ang, "l2"))
