@@ -8,12 +8,12 @@ koch-quadratic:3, hopf-lax, too little to pass the threshold along whole crests:
 
 .. math::
 
-    \max_{A \in P_1,\, B \in P_2,\ (\nabla h|_B - \nabla h|_A) \cdot n < 0}
+    \max_{A \in P_1,\, B \in P_2,\ (\nabla h|_B - \nabla h|_A) \cdot n < -c\,|\nabla h|_B - \nabla h|_A|}
     \angle(\nabla h|_A, \nabla h|_B) > \alpha
     \quad\text{and}\quad (\nabla h|_{T_2} - \nabla h|_{T_1}) \cdot n < 0,
 
 where :math:`P_i` is :math:`T_i` and its neighbours up to ``reach`` facet steps away (not
-through the edge): the surface turns by more than the threshold :math:`\alpha` across the band
+through the edge) and :math:`c` is ``CREST_COSINE``: the surface turns by more than the threshold :math:`\alpha` across the band
 the edge lies in (the turn of the surface, not of one edge), and h is concave across the edge
 (a crest; the convex kinks are valleys, which sit at reflex corners).
 
@@ -60,7 +60,14 @@ BAND_WIDTH = 2.0
 #: Facet steps from each side's element within which :func:`ridge_edges` compares gradients: the
 #: scheme spreads a crest's kink over about two rows of elements, one step each side spans them;
 #: two steps already mark false crests where the gradients turn smoothly (koch-quadratic:3).
-REACH = 1
+REACH = 0
+
+#: A pair of elements counts as a crest across a facet when the gradient jump points against the
+#: facet's normal by more than this cosine: a crest's jump is normal to the crest, and the facets
+#: of the band it marks lie within 60 degrees of it on a quality mesh (margin to 75.5 degrees).
+#: Pairs that are merely concave (cosine just below 0) are scheme noise in a reflex corner's
+#: fan, where the gradients turn fast (vicsek:3 at h = 0.0025 had a false crest there).
+CREST_COSINE = 0.25
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,8 +121,9 @@ def ridge_edges(sol, angle: float = 30.0, reach: int = REACH) -> tuple[np.ndarra
 
     The turn of a facet is the largest angle between the gradients of an element on one side
     and an element on the other, among the elements up to ``reach`` facet steps from the
-    facet's two elements, over the pairs across which h is concave. Returns the facet indices
-    and their turn angles in degrees.
+    facet's two elements, over the pairs whose gradient jump is a crest's across the facet
+    (see the module docstring); the facet's own two elements must be concave. Returns the facet
+    indices and their turn angles in degrees.
     """
     mesh = sol.mesh
     f2t = np.asarray(mesh.f2t)
@@ -140,7 +148,8 @@ def ridge_edges(sol, angle: float = 30.0, reach: int = REACH) -> tuple[np.ndarra
             i1, i2 = np.where(ok, e1, 0), np.where(ok, e2, 0)
             ok &= ~flat[i1] & ~flat[i2]
             g1, g2 = g[i1], g[i2]
-            concave = np.einsum("ij,ji->i", g2 - g1, normal) < 0
+            jump = g2 - g1
+            concave = np.einsum("ij,ji->i", jump, normal) < -CREST_COSINE * np.hypot(*jump.T) * np.hypot(*normal)
             cos = np.einsum("ij,ij->i", g1, g2) / np.where(ok, gn[i1] * gn[i2], 1.0)
             pair = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
             turn = np.where(ok & concave, np.maximum(turn, pair), turn)

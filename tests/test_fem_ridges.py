@@ -124,3 +124,28 @@ def test_vicsek_ridges_end_at_convex_corners(norm, vicsek3):
     assert np.all(cKDTree(r.endpoints).query(cv)[0] < tol)
     # ... and nearly every end point is at a corner (measured 97 %, the rest are band spurs).
     assert np.mean(cKDTree(cv).query(r.endpoints)[0] < tol) > 0.9
+
+
+def test_smeared_crest_is_seen_across_its_band():
+    import meshes
+    from scipy.spatial import cKDTree
+
+    from continuum.exact_ridges import exact_ridges
+    from continuum.fem_ridges import ridge_edges
+    from continuum.polylines import sample_polylines
+    from tests.tolerances import FEM_RIDGE_BAND
+
+    # koch-quadratic:3: the crest along y = 1/2 for x in [0.38, 0.45] (the bisector of two reflex
+    # vertices) turns by 45 to 65 degrees, but hopf-lax spreads the kink over two element rows:
+    # no single facet turns by 30 there, the band across them does.
+    b = meshes.parse_base("koch-quadratic:3")
+    sol = solve(meshes.mesh(b, 0.005), "l2", method="hopf-lax")
+    crest = [r for r in exact_ridges(b, "l2", max_step=1e-3) if np.ptp(r.points[:, 1]) == 0
+             and r.points[0, 1] == 0.5 and r.points[:, 0].min() < 0.38 < 0.45 < r.points[:, 0].max()]
+    assert len(crest) == 1 and np.degrees(crest[0].angle.min()) > 30
+    pts = sample_polylines([crest[0].points], 1e-3)[0]
+    pts = pts[(pts[:, 0] > 0.38) & (pts[:, 0] < 0.45)]
+    tol = FEM_RIDGE_BAND * sol.p1.h_max
+    near = lambda facets: cKDTree(sol.mesh.p[:, sol.mesh.facets[:, facets].ravel()].T).query(pts)[0] < tol  # noqa: E731
+    assert near(ridge_edges(sol, 30, reach=1)[0]).all()
+    assert near(ridge_edges(sol, 30, reach=0)[0]).mean() < 0.5

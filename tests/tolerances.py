@@ -33,3 +33,8 @@ FEM_ORDER_TOL = 0.25
 #: is within half a site diagonal of a ridge site (sqrt(2)/2), plus 1/16 for sampling the
 #: polylines a/8 apart.
 RIDGE_HALF_DIAGONAL = 2**0.5 / 2 + 1 / 16
+
+#: FEM ridge points vs an exact crest, in longest mesh edges: the marked facets form a band up to
+#: two edges wide around the crest (the scheme smears the kink over about two element rows), so
+#: the thinned chain lies within two edges of it.
+FEM_RIDGE_BAND = 2.0
