@@ -3,19 +3,25 @@ r"""Ridges of a P1 pile: the interior edges where the pile's surface turns, as a
 A P1 function is smooth inside elements; its kinks are mesh edges, but a scheme spreads a crest's
 kink over a band of about two element rows, so one edge sees only part of the turn (on
 koch-quadratic:3, hopf-lax, too little to pass the threshold along whole crests:
-``tests/test_fem_ridges.py::test_smeared_crest_is_seen_across_its_band``). An interior edge between elements :math:`T_1, T_2` (unit normal
-:math:`n` from :math:`T_1` to :math:`T_2`) is a *ridge edge* when
+``tests/test_fem_ridges.py::test_smeared_crest_is_seen_across_its_band``). An interior edge
+between elements :math:`T_1, T_2` (unit normal :math:`n` from :math:`T_1` to :math:`T_2`) is a
+*ridge edge* when
 
 .. math::
 
     \max_{A \in P_1,\, B \in P_2,\ (\nabla h|_B - \nabla h|_A) \cdot n < -c\,|\nabla h|_B - \nabla h|_A|}
     \angle(\nabla h|_A, \nabla h|_B) > \alpha
-    \quad\text{and}\quad (\nabla h|_{T_2} - \nabla h|_{T_1}) \cdot n < 0,
+    \quad\text{and}\quad (\nabla h|_{T_2} - \nabla h|_{T_1}) \cdot n < 0
+    \quad\text{and}\quad \angle(\nabla h|_{T_1}, \nabla h|_{T_2}) \ge \min(s \cdot \text{turn}, \alpha^+),
 
 where :math:`P_i` is :math:`T_i` and its neighbours up to ``reach`` facet steps away (not
-through the edge) and :math:`c` is ``CREST_COSINE``: the surface turns by more than the threshold :math:`\alpha` across the band
-the edge lies in (the turn of the surface, not of one edge), and h is concave across the edge
-(a crest; the convex kinks are valleys, which sit at reflex corners).
+through the edge), the turn is the maximum on the left, :math:`c` is ``CREST_COSINE`` and
+:math:`s` is ``CREST_SHARE``: the surface turns by more than the threshold :math:`\alpha`
+across the band the edge lies in (the turn of the surface, not of one edge), h is concave
+across the edge
+(a crest; the convex kinks are valleys, which sit at reflex corners), and the edge's own turn
+is at least ``CREST_SHARE`` of the band's (the edges beside the band see its whole turn too) or
+itself exceeds :math:`\alpha` (an edge that alone carries the kink is always a ridge edge).
 
 Four steps turn the marked edges into polylines (networkx):
 
@@ -60,7 +66,7 @@ BAND_WIDTH = 2.0
 #: Facet steps from each side's element within which :func:`ridge_edges` compares gradients: the
 #: scheme spreads a crest's kink over about two rows of elements, one step each side spans them;
 #: two steps already mark false crests where the gradients turn smoothly (koch-quadratic:3).
-REACH = 0
+REACH = 1
 
 #: A pair of elements counts as a crest across a facet when the gradient jump points against the
 #: facet's normal by more than this cosine: a crest's jump is normal to the crest, and the facets
@@ -68,6 +74,14 @@ REACH = 0
 #: Pairs that are merely concave (cosine just below 0) are scheme noise in a reflex corner's
 #: fan, where the gradients turn fast (vicsek:3 at h = 0.0025 had a false crest there).
 CREST_COSINE = 0.25
+
+#: A marked facet carries at least this share of the band's turn itself (or alone exceeds the
+#: threshold): with ``reach`` 1 the facets one row off a crest see the whole band too, and marking
+#: them doubles the band (two parallel tracks in vicsek:3's arms, spurs that thinning and pruning
+#: cannot tell from tips). The middle facet of a kink smeared over two rows carries about a third
+#: to a half of it; checked by ``tests/test_fem_ridges.py`` (vicsek:3's ends, the sawtooth's
+#: network, the oblique diagonal) and ``tests/test_compare_ridges.py`` (lshape's l1 network).
+CREST_SHARE = 0.4
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,7 +136,8 @@ def ridge_edges(sol, angle: float = 30.0, reach: int = REACH) -> tuple[np.ndarra
     The turn of a facet is the largest angle between the gradients of an element on one side
     and an element on the other, among the elements up to ``reach`` facet steps from the
     facet's two elements, over the pairs whose gradient jump is a crest's across the facet
-    (see the module docstring); the facet's own two elements must be concave. Returns the facet
+    (see the module docstring); the facet's own two elements must be concave and turn by at
+    least ``CREST_SHARE`` of it or by more than ``angle``. Returns the facet
     indices and their turn angles in degrees.
     """
     mesh = sol.mesh
@@ -153,10 +168,13 @@ def ridge_edges(sol, angle: float = 30.0, reach: int = REACH) -> tuple[np.ndarra
             cos = np.einsum("ij,ij->i", g1, g2) / np.where(ok, gn[i1] * gn[i2], 1.0)
             pair = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
             turn = np.where(ok & concave, np.maximum(turn, pair), turn)
-    # The facet itself must be a concave kink too: near a reflex corner the gradients fan out
-    # (a convex cone) and scheme noise makes some far pair concave.
+    # The facet itself must be a concave kink carrying its share of the turn: near a reflex
+    # corner the gradients fan out (a convex cone) and scheme noise makes some far pair concave;
+    # the facets beside a crest's band see the band's turn but carry none of it.
     concave = np.einsum("ij,ji->i", g[t2] - g[t1], normal) < 0
-    keep = concave & (turn > angle)
+    cos = np.einsum("ij,ij->i", g[t1], g[t2]) / np.maximum(gn[t1] * gn[t2], 1e-300)
+    own = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+    keep = concave & ((own > angle) | ((turn > angle) & (own >= CREST_SHARE * turn)))
     return inner[keep], turn[keep]
 
 
@@ -256,7 +274,8 @@ def _prune(g, p, heights, min_branch: float, spur_height: float, spur_length: fl
             if g.degree(path[-1]) < 3:
                 continue  # an isolated path: the whole component, never pruned away
             length = sum(g.edges[a, b]["length"] for a, b in zip(path[:-1], path[1:]))
-            spur = heights[path[0]] > spur_height and length < spur_length and _in_band(tree, nodes, p, path, band_width)
+            spur = (heights[path[0]] > spur_height and length < spur_length
+                    and _in_band(tree, nodes, p, path, band_width))
             if length < min_branch or spur:
                 cut.append(path)
         if not cut:
@@ -320,7 +339,8 @@ def _node_paths(g) -> list[list[int]]:
     return ridges
 
 
-def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: int = 3, reach: int = REACH) -> FemRidges:
+def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: int = 3,
+               reach: int = REACH) -> FemRidges:
     """Ridge network of a P1 pile.
 
     The mesh edges across whose band the pile's surface turns by more than ``angle`` are bridged where a ridge
