@@ -171,10 +171,11 @@ def ridge_edges(sol, angle: float = 30.0, reach: int = REACH) -> tuple[np.ndarra
     # The facet itself must be a concave kink carrying its share of the turn: near a reflex
     # corner the gradients fan out (a convex cone) and scheme noise makes some far pair concave;
     # the facets beside a crest's band see the band's turn but carry none of it.
-    concave = np.einsum("ij,ji->i", g[t2] - g[t1], normal) < 0
+    jump = g[t2] - g[t1]
+    concave = np.einsum("ij,ji->i", jump, normal) < 0
     cos = np.einsum("ij,ij->i", g[t1], g[t2]) / np.maximum(gn[t1] * gn[t2], 1e-300)
     own = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    keep = concave & ((own > angle) | ((turn > angle) & (own >= CREST_SHARE * turn)))
+    keep = concave & ~flat[t1] & ~flat[t2] & ((own > angle) | ((turn > angle) & (own >= CREST_SHARE * turn)))
     return inner[keep], turn[keep]
 
 
