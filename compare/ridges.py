@@ -204,8 +204,9 @@ def fem_ridge_comparison(lat, ridge_mask, *, norm: str = "l1", method: str = "ho
     grid_sub : int
         Grid cells per lattice spacing (``meshes.grid_mesh(base, grid_sub * size)``). With 2 the
         crests of slope 1/2 (reflex corner against a side) are resolved twice as finely:
-        measured on minkowski:2 at L = 52/104/208, Hausdorff 2.35/5.16/2.97 spacings (1) against
-        1.83/2.06/2.06 (2), which is the lattice's own distance to the exact ridges.
+        measured on minkowski:2 at L = 52/104/208, Hausdorff 2.35/2.06/2.06 spacings (1) against
+        1.83/2.06/2.06 (2), which is the lattice's own distance to the exact ridges (with the
+        one-edge turn of ``fem_ridges(reach=0)``, 2.35/5.16/2.97 on cells of side a).
 
     Returns
     -------
