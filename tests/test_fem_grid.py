@@ -65,7 +65,8 @@ def test_grid_fem_ridges_on_minkowski_half_cells(L, minkowski2):
     # knight-direction crests, tests/test_compare_ridges.py); on cells of side a/2 the FEM crests
     # are within one such cell diagonal, sqrt(2)/2 spacings, of the exact ones (where they cross
     # the cells; exact where they are cell edges). Triangle inequality: sqrt(5) + 1/16 + sqrt(2)/2.
-    # Measured 2.06 at both L, and on cells of side a too (5.16, 2.97 with fem_ridges' reach=0).
+    # Measured 2.06 at both L, and on cells of side a too (5.16, 2.97 with fem_ridges' reach=0);
+    # Gmsh 6.88, 9.07 (7.1, 10.6).
     base = minkowski2
     f = fem_ridge_comparison(Lattice(base, L), lattice_ridges(base, L), grid_sub=2)
     assert f["fem_mesh"] == "grid" and f["fem_nodes"] == meshes.grid_mesh(base, 2 * L).p.shape[1]
