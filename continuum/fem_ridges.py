@@ -44,7 +44,8 @@ Four steps turn the marked edges into polylines (networkx):
    default (the longest edge) only removes what the mesh cannot resolve (twice that already
    cut the real 0.026-long branches at the arm tips of vicsek:3); a larger value
    coarse-grains the boundary.
-   Junctions joined by a chain shorter than :math:`5 h_{max}` are then merged.
+   Junctions joined by a chain shorter than :math:`5 h_{max}` are then merged (and a triangle
+   a merge closes is opened between two of its junctions).
 3. *splitting* -- the graph is cut at junctions (degree >= 3) and end points (degree 1) into
    polylines; a cycle without junctions becomes a closed polyline.
 """
@@ -312,6 +313,23 @@ def _merge_close_junctions(g, p, heights, spur_length: float) -> None:
             g.remove_node(drop)
 
 
+def _open_triangles(g) -> None:
+    """Open each 3-cycle, which a merge of close junctions can close (the frame's corners, l1):
+    remove its weakest edge between two junctions (an edge with an end of degree 2 would leave an
+    end point), or, a loop hanging from one junction, its two other nodes."""
+    import networkx as nx
+
+    for cyc in [c for c in nx.cycle_basis(g) if len(c) == 3]:
+        if not all(g.has_node(n) for n in cyc):
+            continue
+        edges = [(u, v) for u, v in zip(cyc, cyc[1:] + cyc[:1])
+                 if g.has_edge(u, v) and g.degree(u) >= 3 and g.degree(v) >= 3]
+        if edges:
+            g.remove_edge(*min(edges, key=lambda e: g.edges[e]["turn"]))
+        else:
+            g.remove_nodes_from([n for n in cyc if g.degree(n) == 2])
+
+
 def _node_paths(g) -> list[list[int]]:
     """Polylines of nodes between nodes of degree != 2, then the junction-free cycles."""
     import networkx as nx
@@ -387,6 +405,7 @@ def fem_ridges(sol, angle: float = 30.0, min_branch: float | None = None, band: 
     pruned = _prune(g, p, sol.h, min_branch, spur_height=sol.k * h_max, spur_length=spur_length,
                     band_width=BAND_WIDTH * h_max)
     _merge_close_junctions(g, p, sol.h, spur_length)
+    _open_triangles(g)
     lines = [FemRidge(points=p[:, r].T.copy(), heights=sol.h[r].copy()) for r in _node_paths(g)]
     junctions = np.array([p[:, n] for n in g.nodes if g.degree(n) >= 3]).reshape(-1, 2)
     endpoints = np.array([p[:, n] for n in g.nodes if g.degree(n) == 1]).reshape(-1, 2)
