@@ -159,6 +159,20 @@ def two_level(p, t, norm: str, sources=None) -> dict:
             "corrections": (info["corrections"], info_f["corrections"])}
 
 
+def _first_mesh(base, norm: str, h0, cache: bool):
+    """The coarse Gmsh mesh the refinement starts from (l1: its valleys and axis crests embedded
+    as edges), as bare node and element arrays."""
+    import meshes
+
+    lines = None
+    if norm == "l1":
+        from continuum.l1_kinks import axis_crests, l1_valleys
+
+        lines = [v.points for v in l1_valleys(base)] + axis_crests(base)
+    mesh = meshes.mesh(base, 0.05 if h0 is None else h0, embed=lines or None, cache=cache)
+    return bisection.start(mesh.p, mesh.t)
+
+
 def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: float | None = None,
                        max_nodes: int = 1_000_000, cache: bool = True, progress=None):
     r"""The Hopf-Lax pile on ``base`` with estimated L-infinity error :math:`\le` ``tol``.
@@ -197,7 +211,6 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
     """
     import skfem
 
-    import meshes
     from continuum.p1 import P1Mesh
     from continuum.solution import FemSolution
 
@@ -208,13 +221,7 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
     if not (np.isfinite(k) and k > 0):
         raise InputError(f"slope k must be finite and > 0, got {k}")
     t0 = time.perf_counter()
-    lines = None
-    if norm == "l1":
-        from continuum.l1_kinks import axis_crests, l1_valleys
-
-        lines = [v.points for v in l1_valleys(base)] + axis_crests(base)
-    mesh = meshes.mesh(base, 0.05 if h0 is None else h0, embed=lines or None, cache=cache)
-    p, t = bisection.start(mesh.p, mesh.t)
+    p, t = _first_mesh(base, norm, h0, cache)
     t_mesh = time.perf_counter() - t0
     sources = np.asarray(base.reflex_vertices, dtype=float).reshape(-1, 2)
     levels = []
