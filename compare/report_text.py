@@ -223,8 +223,8 @@ def _timing(s, cfg) -> list[str]:
     bg = s.get("background_seconds", {})
     return [
         "## Time per section", "",
-        "Two processes share the work (`compare.background`): figures, convergence studies and the steady-rain "
-        "runs are queued, and a second process takes them while the main one goes on. `seconds`: wall time of the "
+        "Two processes share the work (`compare.background`): figures, convergence studies, FEM ridge comparisons "
+        "and the steady-rain runs are queued, and a second process takes them while the main one goes on. `seconds`: wall time of the "
         "section in the main process (with the queued calls it ran meanwhile); `background_seconds`: wall time of "
         "the section's calls that the second process ran; `cpu_seconds`: CPU time of both. `finish`: the main "
         "process running what was left in the queue and waiting for the rest. `total` is the wall time of the "

@@ -3,7 +3,8 @@
 Declarative: :class:`Config` names every base and size (:data:`QUICK`, :data:`FULL`); each
 section is one function ``section(cfg, cat, out, bg) -> (rows, figure names)`` run in order by
 :func:`reproduce`, and :mod:`compare.report_text` turns the rows into ``report.md``. What no
-later section reads (figures, convergence studies, steady-rain runs) goes to the queue ``bg``
+later section reads (figures, convergence studies, FEM ridge comparisons, steady-rain runs) goes
+to the queue ``bg``
 (:class:`compare.background.Background`), shared with a second process; a section that has
 handed its rows to it returns the :class:`~compare.background.Job` instead. The
 paper's base is ``cfg.paper_base`` (``koch-quadratic:3``, Figure 1d), with ``vicsek:3``, a
@@ -169,19 +170,24 @@ def section_fig1(cfg, cat, out, bg):
     return rows, ["fig1_bases.png"]
 
 
+def _ridge_rows(keys, *fem_comparisons) -> list[dict]:
+    """The rows of :func:`section_ridge_convergence`: each lattice's ridge numbers with its FEM ones."""
+    return [{"base": spec, "L": L, **rc, **_scalars(fc), "hausdorff_base_units": rc["ridge_hausdorff"] / L}
+            for (spec, L, rc), fc in zip(keys, fem_comparisons)]
+
+
 def section_ridge_convergence(cfg, cat, out, bg):
-    """Lattice ridges against the exact and the FEM ones as L grows."""
+    """Lattice ridges against the exact and the FEM ones as L grows (the FEM ones queued)."""
     from compare.ridges import fem_ridge_comparison
 
-    rows = []
+    keys, fem = [], []
     for spec, sizes in cfg.ridge_sizes.items():
         for L in sizes:
             lat = cat.lattice(spec, L)
             rc = _max_pile_ridges(cfg, cat, spec, lat)
-            fc = fem_ridge_comparison(lat, rc["ridge_mask"])
-            rows.append({"base": spec, "L": L, **_scalars(rc), **_scalars(fc),
-                         "hausdorff_base_units": rc["ridge_hausdorff"] / L})
-    return rows, []
+            keys.append((spec, L, _scalars(rc)))
+            fem.append(bg.submit(fem_ridge_comparison, lat, rc["ridge_mask"]))
+    return bg.submit(_ridge_rows, keys, *fem), []
 
 
 def section_fig5(cfg, cat, out, bg):
