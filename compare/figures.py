@@ -330,6 +330,13 @@ def _plain_log_formatter(**kw):
     from matplotlib.ticker import LogFormatterSciNotation
 
     class Plain(LogFormatterSciNotation):
+        def set_locs(self, locs=None):
+            super().set_locs(locs)
+            # Within about a decade matplotlib labels 2, 3, 4 and 6 x 10^n; on a panel 3 inches
+            # wide 3 and 4 x 10^n run into each other. 2 and 5 keep a label every half decade.
+            if self._sublabels is not None and 1 < len(self._sublabels) < 10:
+                self._sublabels = {1, 2, 5, 10}
+
         def __call__(self, x, pos=None):
             s = super().__call__(x, pos)
             m = re.fullmatch(r"\$\\mathdefault\{(.*)\}\$", s)
