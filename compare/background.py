@@ -2,7 +2,7 @@
 
 ``sandpile reproduce`` spends a third of its CPU time drawing figures and a fifth in the
 continuum convergence studies, and no section reads what they produce. :class:`Background`
-queues such calls; one worker process (a second Python interpreter) takes them one at a time, in order, while the main
+queues such calls; one worker process (:func:`_start_worker`) takes them one at a time, in order, while the main
 process goes on with the lattice sections, and when the main process is done with its own work
 (:meth:`Background.close`) it takes what the worker has not started yet. So on two cores the
 two overlap and finish together, whatever the split of the work.
@@ -97,20 +97,74 @@ def _serve(read_fd: int, write_fd: int) -> None:
             conn.send(("error", RuntimeError(f"the background call's value does not pickle: {exc}")))
 
 
+class _Forked:
+    """The ``poll`` / ``kill`` / ``wait`` of :class:`subprocess.Popen` for a forked child."""
+
+    def __init__(self, pid: int):
+        self.pid, self.returncode = pid, None
+
+    def poll(self):
+        if self.returncode is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def kill(self) -> None:
+        if self.poll() is None:
+            os.kill(self.pid, signal.SIGKILL)
+
+    def wait(self):
+        if self.returncode is None:
+            self.returncode = os.waitstatus_to_exitcode(os.waitpid(self.pid, 0)[1])
+        return self.returncode
+
+
+def _numba_threads_started() -> bool:
+    import numba
+
+    try:
+        numba.threading_layer()  # raises until a parallel kernel has started the layer's threads
+    except ValueError:
+        return False
+    return True
+
+
 def _start_worker():
-    """``python -c`` running :func:`_serve` on two pipes: a plain child process, which (unlike
-    multiprocessing's spawn) never runs the caller's ``__main__`` script again."""
-    import subprocess
+    """The worker process on two pipes, running :func:`_serve`; returns ``(process, channel)``.
+
+    A fork while numba's threading layer has not started (the command line: nothing has run
+    yet), so the worker shares this process's imports instead of importing them again (0.7 s of
+    CPU); else a new ``python -c`` interpreter, since a forked child would inherit a thread pool
+    half-initialised. Either way the caller's ``__main__`` script is not run again (as
+    multiprocessing's spawn would), and the worker has a session of its own: a Ctrl-C on the
+    terminal reaches this process only, which then stops the worker.
+    """
     import sys
 
     task_r, task_w = os.pipe()
     reply_r, reply_w = os.pipe()
-    # The child imports this package from where this process did.
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p or os.getcwd() for p in sys.path))
-    code = f"from compare.background import _serve; _serve({task_r}, {reply_w})"
-    # Its own session: a Ctrl-C on the terminal reaches this process only, which stops the child.
-    proc = subprocess.Popen([sys.executable, "-c", code], pass_fds=(task_r, reply_w), env=env,
-                            stdin=subprocess.DEVNULL, start_new_session=True)
+    if sys.platform.startswith("linux") and not _numba_threads_started():
+        pid = os.fork()
+        if pid == 0:  # the child: serve, then leave without the parent's exit handlers
+            code = 1
+            try:
+                os.setsid()
+                os.close(task_w)
+                os.close(reply_r)
+                _serve(task_r, reply_w)
+                code = 0
+            finally:
+                os._exit(code)
+        proc = _Forked(pid)
+    else:
+        import subprocess
+
+        # The child imports this package from where this process did.
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(p or os.getcwd() for p in sys.path))
+        code = f"from compare.background import _serve; _serve({task_r}, {reply_w})"
+        proc = subprocess.Popen([sys.executable, "-c", code], pass_fds=(task_r, reply_w), env=env,
+                                stdin=subprocess.DEVNULL, start_new_session=True)
     os.close(task_r)
     os.close(reply_w)
     return proc, _Channel(reply_r, task_w)
@@ -194,8 +248,6 @@ class Background:
         self._closing = False
         self._proc = None
         if enabled and _usable_cores() > 1:
-            # A new interpreter, not a fork: this process may already run numba's OpenMP threads,
-            # which a forked child would inherit half-initialised.
             self._proc, self._conn = _start_worker()
             self._threads = _one_thread()
             self._dispatcher = threading.Thread(target=self._dispatch, daemon=True, name="sandpile-dispatch")

@@ -14,7 +14,16 @@ import pytest
 from compare.background import Background
 
 
-def test_values_in_order_and_where_they_ran():
+@pytest.fixture(params=["fork", "interpreter"])
+def start(request, monkeypatch):
+    """Both ways of starting the worker: a fork (numba's threads not started) or a new interpreter."""
+    import compare.background as background
+
+    monkeypatch.setattr(background, "_numba_threads_started", lambda: request.param == "interpreter")
+    return request.param
+
+
+def test_values_in_order_and_where_they_ran(start):
     with Background() as bg:
         if not bg.in_worker:
             pytest.skip("one usable core: no worker")
@@ -58,7 +67,7 @@ def test_disabled_runs_at_once_here_and_raises_at_once():
     bg.close()
 
 
-def test_a_failure_in_the_worker_is_raised_at_close_with_its_traceback():
+def test_a_failure_in_the_worker_is_raised_at_close_with_its_traceback(start):
     bg = Background()
     if not bg.in_worker:
         pytest.skip("one usable core: no worker")
@@ -79,7 +88,7 @@ def test_an_argument_that_does_not_pickle_fails_its_call_only():
             assert bg.submit(pow, 3, 2, here=False).result() == 9  # the worker goes on
 
 
-def test_an_exception_here_stops_the_worker_without_waiting():
+def test_an_exception_here_stops_the_worker_without_waiting(start):
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
         with Background() as bg:
