@@ -12,9 +12,9 @@ def register(subparsers) -> None:
                               description="The paper's figures on its base koch-quadratic:3 (vicsek:3 beside it), "
                               "its claims tested, and every agreement number with its tolerance in one folder: "
                               "DIR/report.md (open it first), figures, growth.gif, summary.json. About 50 s on 2 "
-                              "quiet cores (--quick 6 s), in two processes; the wall time depends on the machine's "
+                              "quiet cores (--quick 5 s), in two processes; the wall time depends on the machine's "
                               "load (report.md lists both per section). Progress on stderr.")
-    p.add_argument("--quick", action="store_true", help="small sizes and fewer seeds (about 6 s)")
+    p.add_argument("--quick", action="store_true", help="small sizes and fewer seeds (about 5 s)")
     add_out_dir(p, "output folder, relative to the current folder (default out/reproduce; an earlier "
                 "reproduce output there is replaced)", default="out/reproduce")
     add_budget(p, "the whole reproduction")
