@@ -133,8 +133,8 @@ def _numba_threads_started() -> bool:
 def _start_worker():
     """The worker process on two pipes, running :func:`_serve`; returns ``(process, channel)``.
 
-    A fork while numba's threading layer has not started (the command line: nothing has run
-    yet), so the worker shares this process's imports instead of importing them again (0.7 s of
+    A fork while numba's threading layer has not started and no other Python thread runs (the
+    command line: nothing has run yet), so the worker shares this process's imports instead of importing them again (0.7 s of
     CPU); else a new ``python -c`` interpreter, since a forked child would inherit a thread pool
     half-initialised. Either way the caller's ``__main__`` script is not run again (as
     multiprocessing's spawn would), and the worker has a session of its own: a Ctrl-C on the
@@ -144,7 +144,10 @@ def _start_worker():
 
     task_r, task_w = os.pipe()
     reply_r, reply_w = os.pipe()
-    if sys.platform.startswith("linux") and not _numba_threads_started():
+    import threading
+
+    # Other Python threads could hold a lock at the fork that the child would then wait for.
+    if sys.platform.startswith("linux") and threading.active_count() == 1 and not _numba_threads_started():
         pid = os.fork()
         if pid == 0:  # the child: serve, then leave without the parent's exit handlers
             code = 1
