@@ -62,16 +62,14 @@ def edge_min(hj, hl, vx, vy, ex, ey, norm):
 
 
 @njit(inline="always")
-def _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm):
+def _full_update(i, h, p, ptr, pair, norm):
     """The local solver at node i: the least update over its elements (never above ``h[i]``)."""
     new = h[i]
     xi = p[0, i]
     yi = p[1, i]
-    for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
-        e = n2e_elem[s]
-        m = n2e_local[s]
-        j = tri[(m + 1) % 3, e]
-        k = tri[(m + 2) % 3, e]
+    for s in range(ptr[i], ptr[i + 1]):
+        j = pair[s, 0]
+        k = pair[s, 1]
         v = edge_min(h[j], h[k], p[0, j] - xi, p[1, j] - yi, p[0, k] - p[0, j], p[1, k] - p[1, j], norm)
         if v < new:
             new = v
@@ -79,7 +77,7 @@ def _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm):
 
 
 @njit
-def hopf_lax_sweeps(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm, tol, max_sweeps):
+def hopf_lax_sweeps(h, p, ptr, pair, order, fixed, norm, tol, max_sweeps):
     """Gauss-Seidel ``h_i <- min(h_i, min_T edge_min(...))`` over ``order``, forwards then backwards.
 
     ``h`` must start as a supersolution (e.g. the edge-graph distance); the update is
@@ -94,7 +92,7 @@ def hopf_lax_sweeps(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm,
             i = order[q] if sweep % 2 == 0 else order[n_order - 1 - q]
             if fixed[i]:
                 continue
-            new = _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm)
+            new = _full_update(i, h, p, ptr, pair, norm)
             if h[i] - new > last:
                 last = h[i] - new
             h[i] = new
@@ -123,6 +121,39 @@ def node_element_csr(tri, n_nodes):
             local[fill[i]] = r
             fill[i] += 1
     return ptr, elem, local
+
+
+@njit
+def node_pair_csr(tri, n_nodes):
+    """CSR node -> the other two nodes of each of its elements: ``ptr`` (n + 1,), ``pair`` (3 n_elements, 2).
+
+    Slot s of node i (``ptr[i] <= s < ptr[i + 1]``, elements in increasing order) holds
+    ``tri[(m + 1) % 3, e], tri[(m + 2) % 3, e]`` for the element e where i is local node m.
+    The Hopf-Lax kernels need only these two nodes, so each slot is one contiguous pair
+    instead of an (element, local) index into the three rows of ``tri`` (three cache lines
+    per element).
+    """
+    ne = tri.shape[1]
+    ptr = np.zeros(n_nodes + 1, dtype=np.int64)
+    for r in range(3):
+        for e in range(ne):
+            ptr[tri[r, e] + 1] += 1
+    for i in range(n_nodes):
+        ptr[i + 1] += ptr[i]
+    fill = ptr[:-1].copy()
+    pair = np.empty((3 * ne, 2), dtype=np.int64)
+    for e in range(ne):
+        t0, t1, t2 = tri[0, e], tri[1, e], tri[2, e]
+        pair[fill[t0], 0] = t1
+        pair[fill[t0], 1] = t2
+        fill[t0] += 1
+        pair[fill[t1], 0] = t2
+        pair[fill[t1], 1] = t0
+        fill[t1] += 1
+        pair[fill[t2], 0] = t0
+        pair[fill[t2], 1] = t1
+        fill[t2] += 1
+    return ptr, pair
 
 
 @njit
@@ -161,7 +192,60 @@ def _heap_pop(hv, hi, size):
 
 
 @njit
-def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
+def sorted_finite(h):
+    """Indices of the finite entries of ``h`` (non-negative), by increasing value, ties by index.
+
+    A stable bucket sort: about one bucket per entry, by ``floor(h / max * n)``, which is
+    monotone in h; each bucket is sorted by insertion (a merge sort if it is large). Linear for
+    the smooth distributions of heights, where numba's quicksort argsort cost n log n (a sixth
+    of the ordered pass).
+    """
+    n = h.shape[0]
+    m = 0
+    top = 0.0
+    for i in range(n):
+        if h[i] < np.inf:
+            m += 1
+            if h[i] > top:
+                top = h[i]
+    nb = max(m, 1)
+    scale = nb / top if top > 0.0 else 0.0
+    key = np.empty(n, dtype=np.int64)
+    start = np.zeros(nb + 1, dtype=np.int64)
+    for i in range(n):
+        if h[i] < np.inf:
+            key[i] = min(int(h[i] * scale), nb - 1)
+            start[key[i] + 1] += 1
+    for b in range(nb):
+        start[b + 1] += start[b]
+    fill = start[:-1].copy()
+    out = np.empty(m, dtype=np.int64)
+    for i in range(n):
+        if h[i] < np.inf:
+            out[fill[key[i]]] = i
+            fill[key[i]] += 1
+    for b in range(nb):
+        lo, hi = start[b], start[b + 1]
+        if hi - lo > 64:
+            seg = out[lo:hi].copy()
+            vals = np.empty(hi - lo)
+            for q in range(hi - lo):
+                vals[q] = h[seg[q]]
+            out[lo:hi] = seg[np.argsort(vals, kind="mergesort")]
+            continue
+        for q in range(lo + 1, hi):
+            i = out[q]
+            v = h[i]
+            r = q - 1
+            while r >= lo and h[out[r]] > v:
+                out[r + 1] = out[r]
+                r -= 1
+            out[r + 1] = i
+    return out
+
+
+@njit
+def ordered_upper(h, p, ptr, pair, fixed, norm):
     """Fast-marching pass: accept nodes in increasing height, update from accepted nodes only.
 
     ``h`` comes in as the heights of direct sources (inf where there is none; fixed nodes are
@@ -173,7 +257,7 @@ def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
     """
     n = h.shape[0]
     state = np.zeros(n, dtype=np.int8)  # 0 far, 1 trial, 2 accepted
-    cap = 6 * tri.shape[1] + n + 1
+    cap = 2 * pair.shape[0] + n + 1
     hv = np.empty(cap)
     hi = np.empty(cap, dtype=np.int64)
     size = 0
@@ -183,10 +267,8 @@ def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
     # The starting heights (boundary and sources) are merged in from a sorted list instead of
     # being pushed: the heap then holds only the front, not every node (vicsek:3 with its
     # corner sources: every node has a starting height).
-    start = np.argsort(h)
-    n_start = 0
-    while n_start < n and h[start[n_start]] < np.inf:
-        n_start += 1
+    start = sorted_finite(h)
+    n_start = start.shape[0]
     s0 = np.empty(n_start)
     for q in range(n_start):
         s0[q] = h[start[q]]
@@ -206,14 +288,12 @@ def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
         n_acc += 1
         xi = p[0, i]
         yi = p[1, i]
-        for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
-            e = n2e_elem[s]
-            m = n2e_local[s]
-            for q in range(1, 3):
-                a = tri[(m + q) % 3, e]
+        for s in range(ptr[i], ptr[i + 1]):
+            for q in range(2):
+                a = pair[s, q]
                 if state[a] == 2:
                     continue
-                b = tri[(m + 3 - q) % 3, e]  # the third node of e
+                b = pair[s, 1 - q]  # the third node of the element
                 xa = p[0, a]
                 ya = p[1, a]
                 if state[b] == 2:
@@ -230,7 +310,7 @@ def ordered_upper(h, tri, p, n2e_ptr, n2e_elem, n2e_local, fixed, norm):
 
 
 @njit
-def _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local, tol):
+def _obtuse_at(i, p, ptr, pair, tol):
     """Whether some element of node i is obtuse at i by more than a drop of ``tol`` allows.
 
     With ``a``, ``b`` the edges from i, a Snell candidate lies at most
@@ -240,11 +320,9 @@ def _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local, tol):
     """
     xi = p[0, i]
     yi = p[1, i]
-    for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
-        e = n2e_elem[s]
-        m = n2e_local[s]
-        j = tri[(m + 1) % 3, e]
-        k = tri[(m + 2) % 3, e]
+    for s in range(ptr[i], ptr[i + 1]):
+        j = pair[s, 0]
+        k = pair[s, 1]
         ax, ay = p[0, j] - xi, p[1, j] - yi
         bx, by = p[0, k] - xi, p[1, k] - yi
         dot = ax * bx + ay * by
@@ -254,7 +332,7 @@ def _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local, tol):
 
 
 @njit
-def correct_descending(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, norm, tol):
+def correct_descending(h, p, ptr, pair, order, fixed, norm, tol):
     r"""Lower a supersolution ``h`` to the scheme's fixed point, re-checking only what changed.
 
     One Gauss-Seidel sweep over ``order``; every node that drops by more than ``tol`` goes on a
@@ -277,15 +355,15 @@ def correct_descending(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, no
     triangle at i), so it is skipped too while that is at most ``tol``.
     """
     n = h.shape[0]
-    cap = 6 * tri.shape[1] + n + 1
+    cap = 2 * pair.shape[0] + n + 1
     hv = np.empty(cap)
     hi = np.empty(cap, dtype=np.int64)
     size = 0
     for q in range(order.shape[0]):
         i = order[q]
-        if fixed[i] or (norm == NORM_L2 and not _obtuse_at(i, tri, p, n2e_ptr, n2e_elem, n2e_local, tol)):
+        if fixed[i] or (norm == NORM_L2 and not _obtuse_at(i, p, ptr, pair, tol)):
             continue
-        new = _full_update(i, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm)
+        new = _full_update(i, h, p, ptr, pair, norm)
         if h[i] - new > tol:
             h[i] = new
             size = _heap_push(hv, hi, size, new, i)
@@ -294,15 +372,13 @@ def correct_descending(h, tri, p, n2e_ptr, n2e_elem, n2e_local, order, fixed, no
         v, i, size = _heap_pop(hv, hi, size)
         if v > h[i]:
             continue
-        for s in range(n2e_ptr[i], n2e_ptr[i + 1]):
-            e = n2e_elem[s]
-            m = n2e_local[s]
-            for q in range(1, 3):
-                a = tri[(m + q) % 3, e]
+        for s in range(ptr[i], ptr[i + 1]):
+            for q in range(2):
+                a = pair[s, q]
                 if fixed[a]:
                     continue
                 work += 1
-                new = _full_update(a, h, tri, p, n2e_ptr, n2e_elem, n2e_local, norm)
+                new = _full_update(a, h, p, ptr, pair, norm)
                 if h[a] - new > tol:
                     h[a] = new
                     if size >= cap:  # pragma: no cover - each push follows a drop > tol

@@ -26,7 +26,7 @@ import scipy.sparse as sp
 
 from continuum import _fem_kernels as K
 from continuum.errors import SolverError
-from continuum.p1 import P1Mesh, check_norm, node_elements
+from continuum.p1 import P1Mesh, check_norm
 from meshes.errors import InputError
 
 __all__ = ["graph_distance", "hopf_lax", "hopf_lax_ordered"]
@@ -94,7 +94,7 @@ def hopf_lax(p1: P1Mesh, norm: str = "l2", k: float = 1.0, rtol: float = 1e-13,
     inv[perm] = np.arange(perm.size)
     tri = inv[p1.tri]
     tri = np.ascontiguousarray(tri[:, np.argsort(tri.min(axis=0), kind="stable")])
-    ptr, elem, local = node_elements(tri, p1.n_nodes)
+    ptr, pair = K.node_pair_csr(tri, p1.n_nodes)
     p = np.ascontiguousarray(p1.mesh.p[:, perm], dtype=float)
     fixed = np.ascontiguousarray(p1.boundary[perm])
     h = np.ascontiguousarray(h[perm])
@@ -104,7 +104,7 @@ def hopf_lax(p1: P1Mesh, norm: str = "l2", k: float = 1.0, rtol: float = 1e-13,
     sweeps, last = 0, np.inf
     while sweeps < max_sweeps and last > rtol * diam:
         order = np.argsort(h, kind="stable").astype(np.int64)
-        _, last = K.hopf_lax_sweeps(h, tri, p, ptr, elem, local, order, fixed, code, rtol * diam, 1)
+        _, last = K.hopf_lax_sweeps(h, p, ptr, pair, order, fixed, code, rtol * diam, 1)
         sweeps += 1
     h = h[inv]
     if last > rtol * diam or not np.all(np.isfinite(h)):
@@ -157,17 +157,17 @@ def hopf_lax_ordered(p: np.ndarray, tri: np.ndarray, fixed: np.ndarray, norm: st
     tri = np.ascontiguousarray(tri, dtype=np.int64)
     fixed = np.ascontiguousarray(fixed, dtype=np.bool_)
     n = p.shape[1]
-    ptr, elem, local = K.node_element_csr(tri, n)
+    ptr, pair = K.node_pair_csr(tri, n)
     h = np.full(n, np.inf)
     if source_heights is not None:
         h = np.array(source_heights, dtype=float)  # a copy: the pass overwrites it
     elif sources is not None and len(sources):
         h = K.nearest_distance(p, np.ascontiguousarray(sources, dtype=float).reshape(-1, 2), code)
-    order = K.ordered_upper(h, tri, p, ptr, elem, local, fixed, code)
+    order = K.ordered_upper(h, p, ptr, pair, fixed, code)
     if order.size < n:
         raise InputError(f"{n - order.size} mesh nodes are not connected to the boundary")
     tol = rtol * float(np.ptp(p, axis=1).max())
-    work = K.correct_descending(h, tri, p, ptr, elem, local, order, fixed, code, tol)
+    work = K.correct_descending(h, p, ptr, pair, order, fixed, code, tol)
     if work < 0 or not np.all(np.isfinite(h)):
         raise SolverError(f"Hopf-Lax correction overflowed its heap or left non-finite heights on {n} nodes")
     return h, {"solver": "hopf-lax", "start": "ordered", "corrections": int(work)}

@@ -180,3 +180,23 @@ def test_l1_pile_is_exact_on_a_lattice_aligned_mesh(spec):
         err = fem_errors(solve(m, "l1", method=method), base)
         # Round-off (hopf-lax) or the LP solver's 1e-9 feasibility tolerance (lp).
         assert err["linf"] < 1e-8, (method, err)
+
+
+def test_node_pair_csr_matches_naive(rng):
+    m = skfem.MeshTri.init_circle(2)
+    tri = np.ascontiguousarray(m.t[:, rng.permutation(m.t.shape[1])], dtype=np.int64)
+    ptr, pair = K.node_pair_csr(tri, m.p.shape[1])
+    ref = naive.node_pairs(tri, m.p.shape[1])
+    assert [list(map(tuple, pair[ptr[i]:ptr[i + 1]])) for i in range(m.p.shape[1])] == ref
+
+
+def test_sorted_finite_matches_naive(rng):
+    # Smooth values, many exact ties (zeros, a repeated level), a crowded bucket, infinities.
+    for h in (rng.uniform(0, 1, 500), np.zeros(7), np.full(4, np.inf), np.array([], dtype=float)):
+        h = h.copy()
+        if h.size == 500:
+            h[rng.integers(0, 500, 60)] = 0.0
+            h[rng.integers(0, 500, 60)] = 0.25
+            h[rng.integers(0, 500, 30)] = np.inf
+            h[:100] = 0.5 + 1e-9 * rng.uniform(size=100)  # one bucket of 100: the merge-sort branch
+        np.testing.assert_array_equal(K.sorted_finite(h), naive.sorted_finite(h))

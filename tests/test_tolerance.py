@@ -169,15 +169,9 @@ def test_ordered_pass_is_an_upper_bound(norm, lshape):
     fixed = P1Mesh.from_mesh(mesh).boundary
     n = mesh.p.shape[1]
     tri = np.ascontiguousarray(mesh.t, dtype=np.int64)
-    ptr, elem, local = K.node_element_csr(tri, n)
-    ref_ptr, ref_elem, ref_local = P1Mesh.from_mesh(mesh).node_elements
-    # The CSR by counting lists the same (element, local) pairs per node as the argsort one.
-    assert np.array_equal(ptr, ref_ptr)
-    for i in range(0, n, 7):
-        a = sorted(zip(elem[ptr[i]:ptr[i + 1]], local[ptr[i]:ptr[i + 1]]))
-        assert a == sorted(zip(ref_elem[ptr[i]:ptr[i + 1]], ref_local[ptr[i]:ptr[i + 1]]))
+    ptr, pair = K.node_pair_csr(tri, n)
     h = np.full(n, np.inf)
-    K.ordered_upper(h, tri, np.ascontiguousarray(mesh.p), ptr, elem, local, fixed, K.NORM_L1 if norm == "l1" else 0)
+    K.ordered_upper(h, np.ascontiguousarray(mesh.p), ptr, pair, fixed, K.NORM_L1 if norm == "l1" else 0)
     u, _ = hopf_lax_ordered(mesh.p, mesh.t, fixed, norm)
     assert np.all(h >= u - ROUNDOFF) and (h > u + 1e-9).any()
 

@@ -1,7 +1,8 @@
 """Slow, obviously correct twins of the library, one per API function, and hand-built test bases."""
 
 from .compare import ridge_sites
-from .continuum import edge_min, exact_distance, hopf_lax, nearest_distance, seg_dist, two_level_estimate
+from .continuum import (edge_min, exact_distance, hopf_lax, nearest_distance, node_pairs, seg_dist, sorted_finite,
+                        two_level_estimate)
 from .lattice import ORDER, SplitMix64, full_pile, passable, perimeter_sinks, rasterise, run
 from .meshes import (
     annulus,
@@ -37,6 +38,7 @@ __all__ = [
     "lshape",
     "minkowski",
     "nearest_distance",
+    "node_pairs",
     "passable",
     "perimeter_sinks",
     "rasterise",
@@ -45,6 +47,7 @@ __all__ = [
     "ridge_sites",
     "run",
     "seg_dist",
+    "sorted_finite",
     "spike",
     "square",
     "square_with_hole",

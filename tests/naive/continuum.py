@@ -131,3 +131,20 @@ def nearest_distance(points, sources, norm):
              for a, b in np.asarray(sources, dtype=float).reshape(-1, 2)]
         out.append(min(d, default=math.inf))
     return np.array(out)
+
+
+def node_pairs(tri, n_nodes):
+    """Twin of ``continuum._fem_kernels.node_pair_csr``: per node, the other two nodes of each
+    of its elements in cyclic order, elements in increasing order."""
+    tri = np.asarray(tri)
+    out = [[] for _ in range(n_nodes)]
+    for e in range(tri.shape[1]):
+        for m in range(3):
+            out[tri[m, e]].append((int(tri[(m + 1) % 3, e]), int(tri[(m + 2) % 3, e])))
+    return out
+
+
+def sorted_finite(h):
+    """Twin of ``continuum._fem_kernels.sorted_finite``: finite entries by value, ties by index."""
+    return np.array(sorted((v, i) for i, v in enumerate(np.asarray(h, dtype=float)) if v < math.inf),
+                    dtype=float).reshape(-1, 2)[:, 1].astype(np.int64)
