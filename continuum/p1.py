@@ -8,6 +8,7 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
+from continuum._fem_kernels import p1_geometry
 from meshes.errors import InputError
 
 __all__ = ["NORMS", "P1Mesh", "check_norm", "node_elements"]
@@ -62,20 +63,13 @@ class P1Mesh:
             raise InputError("the mesh has no elements")
         if not np.all(np.isfinite(p)):
             raise InputError("the mesh has non-finite node coordinates")
-        x0, x1, x2 = p[:, t[0]], p[:, t[1]], p[:, t[2]]
-        d1, d2 = x1 - x0, x2 - x0
-        det = d1[0] * d2[1] - d1[1] * d2[0]
-        scale = np.maximum(np.hypot(*d1), np.hypot(*d2)) ** 2
+        if t.min() < 0 or t.max() >= p.shape[1]:  # the kernel does not check its indices
+            raise InputError(f"element node indices must lie in [0, {p.shape[1]}), got [{t.min()}, {t.max()}]")
+        grads, areas, bad = p1_geometry(np.ascontiguousarray(p), np.ascontiguousarray(t))
         # An element whose area is below round-off of its edge lengths has no usable gradient.
-        bad = np.abs(det) <= 1e-13 * scale
-        if np.any(bad):
-            e = int(np.flatnonzero(bad)[0])
-            raise InputError(f"degenerate element {e} (area {abs(det[e]) / 2:.3g}) at {x0[:, e].tolist()}")
-        # Rows of the inverse Jacobian [d1 d2]^-1 are the gradients of the hats of nodes 1 and 2.
-        g1 = np.stack([d2[1], -d2[0]], axis=-1) / det[:, None]
-        g2 = np.stack([-d1[1], d1[0]], axis=-1) / det[:, None]
-        grads = np.stack([-(g1 + g2), g1, g2], axis=1)
-        return cls(mesh=mesh, tri=t, grads=np.ascontiguousarray(grads), areas=np.abs(det) / 2)
+        if bad >= 0:
+            raise InputError(f"degenerate element {bad} (area {areas[bad]:.3g}) at {p[:, t[0, bad]].tolist()}")
+        return cls(mesh=mesh, tri=t, grads=grads, areas=areas)
 
     @property
     def n_nodes(self) -> int:

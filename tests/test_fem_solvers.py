@@ -200,3 +200,17 @@ def test_sorted_finite_matches_naive(rng):
             h[rng.integers(0, 500, 30)] = np.inf
             h[:100] = 0.5 + 1e-9 * rng.uniform(size=100)  # one bucket of 100: the merge-sort branch
         np.testing.assert_array_equal(K.sorted_finite(h), naive.sorted_finite(h))
+
+
+def test_p1_geometry_matches_naive(rng):
+    m = skfem.MeshTri.init_circle(2)
+    p = m.p + rng.uniform(-0.02, 0.02, m.p.shape)
+    t = np.ascontiguousarray(m.t, dtype=np.int64)
+    grads, areas, bad = K.p1_geometry(p, t)
+    ref = naive.p1_geometry(p, t)
+    # The same floating-point operations in the same order: equal to the bit.
+    np.testing.assert_array_equal(grads, ref[0])
+    np.testing.assert_array_equal(areas, ref[1])
+    assert bad == ref[2] == -1
+    p[:, t[2, 5]] = 0.5 * (p[:, t[0, 5]] + p[:, t[1, 5]])  # element 5 flat
+    assert K.p1_geometry(p, t)[2] == naive.p1_geometry(p, t)[2] == 5

@@ -1,8 +1,8 @@
 """Slow, obviously correct twins of the library, one per API function, and hand-built test bases."""
 
 from .compare import ridge_sites
-from .continuum import (edge_min, exact_distance, hopf_lax, nearest_distance, node_pairs, seg_dist, sorted_finite,
-                        two_level_estimate)
+from .continuum import (edge_min, exact_distance, hopf_lax, nearest_distance, node_pairs, p1_geometry, seg_dist,
+                        sorted_finite, two_level_estimate)
 from .lattice import ORDER, SplitMix64, full_pile, passable, perimeter_sinks, rasterise, run
 from .meshes import (
     annulus,
@@ -39,6 +39,7 @@ __all__ = [
     "minkowski",
     "nearest_distance",
     "node_pairs",
+    "p1_geometry",
     "passable",
     "perimeter_sinks",
     "rasterise",

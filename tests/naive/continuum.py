@@ -148,3 +148,20 @@ def sorted_finite(h):
     """Twin of ``continuum._fem_kernels.sorted_finite``: finite entries by value, ties by index."""
     return np.array(sorted((v, i) for i, v in enumerate(np.asarray(h, dtype=float)) if v < math.inf),
                     dtype=float).reshape(-1, 2)[:, 1].astype(np.int64)
+
+
+def p1_geometry(p, tri):
+    """Twin of ``continuum._fem_kernels.p1_geometry``: per element, the inverse Jacobian's rows."""
+    p, tri = np.asarray(p, dtype=float), np.asarray(tri)
+    grads, areas, bad = np.empty((tri.shape[1], 3, 2)), np.empty(tri.shape[1]), -1
+    for e in range(tri.shape[1]):
+        x0, x1, x2 = (p[:, tri[r, e]] for r in range(3))
+        d1, d2 = x1 - x0, x2 - x0
+        det = d1[0] * d2[1] - d1[1] * d2[0]
+        if bad < 0 and abs(det) <= 1e-13 * max(math.hypot(*d1), math.hypot(*d2)) ** 2:
+            bad = e
+        g1 = np.array([d2[1], -d2[0]]) / det
+        g2 = np.array([-d1[1], d1[0]]) / det
+        grads[e] = [-(g1 + g2), g1, g2]
+        areas[e] = abs(det) / 2
+    return grads, areas, bad
