@@ -482,3 +482,19 @@ def p1_geometry(p, tri):
         grads[e, 2, 1] = g2y
         areas[e] = abs(det) / 2
     return grads, areas, bad
+
+
+@njit
+def p1_gradients(h, tri, grads):
+    """Gradient ``(n_elements, 2)`` of the P1 function with nodal values ``h``: hats' gradients weighted.
+
+    Summed in local order 0, 1, 2, as ``einsum("re,erc->ec")`` did (bit-identical on the
+    tolerance loop's meshes, without its (3, n_elements) gather).
+    """
+    ne = tri.shape[1]
+    out = np.empty((ne, 2))
+    for e in range(ne):
+        a, b, c = h[tri[0, e]], h[tri[1, e]], h[tri[2, e]]
+        for d in range(2):
+            out[e, d] = a * grads[e, 0, d] + b * grads[e, 1, d] + c * grads[e, 2, d]
+    return out

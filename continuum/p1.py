@@ -8,7 +8,7 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
-from continuum._fem_kernels import p1_geometry
+from continuum._fem_kernels import p1_geometry, p1_gradients
 from meshes.errors import InputError
 
 __all__ = ["NORMS", "P1Mesh", "check_norm", "node_elements"]
@@ -122,5 +122,7 @@ class P1Mesh:
 
     def element_gradients(self, h: np.ndarray) -> np.ndarray:
         """Gradient of the P1 function with nodal values ``h`` on each element, shape (n_elements, 2)."""
-        hv = np.asarray(h, dtype=float)[self.tri]  # (3, ne)
-        return np.einsum("re,erc->ec", hv, self.grads)
+        h = np.ascontiguousarray(h, dtype=float)
+        if h.shape != (self.n_nodes,):
+            raise InputError(f"expected {self.n_nodes} nodal values, got shape {h.shape}")
+        return p1_gradients(h, np.ascontiguousarray(self.tri), self.grads)

@@ -214,3 +214,14 @@ def test_p1_geometry_matches_naive(rng):
     assert bad == ref[2] == -1
     p[:, t[2, 5]] = 0.5 * (p[:, t[0, 5]] + p[:, t[1, 5]])  # element 5 flat
     assert K.p1_geometry(p, t)[2] == naive.p1_geometry(p, t)[2] == 5
+
+
+def test_p1_gradients_match_naive(rng):
+    m = skfem.MeshTri.init_circle(2)
+    p1 = P1Mesh.from_mesh(m)
+    h = rng.uniform(size=m.p.shape[1])
+    # The same products summed in the same order: equal to the bit; a linear h has its own gradient.
+    np.testing.assert_array_equal(p1.element_gradients(h), naive.p1_gradients(h, p1.tri, p1.grads))
+    assert_allclose(p1.element_gradients(2 * m.p[0] - 3 * m.p[1]), np.tile([2.0, -3.0], (p1.n_elements, 1)), atol=1e-12)
+    with pytest.raises(InputError, match="nodal values"):
+        p1.element_gradients(h[:-1])

@@ -1,8 +1,8 @@
 """Slow, obviously correct twins of the library, one per API function, and hand-built test bases."""
 
 from .compare import ridge_sites
-from .continuum import (edge_min, exact_distance, hopf_lax, nearest_distance, node_pairs, p1_geometry, seg_dist,
-                        sorted_finite, two_level_estimate)
+from .continuum import (edge_min, exact_distance, hopf_lax, nearest_distance, node_pairs, p1_geometry,
+                        p1_gradients, seg_dist, sorted_finite, two_level_estimate)
 from .lattice import ORDER, SplitMix64, full_pile, passable, perimeter_sinks, rasterise, run
 from .meshes import (
     annulus,
@@ -40,6 +40,7 @@ __all__ = [
     "nearest_distance",
     "node_pairs",
     "p1_geometry",
+    "p1_gradients",
     "passable",
     "perimeter_sinks",
     "rasterise",

@@ -165,3 +165,8 @@ def p1_geometry(p, tri):
         grads[e] = [-(g1 + g2), g1, g2]
         areas[e] = abs(det) / 2
     return grads, areas, bad
+
+
+def p1_gradients(h, tri, grads):
+    """Twin of ``continuum._fem_kernels.p1_gradients``: per element, the sum over its three hats."""
+    return np.array([sum(h[tri[r, e]] * grads[e, r] for r in range(3)) for e in range(tri.shape[1])]).reshape(-1, 2)
