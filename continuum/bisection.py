@@ -56,9 +56,13 @@ def uniform(p, t, b: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return pf, tf, np.concatenate([b["boundary_nodes"], b["boundary_edges"]])
 
 
-def refine_marked(p, t, marked) -> tuple[np.ndarray, np.ndarray]:
-    """Halve the ``marked`` elements (three edges bisected, four children) and close conformingly."""
-    edges, t2e, _ = K.mesh_edges(t, p.shape[1])
+def refine_marked(p, t, marked, b: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Halve the ``marked`` elements (three edges bisected, four children) and close conformingly.
+
+    ``b``, if given, is :func:`boundary` of the same ``(p, t)``: its edges are used instead of
+    being found again.
+    """
+    edges, t2e = (b["edges"], b["t2e"]) if b is not None else K.mesh_edges(t, p.shape[1])[:2]
     mark = np.zeros(edges.shape[1], dtype=np.bool_)
     mark[t2e[:, marked].ravel()] = True
     K.close_marks(t2e, mark)

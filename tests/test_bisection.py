@@ -56,6 +56,10 @@ def test_refine_marked_is_conforming_and_keeps_area_and_orientation(seed):
     for _ in range(3):  # repeated refinement (greens of greens included)
         marked = np.flatnonzero(rng.random(t.shape[1]) < 0.2)
         p2, t2 = bisection.refine_marked(p, t, marked)
+        # Given the edges of boundary(p, t), the same mesh.
+        q2, u2 = bisection.refine_marked(p, t, marked, bisection.boundary(p, t))
+        np.testing.assert_array_equal(q2, p2)
+        np.testing.assert_array_equal(u2, t2)
         _, _, count = bisection.K.mesh_edges(t2, p2.shape[1])
         b2 = bisection.boundary(p2, t2)
         # Conforming: every edge has one or two elements, and the one-element edges are the
