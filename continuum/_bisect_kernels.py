@@ -7,8 +7,29 @@ edge as edge 0, ``(t1, t2)``.
 
 import numpy as np
 
-from continuum._fem_kernels import node_element_csr
 from meshes._jit import njit
+
+
+@njit
+def node_element_csr(tri, n_nodes):
+    """CSR node -> (element, local index) of a (3, n_elements) connectivity, by counting."""
+    ne = tri.shape[1]
+    ptr = np.zeros(n_nodes + 1, dtype=np.int64)
+    for r in range(3):
+        for e in range(ne):
+            ptr[tri[r, e] + 1] += 1
+    for i in range(n_nodes):
+        ptr[i + 1] += ptr[i]
+    fill = ptr[:-1].copy()
+    elem = np.empty(3 * ne, dtype=np.int64)
+    local = np.empty(3 * ne, dtype=np.int64)
+    for e in range(ne):
+        for r in range(3):
+            i = tri[r, e]
+            elem[fill[i]] = e
+            local[fill[i]] = r
+            fill[i] += 1
+    return ptr, elem, local
 
 
 @njit

@@ -1,10 +1,12 @@
 """numba kernels of the finite-element routes: ndarrays and scalars in, no validation.
 
-The public wrapper lives in ``continuum/hopf_lax.py``.
+The public wrapper lives in ``continuum/hopf_lax.py``; the priority queue of the ordered pass
+and of the correction in ``continuum/_queue_kernels.py``.
 """
 
 import numpy as np
 
+from continuum._queue_kernels import heap_pop, heap_push, sorted_finite
 from meshes._jit import njit
 
 #: Norm codes shared with the wrappers: the bound on the gradient is Euclidean (``l2``) or
@@ -102,28 +104,6 @@ def hopf_lax_sweeps(h, p, ptr, pair, order, fixed, norm, tol, max_sweeps):
 
 
 @njit
-def node_element_csr(tri, n_nodes):
-    """CSR node -> (element, local index) of a (3, n_elements) connectivity, by counting."""
-    ne = tri.shape[1]
-    ptr = np.zeros(n_nodes + 1, dtype=np.int64)
-    for r in range(3):
-        for e in range(ne):
-            ptr[tri[r, e] + 1] += 1
-    for i in range(n_nodes):
-        ptr[i + 1] += ptr[i]
-    fill = ptr[:-1].copy()
-    elem = np.empty(3 * ne, dtype=np.int64)
-    local = np.empty(3 * ne, dtype=np.int64)
-    for e in range(ne):
-        for r in range(3):
-            i = tri[r, e]
-            elem[fill[i]] = e
-            local[fill[i]] = r
-            fill[i] += 1
-    return ptr, elem, local
-
-
-@njit
 def node_pair_csr(tri, n_nodes):
     """CSR node -> the other two nodes of each of its elements: ``ptr`` (n + 1,), ``pair`` (3 n_elements, 2).
 
@@ -155,94 +135,6 @@ def node_pair_csr(tri, n_nodes):
         pair[fill[t2], 1] = t1
         fill[t2] += 1
     return ptr, pair
-
-
-@njit
-def _heap_push(hv, hi, size, v, i):
-    k = size
-    hv[k] = v
-    hi[k] = i
-    while k > 0:
-        parent = (k - 1) // 2
-        if hv[parent] <= hv[k]:
-            break
-        hv[parent], hv[k] = hv[k], hv[parent]
-        hi[parent], hi[k] = hi[k], hi[parent]
-        k = parent
-    return size + 1
-
-
-@njit
-def _heap_pop(hv, hi, size):
-    v, i = hv[0], hi[0]
-    size -= 1
-    hv[0], hi[0] = hv[size], hi[size]
-    k = 0
-    while True:
-        c = 2 * k + 1
-        if c >= size:
-            break
-        if c + 1 < size and hv[c + 1] < hv[c]:
-            c += 1
-        if hv[k] <= hv[c]:
-            break
-        hv[k], hv[c] = hv[c], hv[k]
-        hi[k], hi[c] = hi[c], hi[k]
-        k = c
-    return v, i, size
-
-
-@njit
-def sorted_finite(h):
-    """Indices of the finite entries of ``h`` (non-negative), by increasing value, ties by index.
-
-    A stable bucket sort: about one bucket per entry, by ``floor(h / max * n)``, which is
-    monotone in h; each bucket is sorted by insertion (a merge sort if it is large). Linear for
-    the smooth distributions of heights, where numba's quicksort argsort cost n log n (a sixth
-    of the ordered pass).
-    """
-    n = h.shape[0]
-    m = 0
-    top = 0.0
-    for i in range(n):
-        if h[i] < np.inf:
-            m += 1
-            if h[i] > top:
-                top = h[i]
-    nb = max(m, 1)
-    scale = nb / top if top > 0.0 else 0.0
-    key = np.empty(n, dtype=np.int64)
-    start = np.zeros(nb + 1, dtype=np.int64)
-    for i in range(n):
-        if h[i] < np.inf:
-            key[i] = min(int(h[i] * scale), nb - 1)
-            start[key[i] + 1] += 1
-    for b in range(nb):
-        start[b + 1] += start[b]
-    fill = start[:-1].copy()
-    out = np.empty(m, dtype=np.int64)
-    for i in range(n):
-        if h[i] < np.inf:
-            out[fill[key[i]]] = i
-            fill[key[i]] += 1
-    for b in range(nb):
-        lo, hi = start[b], start[b + 1]
-        if hi - lo > 64:
-            seg = out[lo:hi].copy()
-            vals = np.empty(hi - lo)
-            for q in range(hi - lo):
-                vals[q] = h[seg[q]]
-            out[lo:hi] = seg[np.argsort(vals, kind="mergesort")]
-            continue
-        for q in range(lo + 1, hi):
-            i = out[q]
-            v = h[i]
-            r = q - 1
-            while r >= lo and h[out[r]] > v:
-                out[r + 1] = out[r]
-                r -= 1
-            out[r + 1] = i
-    return out
 
 
 @njit
@@ -281,7 +173,7 @@ def ordered_upper(h, p, ptr, pair, fixed, norm):
             v, i = s0[nxt], start[nxt]
             nxt += 1
         else:
-            v, i, size = _heap_pop(hv, hi, size)
+            v, i, size = heap_pop(hv, hi, size)
         if state[i] == 2 or v > h[i]:
             continue
         state[i] = 2
@@ -306,7 +198,7 @@ def ordered_upper(h, p, ptr, pair, fixed, norm):
                 if c < h[a]:
                     h[a] = c
                     state[a] = 1
-                    size = _heap_push(hv, hi, size, c, a)
+                    size = heap_push(hv, hi, size, c, a)
     return order[:n_acc]
 
 
@@ -367,10 +259,10 @@ def correct_descending(h, p, ptr, pair, order, fixed, norm, tol):
         new = _full_update(i, h, p, ptr, pair, norm)
         if h[i] - new > tol:
             h[i] = new
-            size = _heap_push(hv, hi, size, new, i)
+            size = heap_push(hv, hi, size, new, i)
     work = 0
     while size > 0:
-        v, i, size = _heap_pop(hv, hi, size)
+        v, i, size = heap_pop(hv, hi, size)
         if v > h[i]:
             continue
         for s in range(ptr[i], ptr[i + 1]):
@@ -384,7 +276,7 @@ def correct_descending(h, p, ptr, pair, order, fixed, norm, tol):
                     h[a] = new
                     if size >= cap:  # pragma: no cover - each push follows a drop > tol
                         return -1
-                    size = _heap_push(hv, hi, size, new, a)
+                    size = heap_push(hv, hi, size, new, a)
     return work
 
 
@@ -450,52 +342,4 @@ def nearest_distance(pts, src, norm):
                 break
             r += 1
         out[i] = best
-    return out
-
-
-@njit
-def p1_geometry(p, tri):
-    """Hat-function gradients ``(n_elements, 3, 2)``, areas, and the first degenerate element.
-
-    The arithmetic of :meth:`continuum.p1.P1Mesh.from_mesh`'s former numpy expressions, in one
-    pass (they built a dozen (n_elements,) temporaries and three stacks: 0.12 s at 5e5
-    elements). Element e is degenerate when ``|det| <= 1e-13 max(|d1|, |d2|)^2``; -1 if none.
-    """
-    ne = tri.shape[1]
-    grads = np.empty((ne, 3, 2))
-    areas = np.empty(ne)
-    bad = -1
-    for e in range(ne):
-        a, b, c = tri[0, e], tri[1, e], tri[2, e]
-        d1x, d1y = p[0, b] - p[0, a], p[1, b] - p[1, a]
-        d2x, d2y = p[0, c] - p[0, a], p[1, c] - p[1, a]
-        det = d1x * d2y - d1y * d2x
-        scale = max(np.hypot(d1x, d1y), np.hypot(d2x, d2y)) ** 2
-        if bad < 0 and abs(det) <= 1e-13 * scale:
-            bad = e
-        g1x, g1y = d2y / det, -d2x / det
-        g2x, g2y = -d1y / det, d1x / det
-        grads[e, 0, 0] = -(g1x + g2x)
-        grads[e, 0, 1] = -(g1y + g2y)
-        grads[e, 1, 0] = g1x
-        grads[e, 1, 1] = g1y
-        grads[e, 2, 0] = g2x
-        grads[e, 2, 1] = g2y
-        areas[e] = abs(det) / 2
-    return grads, areas, bad
-
-
-@njit
-def p1_gradients(h, tri, grads):
-    """Gradient ``(n_elements, 2)`` of the P1 function with nodal values ``h``: hats' gradients weighted.
-
-    Summed in local order 0, 1, 2, as ``einsum("re,erc->ec")`` did (bit-identical on the
-    tolerance loop's meshes, without its (3, n_elements) gather).
-    """
-    ne = tri.shape[1]
-    out = np.empty((ne, 2))
-    for e in range(ne):
-        a, b, c = h[tri[0, e]], h[tri[1, e]], h[tri[2, e]]
-        for d in range(2):
-            out[e, d] = a * grads[e, 0, d] + b * grads[e, 1, d] + c * grads[e, 2, d]
     return out

@@ -8,7 +8,7 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
-from continuum._fem_kernels import p1_geometry, p1_gradients
+from continuum._p1_kernels import p1_geometry, p1_gradients
 from meshes.errors import InputError
 
 __all__ = ["NORMS", "P1Mesh", "check_norm", "node_elements"]

@@ -7,6 +7,7 @@ from numpy.testing import assert_allclose
 
 import naive
 from continuum import _fem_kernels as K
+from continuum import _p1_kernels, _queue_kernels
 from continuum.errors import SolverError
 from continuum.p1 import P1Mesh
 from continuum.solve import solve
@@ -199,21 +200,21 @@ def test_sorted_finite_matches_naive(rng):
             h[rng.integers(0, 500, 60)] = 0.25
             h[rng.integers(0, 500, 30)] = np.inf
             h[:100] = 0.5 + 1e-9 * rng.uniform(size=100)  # one bucket of 100: the merge-sort branch
-        np.testing.assert_array_equal(K.sorted_finite(h), naive.sorted_finite(h))
+        np.testing.assert_array_equal(_queue_kernels.sorted_finite(h), naive.sorted_finite(h))
 
 
 def test_p1_geometry_matches_naive(rng):
     m = skfem.MeshTri.init_circle(2)
     p = m.p + rng.uniform(-0.02, 0.02, m.p.shape)
     t = np.ascontiguousarray(m.t, dtype=np.int64)
-    grads, areas, bad = K.p1_geometry(p, t)
+    grads, areas, bad = _p1_kernels.p1_geometry(p, t)
     ref = naive.p1_geometry(p, t)
     # The same floating-point operations in the same order: equal to the bit.
     np.testing.assert_array_equal(grads, ref[0])
     np.testing.assert_array_equal(areas, ref[1])
     assert bad == ref[2] == -1
     p[:, t[2, 5]] = 0.5 * (p[:, t[0, 5]] + p[:, t[1, 5]])  # element 5 flat
-    assert K.p1_geometry(p, t)[2] == naive.p1_geometry(p, t)[2] == 5
+    assert _p1_kernels.p1_geometry(p, t)[2] == naive.p1_geometry(p, t)[2] == 5
 
 
 def test_p1_gradients_match_naive(rng):

@@ -145,13 +145,13 @@ def node_pairs(tri, n_nodes):
 
 
 def sorted_finite(h):
-    """Twin of ``continuum._fem_kernels.sorted_finite``: finite entries by value, ties by index."""
+    """Twin of ``continuum._queue_kernels.sorted_finite``: finite entries by value, ties by index."""
     return np.array(sorted((v, i) for i, v in enumerate(np.asarray(h, dtype=float)) if v < math.inf),
                     dtype=float).reshape(-1, 2)[:, 1].astype(np.int64)
 
 
 def p1_geometry(p, tri):
-    """Twin of ``continuum._fem_kernels.p1_geometry``: per element, the inverse Jacobian's rows."""
+    """Twin of ``continuum._p1_kernels.p1_geometry``: per element, the inverse Jacobian's rows."""
     p, tri = np.asarray(p, dtype=float), np.asarray(tri)
     grads, areas, bad = np.empty((tri.shape[1], 3, 2)), np.empty(tri.shape[1]), -1
     for e in range(tri.shape[1]):
@@ -168,5 +168,5 @@ def p1_geometry(p, tri):
 
 
 def p1_gradients(h, tri, grads):
-    """Twin of ``continuum._fem_kernels.p1_gradients``: per element, the sum over its three hats."""
+    """Twin of ``continuum._p1_kernels.p1_gradients``: per element, the sum over its three hats."""
     return np.array([sum(h[tri[r, e]] * grads[e, r] for r in range(3)) for e in range(tri.shape[1])]).reshape(-1, 2)
