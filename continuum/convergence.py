@@ -122,7 +122,8 @@ def _sizes_and_mesher(base, mesh, h0, levels, refine, mesher):
 
         if mesher is not None:
             raise InputError(f"mesh={mesh!r} takes no mesher (it calls meshes.mesh with embed=)")
-        lines = [v.points for v in l1_valleys(base)] + (axis_crests(base) if mesh == "gmsh-kinks" else [])
+        vs = l1_valleys(base)
+        lines = [v.points for v in vs] + (axis_crests(base, valleys=vs) if mesh == "gmsh-kinks" else [])
 
         def mesher(b, h, r):
             return meshes.mesh(b, h, refine=r, embed=lines)

@@ -181,7 +181,7 @@ def l1_valleys(base: Base) -> list[ValleyLine]:
     return out
 
 
-def axis_crests(base: Base, tol: float = 1e-12) -> list[np.ndarray]:
+def axis_crests(base: Base, tol: float = 1e-12, *, valleys: list[ValleyLine] | None = None) -> list[np.ndarray]:
     """The pieces of the exact l1 ridges (:func:`continuum.exact_ridges`) that run along an
     axis and rise along it at the full slope (l1 characteristics; flat axis crests, such as the
     mid-line of a rectangle's arm, are left out).
@@ -194,6 +194,8 @@ def axis_crests(base: Base, tol: float = 1e-12) -> list[np.ndarray]:
         between its ends, and rises at the full slope when its distance changes by its length
         within ``tol`` (the l1 ridges are exact to round-off); the fixed coordinate is then
         set to the mean of the two.
+    valleys : list of ValleyLine, optional
+        ``l1_valleys(base)``, when the caller has them already (the strip crests need them).
 
     Returns
     -------
@@ -215,7 +217,7 @@ def axis_crests(base: Base, tol: float = 1e-12) -> list[np.ndarray]:
                     seg = np.array([a, b], dtype=float)
                     seg[:, axis] = 0.5 * (a[axis] + b[axis])
                     out.append(seg)
-    return out + _strip_crests(base, l1_valleys(base), out)
+    return out + _strip_crests(base, l1_valleys(base) if valleys is None else valleys, out)
 
 
 def _strip_crests(base: Base, lines: list[ValleyLine], known: list[np.ndarray]) -> list[np.ndarray]:
@@ -251,17 +253,16 @@ def _strip_crests(base: Base, lines: list[ValleyLine], known: list[np.ndarray]) 
         tie = mid + half - exact_distance(base, starts + mid[:, None] * dirs, "l1") <= _TIE
         lo = np.where(tie, mid, lo)
         hi = np.where(tie, hi, mid)
-    out = []
-    for m, e, t in zip(starts, dirs, lo):
-        if t <= SNAP or not base.contains((m + 0.5 * t * e)[None])[0]:
-            continue
-        seg = np.array([m, m + t * e])
-        if not any(_on_segment(seg[0], k) and _on_segment(seg[1], k) for k in known):
-            out.append(seg)
-    return out
+    keep = (lo > SNAP) & base.contains(starts + 0.5 * lo[:, None] * dirs)
+    segs = np.stack([starts, starts + lo[:, None] * dirs], axis=1)[keep]
+    if known:
+        k = np.asarray(known, dtype=float)
+        segs = segs[~(_on_segments(segs[:, 0], k) & _on_segments(segs[:, 1], k)).any(axis=1)]
+    return list(segs)
 
 
-def _on_segment(x: np.ndarray, seg: np.ndarray) -> bool:
-    a, b = seg
-    s = np.clip((x - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
-    return float(np.abs(a + s * (b - a) - x).max()) <= SNAP
+def _on_segments(x: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """``[i, k]``: point ``x[i]`` within :data:`SNAP` (max norm) of segment ``segs[k]``."""
+    a, d = segs[None, :, 0], (segs[:, 1] - segs[:, 0])[None]
+    s = np.clip(((x[:, None] - a) * d).sum(axis=-1) / (d * d).sum(axis=-1), 0.0, 1.0)
+    return np.abs(a + s[..., None] * d - x[:, None]).max(axis=-1) <= SNAP

@@ -168,7 +168,8 @@ def _first_mesh(base, norm: str, h0, cache: bool):
     if norm == "l1":
         from continuum.l1_kinks import axis_crests, l1_valleys
 
-        lines = [v.points for v in l1_valleys(base)] + axis_crests(base)
+        vs = l1_valleys(base)
+        lines = [v.points for v in vs] + axis_crests(base, valleys=vs)
     mesh = meshes.mesh(base, 0.05 if h0 is None else h0, embed=lines or None, cache=cache)
     return bisection.start(mesh.p, mesh.t)
 

@@ -1,4 +1,5 @@
-"""The mesh cache: one ``.msh`` file per (base vertices, meshing options), outside the repository."""
+"""The mesh cache: one ``.msh`` file per (base vertices, meshing options), outside the repository,
+with an ``.npz`` beside it holding the mesh exactly as :func:`meshes.mesh` returned it."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from meshes.base import Base
 __all__ = ["CACHE_VERSION", "cache_dir", "cache_key"]
 
 #: Bump when the meshing code changes what a given request produces.
-CACHE_VERSION = 1
+CACHE_VERSION = 2  # 2: nodes from the Gmsh API (no 16-digit round trip), the .npz beside the .msh
 
 
 def cache_dir() -> Path:

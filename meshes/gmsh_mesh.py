@@ -1,5 +1,9 @@
 """Triangle meshes of a base through the Gmsh Python API, cached as ``.msh`` 4.1 files.
 
+The mesh is taken from the API (float64 nodes, exact), not read back from the file Gmsh writes
+(16 significant digits); a cache entry keeps those arrays beside its ``.msh``
+(:func:`meshes.msh.store_cached`), so a cached mesh is the one meshed, bit for bit.
+
 Size control: a uniform target edge length ``h`` everywhere (``Mesh.MeshSizeMax``; sizes from
 points, curvature and boundary are switched off, so a small boundary edge does not spread),
 optionally refined near the reflex corners and near extra points or polylines (the hook for
@@ -19,9 +23,6 @@ and snapped by :mod:`meshes.embed`).
 
 from __future__ import annotations
 
-import contextlib
-import dataclasses
-import io
 import os
 import shutil
 import tempfile
@@ -32,9 +33,10 @@ import numpy as np
 
 from meshes.base import Base
 from meshes.cache import cache_dir, cache_key
-from meshes.embed import embedded_segments, snap_to_segments
 from meshes.coerce import as_base
+from meshes.embed import embedded_segments, snap_to_segments
 from meshes.errors import GeometryError, InputError
+from meshes.msh import load_cached, read_msh, store_cached, tri_mesh
 
 __all__ = ["MAX_BOUNDARY_VERTICES", "MAX_ELEMENTS", "MIN_ANGLE_WARN", "DegenerateMeshWarning", "mesh", "mesh_file",
            "packaged_mesh", "read_msh", "warn_degenerate"]
@@ -198,12 +200,17 @@ def _generate(base: Base) -> None:
         raise GeometryError(f"Gmsh failed to mesh {base.name!r}: {errors[-1]}")
 
 
-def _gmsh_build(base: Base, opt: dict, path: Path) -> None:
+def _gmsh_build(base: Base, opt: dict, path: Path | None):
+    """Mesh with Gmsh; write the ``.msh`` to ``path`` unless None; return the mesh as arrays
+    (:func:`_api_arrays`)."""
     import gmsh
 
     gmsh.initialize(readConfigFiles=False, interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
+        # Errors and warnings only: an info line per curve (thousands with embedded ridges)
+        # costs time to log and to fetch (_generate reads the errors).
+        gmsh.option.setNumber("General.Verbosity", 2)
         gmsh.logger.start()
         gmsh.model.add("base")
         surface, ring_lines, embedded, target_tags = _geometry(base, opt)
@@ -215,59 +222,47 @@ def _gmsh_build(base: Base, opt: dict, path: Path) -> None:
             gmsh.model.addPhysicalGroup(1, lines, tag=k + 1, name="shell" if k == 0 else f"hole{k - 1}")
         _size_options(opt, target_tags)
         _generate(base)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp.msh")
-        try:
-            gmsh.write(str(tmp))
-            os.replace(tmp, path)  # atomic: concurrent requests for one key never see half a file
-        finally:
-            tmp.unlink(missing_ok=True)  # after an error or an interrupt, no half file stays
+        if path is not None:
+            tmp = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp.msh")
+            try:
+                gmsh.write(str(tmp))
+                os.replace(tmp, path)  # atomic: concurrent requests for one key never see half a file
+            finally:
+                tmp.unlink(missing_ok=True)  # after an error or an interrupt, no half file stays
+        return _api_arrays(ring_lines, embedded)
     finally:
         gmsh.logger.stop()
         gmsh.finalize()
 
 
-def read_msh(path):
-    """Read a Gmsh file as a ``skfem.MeshTri`` with named boundaries.
+def _api_arrays(ring_lines, embedded):
+    """The mesh from the Gmsh API, in the order of a written ``.msh`` (nodes by entity, then
+    tag): ``(p, t, groups, on_curve, curve)``, where ``groups`` holds each ring's boundary lines
+    (as node index pairs) and node ``on_curve[j]`` lies inside embedded curve ``curve[j]``.
 
-    Only 'triangle' cells are kept and unused nodes dropped (an orphan node would make the
-    stiffness matrix singular). Boundaries: ``"boundary"`` (every boundary facet) and, when
-    the file has physical line groups named so, ``"shell"`` and ``"hole0"``, ``"hole1"``, ...
+    The API's float64 coordinates are exact: no 16-digit round trip through a file.
     """
-    import meshio.gmsh
-    import skfem
+    import gmsh
 
-    try:
-        # The Gmsh reader itself: meshio.read would try other formats on failure and exit.
-        with contextlib.redirect_stdout(io.StringIO()):  # meshio prints a stray newline
-            m = meshio.gmsh.read(str(path))
-    except Exception as exc:  # meshio raises ReadError and assorted parser errors
-        raise InputError(f"mesh file {str(path)!r} cannot be read: {exc}") from None
-    tri = [c.data for c in m.cells if c.type == "triangle"]
-    if not tri:
-        raise InputError(f"mesh file {str(path)!r} has no triangles")
-    t = np.vstack(tri)
-    used, t_new = np.unique(t, return_inverse=True)
-    t_new = t_new.reshape(t.shape)
-    p = m.points[used, :2]
-    mt = skfem.MeshTri(np.ascontiguousarray(p.T), np.ascontiguousarray(t_new.T, dtype=np.int64))
-    bf = mt.boundary_facets()
-    bounds = {"boundary": bf}
-    names = {int(tag): name for name, (tag, dim) in m.field_data.items() if dim == 1} if m.field_data else {}
-    phys = m.cell_data.get("gmsh:physical")
-    if names and phys is not None:
-        remap = -np.ones(len(m.points), dtype=np.int64)
-        remap[used] = np.arange(len(used))
-        key = {tuple(sorted(e)): k for k, e in zip(bf, mt.facets[:, bf].T)}
-        groups: dict[str, list[int]] = {}
-        for block, tags in zip(m.cells, phys):
-            if block.type != "line":
-                continue
-            for e, tag in zip(remap[block.data], tags):
-                f = key.get(tuple(sorted(e)))
-                if f is not None and int(tag) in names:
-                    groups.setdefault(names[int(tag)], []).append(f)
-        bounds.update({k: np.array(sorted(v), dtype=np.int64) for k, v in sorted(groups.items())})
-    return mt.with_boundaries(bounds)
+    tags, coord, _ = gmsh.model.mesh.getNodes()
+    index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    index[tags] = np.arange(len(tags))
+    p = coord.reshape(-1, 3)[:, :2].copy()
+    t = index[gmsh.model.mesh.getElementsByType(2)[1]].reshape(-1, 3)
+    groups = {}
+    for k, lines in enumerate(ring_lines):
+        ends = [gmsh.model.mesh.getElementsByType(1, c)[1] for c in lines]
+        groups["shell" if k == 0 else f"hole{k - 1}"] = index[np.concatenate(ends)].reshape(-1, 2)
+    # Nodes inside curves (few: about length / h) and the embedded curve each is classified on.
+    curve_of = {int(c): i for i, c in enumerate(embedded)}
+    on_curve, curve = [], []
+    if curve_of:
+        for tag in gmsh.model.mesh.getNodes(1, -1, includeBoundary=False)[0]:
+            c = curve_of.get(int(gmsh.model.mesh.getNode(tag)[3]))
+            if c is not None:
+                on_curve.append(index[tag])
+                curve.append(c)
+    return p, t, groups, np.array(on_curve, dtype=np.int64), np.array(curve, dtype=np.int64)
 
 
 #: Below this smallest angle (degrees) a mesh is reported as degenerate: its stiffness matrix's
@@ -294,44 +289,44 @@ def warn_degenerate(base: Base, mt) -> float:
     return a
 
 
-def _check(base: Base, mt, path: Path) -> None:
+def _check(base: Base, mt, path: Path | None) -> None:
     """Refuse a mesh that does not tile the base (Gmsh can drop a region and only warn)."""
-    from meshes.quality import mesh_quality
+    from meshes.quality import triangle_areas
 
-    q = mesh_quality(mt)
+    area = float(triangle_areas(mt).sum())
     # Triangle areas sum the polygon's area up to round-off of O(n_elements) additions.
-    if not np.isclose(q["area"], base.area, rtol=1e-9, atol=0):
-        path.unlink(missing_ok=True)
+    if not np.isclose(area, base.area, rtol=1e-9, atol=0):
+        if path is not None:
+            path.unlink(missing_ok=True)
         raise GeometryError(
-            f"Gmsh produced an incomplete mesh of {base.name!r}: area {q['area']:.12g} instead of {base.area:.12g}"
+            f"Gmsh produced an incomplete mesh of {base.name!r}: area {area:.12g} instead of {base.area:.12g}"
         )
 
 
-def _snap_vertices(base: Base, mt):
-    """Move nodes within a few ulps of a polygon vertex onto it.
-
-    Gmsh writes 16 significant digits, one short of a float64 round trip, so the corner
-    nodes come back off by up to one ulp; exact corners matter downstream (reflex corners,
-    integer forms).
-    """
+def _snap_vertices(base: Base, p: np.ndarray) -> np.ndarray:
+    """Nodes within a few ulps of a polygon vertex, put on it (exact corners matter downstream:
+    reflex corners, integer forms). Gmsh copies its geometry points into the mesh, so this
+    only guards against a Gmsh that would not."""
     from scipy.spatial import cKDTree
 
     verts = np.vstack(base.rings)
-    d, i = cKDTree(verts).query(mt.p.T, distance_upper_bound=1e-13)
+    d, i = cKDTree(verts).query(p, distance_upper_bound=1e-13)
     hit = np.isfinite(d)
     if not hit.any():
-        return mt
-    p = mt.p.copy()
-    p[:, hit] = verts[i[hit]].T
-    return dataclasses.replace(mt, doflocs=p)
+        return p
+    p = p.copy()
+    p[hit] = verts[i[hit]]
+    return p
 
 
-def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool, embed=None):
-    """``(path, MeshTri)``: from the cache, or meshed, checked and stored."""
+def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool, embed=None, file: bool = True):
+    """``(path, MeshTri)``: from the cache, or meshed, checked and stored. Uncached, the
+    ``.msh`` goes to a fresh temporary folder if ``file``, else nowhere (``path`` None)."""
     if not isinstance(base, Base):
         raise InputError(f"mesh: expected a meshes.Base, got {type(base).__name__}")
     opt = _options(base, h, refine, h_min, radius, points, curves, embed)
     segs = opt.get("embed", np.empty((0, 2, 2)))
+    path = None
     if cache:
         folder = cache_dir()
         try:
@@ -339,23 +334,23 @@ def _mesh(base: Base, h, refine, h_min, radius, points, curves, cache: bool, emb
         except OSError as exc:
             raise InputError(f"mesh cache folder {str(folder)!r} cannot be created ({exc.strerror})") from None
         path = folder / f"{cache_key(base, opt)}.msh"
-        if path.exists():
-            try:
-                return path, snap_to_segments(_snap_vertices(base, read_msh(path)), segs)
-            except InputError:  # a damaged cache entry (e.g. a disk filled up): mesh again
-                path.unlink(missing_ok=True)
-    else:
+        mt = load_cached(path)
+        if mt is not None:  # else missing or damaged (e.g. a disk filled up): mesh again
+            return path, mt
+    elif file:
         path = Path(tempfile.mkdtemp(prefix="sandpile-mesh-")) / "mesh.msh"
     try:
         with _LOCK:
-            _gmsh_build(base, opt, path)
-        mt = read_msh(path)
+            p, t, groups, on_curve, curve = _gmsh_build(base, opt, path)
+        mt = tri_mesh(snap_to_segments(_snap_vertices(base, p), on_curve, curve, segs), t, groups)
         _check(base, mt, path)
+        if cache:
+            store_cached(path, mt)
     except BaseException:
-        if not cache:  # errors and interrupts included: no temporary folder outlives a failed request
+        if not cache and path is not None:  # errors and interrupts included: no temporary folder outlives a failed request
             shutil.rmtree(path.parent, ignore_errors=True)
         raise
-    return path, snap_to_segments(_snap_vertices(base, mt), segs)
+    return path, mt
 
 
 def mesh_file(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points=None, curves=None,
@@ -390,8 +385,9 @@ def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points
     curves : sequence of array_like (n, 2), optional
         Extra refinement polylines, e.g. ridges; sampled at ``h_min / 2``.
     cache : bool
-        Reuse / store the ``.msh`` in :func:`meshes.cache.cache_dir`, keyed by the vertices
-        and all the options above (the embedded segments included).
+        Reuse / store the ``.msh`` (and the exact mesh beside it) in
+        :func:`meshes.cache.cache_dir`, keyed by the vertices and all the options above (the
+        embedded segments included).
     embed : sequence of array_like (n, 2), optional
         Polylines in the closed base (e.g. the l1 valleys, which start at reflex corners) to
         make mesh edges: noded at their crossings (:func:`meshes.embed.embedded_segments`),
@@ -412,9 +408,7 @@ def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points
         Gmsh failed, its mesh does not tile the base, or an embedded line leaves the base.
     """
     base = as_base(base)
-    path, mt = _mesh(base, h, refine, h_min, radius, points, curves, cache, embed)
-    if not cache:  # the mesh is in memory: its temporary folder goes now
-        shutil.rmtree(path.parent, ignore_errors=True)
+    mt = _mesh(base, h, refine, h_min, radius, points, curves, cache, embed, file=False)[1]
     warn_degenerate(base, mt)
     return mt
 

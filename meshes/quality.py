@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["element_angles", "element_sizes", "mesh_quality"]
+__all__ = ["element_angles", "element_sizes", "mesh_quality", "triangle_areas"]
 
 
 def _edges(p: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -31,6 +31,12 @@ def element_angles(mesh) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
+def triangle_areas(mesh) -> np.ndarray:
+    """Area of every triangle, shape (nt,)."""
+    e = _edges(mesh.p, mesh.t)
+    return 0.5 * np.abs(e[2, :, 0] * (-e[1, :, 1]) - e[2, :, 1] * (-e[1, :, 0]))
+
+
 def mesh_quality(mesh) -> dict:
     """Summary of a ``skfem.MeshTri``: counts, angle extremes and edge lengths.
 
@@ -42,8 +48,7 @@ def mesh_quality(mesh) -> dict:
     """
     ang = element_angles(mesh)
     size = element_sizes(mesh)
-    e = _edges(mesh.p, mesh.t)
-    area = 0.5 * np.abs(e[2, :, 0] * (-e[1, :, 1]) - e[2, :, 1] * (-e[1, :, 0]))
+    area = triangle_areas(mesh)
     return {
         "n_elements": int(mesh.t.shape[1]),
         "n_nodes": int(mesh.p.shape[1]),

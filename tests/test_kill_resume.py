@@ -175,8 +175,12 @@ def test_uncached_meshes_leave_no_temporary_folder(tmp_path, monkeypatch, square
     m = meshes.mesh(square, 0.2, cache=False)
     assert m.t.shape[1] > 0 and _mesh_temps(tmp_path) == []
 
+    paths = []
+
     def broken(base, opt, path):
-        path.write_text("half a mesh")
+        paths.append(path)
+        if path is not None:  # meshes.mesh takes the mesh from Gmsh and writes no file
+            path.write_text("half a mesh")
         raise meshes.GeometryError("Gmsh failed (deliberately)")
 
     monkeypatch.setattr(gmsh_mesh, "_gmsh_build", broken)
@@ -184,11 +188,13 @@ def test_uncached_meshes_leave_no_temporary_folder(tmp_path, monkeypatch, square
         with pytest.raises(meshes.GeometryError):
             call(square, 0.2, cache=False)
         assert _mesh_temps(tmp_path) == []
+    assert paths[0] is None and paths[1].parent.name.startswith("sandpile-mesh-")
 
 
 def test_sigint_while_meshing_leaves_no_temporary_folder(tmp_path):
     # disk:6000 at h = 0.05 meshes for a few seconds: the interrupt lands inside _gmsh_build.
-    script = ("import meshes; meshes.mesh(meshes.parse_base('disk:6000'), 0.05, cache=False)")
+    # (mesh_file: meshes.mesh with cache=False makes no temporary folder at all)
+    script = ("import meshes; meshes.mesh_file(meshes.parse_base('disk:6000'), 0.05, cache=False)")
     env = dict(os.environ, TMPDIR=str(tmp_path), PYTHONPATH=os.pathsep.join(sys.path))
     proc = subprocess.Popen([sys.executable, "-c", script], env=env, stderr=subprocess.PIPE, start_new_session=True)
     try:
