@@ -136,3 +136,25 @@ def test_dumbbell_neck_strip_crests_are_added():
     np.testing.assert_allclose(on, a - x + w / 2, rtol=0, atol=1e-12)
     off = exact_distance(base, np.column_stack([x, np.full_like(x, 0.5 + w / 4)]), "l1")
     assert np.all(off < on - w / 8)
+
+
+def test_strip_crest_dedup_test_equals_the_scalar_twin(rng):
+    from continuum.l1_kinks import SNAP, _on_segments
+    from naive.continuum import on_segment
+
+    segs = rng.random((30, 2, 2))
+    segs[::3, :, 0] = segs[::3, :1, 0]  # some axis-parallel, as the crests are
+    s = rng.random((40, 1))
+    k = rng.integers(0, len(segs), 40)
+    x = segs[k, 0] + s * (segs[k, 1] - segs[k, 0])  # on a segment (to round-off) ...
+    x[::2] += rng.choice([-1, 1], (20, 2)) * rng.choice([0.5, 2.0], (20, 1)) * SNAP  # ... or just off it
+    x = np.vstack([x, rng.random((40, 2))])
+    fast = _on_segments(x, segs)
+    assert fast.any() and not fast.all()
+    assert all(fast[i, j] == on_segment(x[i], segs[j], SNAP) for i in range(len(x)) for j in range(len(segs)))
+
+
+def test_axis_crests_take_the_callers_valleys(vicsek2):
+    vs = l1_valleys(vicsek2)
+    given, own = axis_crests(vicsek2, valleys=vs), axis_crests(vicsek2)
+    assert len(given) == len(own) > 0 and all(np.array_equal(a, b) for a, b in zip(given, own))

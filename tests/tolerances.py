@@ -6,6 +6,11 @@ Keep them tight: a tolerance is a claim about the numerics, not a margin for luc
 #: Round-off of coordinates of size O(1) after a few arithmetic operations (double precision).
 ROUNDOFF = 1e-12
 
+#: Gmsh writes node coordinates with 16 significant digits: a coordinate in [0, 1) comes back
+#: from a ``.msh`` file within half a unit of its 16th digit (5e-17) plus the parse's rounding
+#: (half an ulp, <= 2**-54).
+MSH_DIGITS = 5e-17 + 2.0**-54
+
 # --- continuum: exact references ---------------------------------------------------------
 
 #: Exact l2 distance against shapely (GEOS): same closed form, different operation order;

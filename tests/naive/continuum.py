@@ -131,3 +131,11 @@ def nearest_distance(points, sources, norm):
              for a, b in np.asarray(sources, dtype=float).reshape(-1, 2)]
         out.append(min(d, default=math.inf))
     return np.array(out)
+
+
+def on_segment(x, seg, snap):
+    """Twin of ``continuum.l1_kinks._on_segments`` for one point and one segment: within
+    ``snap`` (max norm) of its nearest point."""
+    a, b = np.asarray(seg, dtype=float)
+    s = min(max(float((x - a) @ (b - a)) / float((b - a) @ (b - a)), 0.0), 1.0)
+    return float(np.abs(a + s * (b - a) - x).max()) <= snap

@@ -133,3 +133,67 @@ def minkowski(level):
     pts = np.array(pts[:-1], dtype=np.int64)
     pts -= pts.min(axis=0)
     return integer_base(f"minkowski-test:{level}", pts, int(pts.max()))
+
+
+def embedded_segments(base, polylines, vertex_snap=1e-10, merge=1e-10):
+    """Twin of ``meshes.embed.embedded_segments``, one shapely call per line and per segment
+    (its first version; ``vertex_snap`` was ``merge`` there)."""
+    import shapely
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    lines = [np.array(c, dtype=float) for c in polylines]
+    verts = np.vstack(base.rings)
+    for c in lines:
+        d, i = cKDTree(verts).query(c, distance_upper_bound=vertex_snap)
+        c[np.isfinite(d)] = verts[i[np.isfinite(d)]]
+    geoms = [shapely.LineString(c) for c in lines]
+    poly = base.to_shapely()
+    for k, line in enumerate(geoms):
+        if not poly.covers(line):
+            raise ValueError(f"embedded line {k} leaves the base")
+        if line.intersection(poly.boundary).length > 0:
+            raise ValueError(f"embedded line {k} runs along the boundary")
+    segs = []
+    for part in shapely.get_parts(shapely.unary_union(geoms)):
+        xy = np.asarray(part.coords)
+        segs += [(a, b) for a, b in zip(xy[:-1], xy[1:]) if (a != b).any()]
+    vpts = shapely.points(verts)
+    out = []
+    for a, b in segs:
+        on = (shapely.distance(shapely.LineString([a, b]), vpts) == 0.0) & (verts != a).any(axis=1) & (verts != b).any(axis=1)
+        chain = [a, *sorted(list(verts[on]), key=lambda v: float((v - a) @ (b - a))), b]
+        out += [sorted([tuple(u), tuple(w)]) for u, w in zip(chain[:-1], chain[1:])]
+    pts = np.array(out, dtype=float).reshape(-1, 2)
+    given = np.vstack([verts, *lines])
+    tree = cKDTree(pts)
+    n, label = connected_components(tree.sparse_distance_matrix(tree, merge), directed=False)
+    rep = np.full((n, 2), np.nan)
+    d, i = cKDTree(given).query(pts, distance_upper_bound=merge)
+    rep[label[np.isfinite(d)]] = given[i[np.isfinite(d)]]
+    free = np.isnan(rep[:, 0])
+    rep[free] = pts[np.unique(label, return_index=True)[1][free]]
+    q = rep[label].reshape(-1, 2, 2)
+    q = q[(q[:, 0] != q[:, 1]).any(axis=1)]
+    q = np.array([sorted([tuple(u), tuple(w)]) for u, w in q]).reshape(-1, 2, 2)
+    return np.unique(q.reshape(-1, 4), axis=0).reshape(-1, 2, 2)
+
+
+def snap_to_segments(p, segments, snap=1e-13):
+    """Twin of ``meshes.embed.snap_to_segments`` without the mesh's classification (its first
+    version): every point (shape (n, 2)) within ``snap`` of a segment, projected onto it,
+    segment by segment."""
+    p = np.array(p, dtype=float)
+    for a, b in segments:
+        d = b - a
+        t = np.clip((p - a) @ d / (d @ d), 0.0, 1.0)
+        proj = a + t[:, None] * d
+        if d[0] == 0.0:
+            proj[:, 0] = a[0]
+        if d[1] == 0.0:
+            proj[:, 1] = a[1]
+        for end in (a, b):
+            proj[np.hypot(*(p - end).T) <= snap] = end
+        ok = np.hypot(*(p - proj).T) <= snap
+        p[ok] = proj[ok]
+    return p
