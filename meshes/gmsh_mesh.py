@@ -131,27 +131,29 @@ def _geometry(base: Base, opt: dict):
 
     geo = gmsh.model.geo
     h = opt["h"]
-    point_tag: dict[tuple[float, float], int] = {}
-
-    def point(x, y):
-        key = (float(x), float(y))
-        if key not in point_tag:
-            point_tag[key] = geo.addPoint(key[0], key[1], 0.0, h)
-        return point_tag[key]
-
-    loops, ring_lines = [], []
+    segs = opt.get("embed", np.empty((0, 2, 2)))
+    xy = np.vstack([*base.rings, segs.reshape(-1, 2)])
+    # Locations in order of first appearance (as complex numbers: 0.0 == -0.0, as for floats),
+    # one geometry point each.
+    _, first, where = np.unique(xy[:, 0] + 1j * xy[:, 1], return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    tags = np.empty(len(first), dtype=np.int64)
+    tags[order] = [geo.addPoint(x, y, 0.0, h) for x, y in xy[first[order]].tolist()]
+    tag_of = tags[where.ravel()].tolist()
+    loops, ring_lines, start = [], [], 0
     for ring in base.rings:
-        pts = [point(x, y) for x, y in ring]
-        n = len(pts)
-        lines = [geo.addLine(pts[i], pts[(i + 1) % n]) for i in range(n)]
+        pts = tag_of[start:start + len(ring)]
+        start += len(ring)
+        lines = [geo.addLine(a, b) for a, b in zip(pts, pts[1:] + pts[:1])]
         loops.append(geo.addCurveLoop(lines))
         ring_lines.append(lines)
     surface = geo.addPlaneSurface(loops)
-    embedded = [geo.addLine(*(point(x, y) for x, y in seg)) for seg in opt.get("embed", ())]
+    embedded = [geo.addLine(a, b) for a, b in zip(tag_of[start::2], tag_of[start + 1::2])]
     target_tags = []
     if opt["refined"]:
         # Targets that are polygon vertices (or embedded points) reuse their geometry point; the
         # others get a new point each.
+        point_tag = dict(zip(map(tuple, xy[first].tolist()), tags.tolist()))
         for x, y in opt["targets"]:
             tag = point_tag.get((float(x), float(y)))
             target_tags.append(tag if tag is not None else geo.addPoint(float(x), float(y), 0.0, h))
