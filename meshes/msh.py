@@ -19,7 +19,7 @@ import numpy as np
 
 from meshes.errors import InputError
 
-__all__ = ["load_cached", "read_msh", "store_cached", "tri_mesh"]
+__all__ = ["facets", "load_cached", "read_msh", "store_cached", "tri_mesh"]
 
 
 def tri_mesh(p: np.ndarray, t: np.ndarray, groups: dict):
@@ -35,7 +35,8 @@ def tri_mesh(p: np.ndarray, t: np.ndarray, groups: dict):
     used, t_new = np.unique(t, return_inverse=True)
     t_new = t_new.reshape(t.shape)
     mt = skfem.MeshTri(np.ascontiguousarray(p[used].T), np.ascontiguousarray(t_new.T, dtype=np.int64))
-    bf = mt.boundary_facets()
+    mt._facets, mt._t2f = facets(mt.t)  # skfem would build the same, slower, on first use
+    bf = np.flatnonzero(np.bincount(mt._t2f.ravel(), minlength=mt._facets.shape[1]) == 1).astype(np.int32)
     bounds = {"boundary": bf}
     if groups:
         remap = -np.ones(len(p), dtype=np.int64)
@@ -52,12 +53,22 @@ def tri_mesh(p: np.ndarray, t: np.ndarray, groups: dict):
             if hit.any():
                 bounds[name] = np.sort(bf[order[pos[hit]]])
     out = mt.with_boundaries(bounds)
-    # with_boundaries copies the mesh without the facets it has built from the same t: hand
-    # them over (skfem builds them lazily, under these names) rather than build them again.
-    for cached in ("_facets", "_t2f", "_f2t"):
+    # with_boundaries copies the mesh without the facets built from the same t: hand them over
+    # (skfem builds them lazily, under these names) rather than build them again.
+    for cached in ("_facets", "_t2f"):
         if hasattr(mt, cached) and not hasattr(out, cached):
             setattr(out, cached, getattr(mt, cached))
     return out
+
+
+def facets(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """skfem's facets of triangles ``t`` (3, nt) and its element-to-facet map: the sorted node
+    pairs of the edges (0, 1), (1, 2), (0, 2) of each triangle, numbered in lexicographic order
+    (``skfem.Mesh.build_entities``), found as one integer key per pair rather than by rows."""
+    pairs = np.sort(np.hstack([t[[0, 1]], t[[1, 2]], t[[0, 2]]]), axis=0)
+    n = np.int64(t.max()) + 1 if t.size else np.int64(1)
+    keys, inverse = np.unique(pairs[0] * n + pairs[1], return_inverse=True)
+    return np.ascontiguousarray(np.stack([keys // n, keys % n]).astype(t.dtype)), inverse.reshape(3, t.shape[1])
 
 
 def read_msh(path):

@@ -129,3 +129,16 @@ def test_ridge_ends_near_a_vertex_are_snapped_onto_it():
     away = verts[0] + 10 * VERTEX_SNAP * (verts[0] - centre) / np.hypot(*(verts[0] - centre))
     with pytest.raises(meshes.GeometryError, match="embedded line 0 leaves the base"):
         meshes.mesh(base, 0.05, embed=[np.array([away, centre])], cache=False)
+
+
+@pytest.mark.parametrize("spec", ["square", "vicsek:2", "koch-quadratic:2"])
+def test_facets_are_skfems(spec):
+    import skfem
+
+    from meshes.msh import facets
+
+    m = meshes.mesh(meshes.parse_base(spec), 0.05, cache=False)
+    ref = skfem.MeshTri(m.p, m.t)  # builds its own, on first use
+    f, t2f = facets(m.t)
+    assert np.array_equal(f, ref.facets) and np.array_equal(t2f, ref.t2f)
+    assert np.array_equal(m.boundaries["boundary"], ref.boundary_facets()) and np.array_equal(m.facets, ref.facets)
