@@ -36,7 +36,8 @@ from meshes.cache import cache_dir, cache_key
 from meshes.coerce import as_base
 from meshes.embed import embedded_segments, snap_to_segments
 from meshes.errors import GeometryError, InputError
-from meshes.msh import load_cached, read_msh, store_cached, tri_mesh
+from meshes.msh import load_cached, packaged_mesh, read_msh, store_cached, tri_mesh
+from meshes.quality import MIN_ANGLE_WARN, DegenerateMeshWarning, warn_degenerate
 
 __all__ = ["MAX_BOUNDARY_VERTICES", "MAX_ELEMENTS", "MIN_ANGLE_WARN", "DegenerateMeshWarning", "mesh", "mesh_file",
            "packaged_mesh", "read_msh", "warn_degenerate"]
@@ -267,30 +268,6 @@ def _api_arrays(ring_lines, embedded):
     return p, t, groups, np.array(on_curve, dtype=np.int64), np.array(curve, dtype=np.int64)
 
 
-#: Below this smallest angle (degrees) a mesh is reported as degenerate: its stiffness matrix's
-#: condition grows like 1/angle and errors near the sliver are not to be trusted.
-MIN_ANGLE_WARN = 1.0
-
-
-class DegenerateMeshWarning(UserWarning):
-    """A mesh with a near-zero angle (a sliver polygon, a spike or a tiny edge)."""
-
-
-def warn_degenerate(base: Base, mt) -> float:
-    """Warn (:class:`DegenerateMeshWarning`) when the smallest angle of ``mt`` is below
-    :data:`MIN_ANGLE_WARN` degrees; returns that angle."""
-    import warnings
-
-    from meshes.quality import mesh_quality
-
-    a = float(mesh_quality(mt)["min_angle"])
-    if a < MIN_ANGLE_WARN:
-        warnings.warn(f"the mesh of {base.name!r} is degenerate: minimum angle {a:.2g} degrees (below "
-                      f"{MIN_ANGLE_WARN:g}; a sliver, spike or tiny edge of the base): results near it are "
-                      "unreliable", DegenerateMeshWarning, stacklevel=3)
-    return a
-
-
 def _check(base: Base, mt, path: Path | None) -> None:
     """Refuse a mesh that does not tile the base (Gmsh can drop a region and only warn)."""
     from meshes.quality import triangle_areas
@@ -413,15 +390,3 @@ def mesh(base: Base, h, refine: bool = False, *, h_min=None, radius=None, points
     mt = _mesh(base, h, refine, h_min, radius, points, curves, cache, embed, file=False)[1]
     warn_degenerate(base, mt)
     return mt
-
-
-def packaged_mesh(name: str):
-    """One of the small meshes committed in ``meshes/data/`` (``"vicsek2_h0.05"``, ...), as a ``MeshTri``."""
-    from importlib import resources
-
-    ref = resources.files("meshes") / "data" / f"{name}.msh"
-    if not ref.is_file():
-        known = sorted(p.name[:-4] for p in (resources.files("meshes") / "data").iterdir() if p.name.endswith(".msh"))
-        raise InputError(f"no packaged mesh {name!r}; known: {', '.join(known)}")
-    with resources.as_file(ref) as path:
-        return read_msh(path)

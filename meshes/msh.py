@@ -19,7 +19,7 @@ import numpy as np
 
 from meshes.errors import InputError
 
-__all__ = ["facets", "load_cached", "read_msh", "store_cached", "tri_mesh"]
+__all__ = ["facets", "load_cached", "packaged_mesh", "read_msh", "store_cached", "tri_mesh"]
 
 
 def tri_mesh(p: np.ndarray, t: np.ndarray, groups: dict):
@@ -136,3 +136,15 @@ def load_cached(path: Path):
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
         return None
     return skfem.MeshTri(p, t).with_boundaries(bounds)
+
+
+def packaged_mesh(name: str):
+    """One of the small meshes committed in ``meshes/data/`` (``"vicsek2_h0.05"``, ...), as a ``MeshTri``."""
+    from importlib import resources
+
+    ref = resources.files("meshes") / "data" / f"{name}.msh"
+    if not ref.is_file():
+        known = sorted(p.name[:-4] for p in (resources.files("meshes") / "data").iterdir() if p.name.endswith(".msh"))
+        raise InputError(f"no packaged mesh {name!r}; known: {', '.join(known)}")
+    with resources.as_file(ref) as path:
+        return read_msh(path)

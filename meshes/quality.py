@@ -1,10 +1,11 @@
-"""Triangle-mesh quality: angles, edge lengths, element counts."""
+"""Triangle-mesh quality: angles, edge lengths, element counts, and the warning for a degenerate mesh."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["element_angles", "element_sizes", "mesh_quality", "triangle_areas"]
+__all__ = ["MIN_ANGLE_WARN", "DegenerateMeshWarning", "element_angles", "element_sizes", "mesh_quality", "triangle_areas",
+           "warn_degenerate"]
 
 
 def _edges(p: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -59,3 +60,25 @@ def mesh_quality(mesh) -> dict:
         "h_min": float(size.min()),
         "area": float(area.sum()),
     }
+
+
+#: Below this smallest angle (degrees) a mesh is reported as degenerate: its stiffness matrix's
+#: condition grows like 1/angle and errors near the sliver are not to be trusted.
+MIN_ANGLE_WARN = 1.0
+
+
+class DegenerateMeshWarning(UserWarning):
+    """A mesh with a near-zero angle (a sliver polygon, a spike or a tiny edge)."""
+
+
+def warn_degenerate(base, mt) -> float:
+    """Warn (:class:`DegenerateMeshWarning`) when the smallest angle of ``mt`` is below
+    :data:`MIN_ANGLE_WARN` degrees; returns that angle."""
+    import warnings
+
+    a = float(mesh_quality(mt)["min_angle"])
+    if a < MIN_ANGLE_WARN:
+        warnings.warn(f"the mesh of {base.name!r} is degenerate: minimum angle {a:.2g} degrees (below "
+                      f"{MIN_ANGLE_WARN:g}; a sliver, spike or tiny edge of the base): results near it are "
+                      "unreliable", DegenerateMeshWarning, stacklevel=3)
+    return a
