@@ -4,8 +4,8 @@ Gmsh embeds a curve in a surface only if the curve touches the boundary and the 
 embedded curves at geometry points, so the requested polylines are first *noded*: split at
 every point where they cross, touch or overlap one another (shapely's unary union of the
 lines), the base's vertices that lie on them becoming nodes too. Gmsh places a node inside
-an embedded segment by interpolating its ends in floats, a few ulps off the segment: such
-nodes are projected onto it (:func:`snap_to_segments`).
+an embedded segment by interpolating its ends in floats, off an oblique segment by round-off: such
+nodes are projected onto it (:func:`snap_to_segments`; exactly for an axis-parallel one).
 """
 
 from __future__ import annotations
