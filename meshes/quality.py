@@ -1,10 +1,11 @@
-"""Triangle-mesh quality: angles, edge lengths, element counts."""
+"""Triangle-mesh quality: angles, edge lengths, element counts, and the warning for a degenerate mesh."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["element_angles", "element_sizes", "mesh_quality"]
+__all__ = ["MIN_ANGLE_WARN", "DegenerateMeshWarning", "element_angles", "element_sizes", "mesh_quality", "triangle_areas",
+           "warn_degenerate"]
 
 
 def _edges(p: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -31,6 +32,12 @@ def element_angles(mesh) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
 
 
+def triangle_areas(mesh) -> np.ndarray:
+    """Area of every triangle, shape (nt,)."""
+    e = _edges(mesh.p, mesh.t)
+    return 0.5 * np.abs(e[2, :, 0] * (-e[1, :, 1]) - e[2, :, 1] * (-e[1, :, 0]))
+
+
 def mesh_quality(mesh) -> dict:
     """Summary of a ``skfem.MeshTri``: counts, angle extremes and edge lengths.
 
@@ -42,8 +49,7 @@ def mesh_quality(mesh) -> dict:
     """
     ang = element_angles(mesh)
     size = element_sizes(mesh)
-    e = _edges(mesh.p, mesh.t)
-    area = 0.5 * np.abs(e[2, :, 0] * (-e[1, :, 1]) - e[2, :, 1] * (-e[1, :, 0]))
+    area = triangle_areas(mesh)
     return {
         "n_elements": int(mesh.t.shape[1]),
         "n_nodes": int(mesh.p.shape[1]),
@@ -54,3 +60,25 @@ def mesh_quality(mesh) -> dict:
         "h_min": float(size.min()),
         "area": float(area.sum()),
     }
+
+
+#: Below this smallest angle (degrees) a mesh is reported as degenerate: its stiffness matrix's
+#: condition grows like 1/angle and errors near the sliver are not to be trusted.
+MIN_ANGLE_WARN = 1.0
+
+
+class DegenerateMeshWarning(UserWarning):
+    """A mesh with a near-zero angle (a sliver polygon, a spike or a tiny edge)."""
+
+
+def warn_degenerate(base, mt) -> float:
+    """Warn (:class:`DegenerateMeshWarning`) when the smallest angle of ``mt`` is below
+    :data:`MIN_ANGLE_WARN` degrees; returns that angle."""
+    import warnings
+
+    a = float(mesh_quality(mt)["min_angle"])
+    if a < MIN_ANGLE_WARN:
+        warnings.warn(f"the mesh of {base.name!r} is degenerate: minimum angle {a:.2g} degrees (below "
+                      f"{MIN_ANGLE_WARN:g}; a sliver, spike or tiny edge of the base): results near it are "
+                      "unreliable", DegenerateMeshWarning, stacklevel=3)
+    return a

@@ -170,3 +170,11 @@ def p1_geometry(p, tri):
 def p1_gradients(h, tri, grads):
     """Twin of ``continuum._p1_kernels.p1_gradients``: per element, the sum over its three hats."""
     return np.array([sum(h[tri[r, e]] * grads[e, r] for r in range(3)) for e in range(tri.shape[1])]).reshape(-1, 2)
+
+
+def on_segment(x, seg, snap):
+    """Twin of ``continuum.l1_kinks._on_segments`` for one point and one segment: within
+    ``snap`` (max norm) of its nearest point."""
+    a, b = np.asarray(seg, dtype=float)
+    s = min(max(float((x - a) @ (b - a)) / float((b - a) @ (b - a)), 0.0), 1.0)
+    return float(np.abs(a + s * (b - a) - x).max()) <= snap
