@@ -1,7 +1,7 @@
 """Speed against error: the FEM routes beside scikit-fmm (fast marching, orders 1 and 2) on one base.
 
     python3 run.py bench continuum [SPEC] [--norm l2] [--levels 5] [--h0 0.05] [--out DIR]
-    python3 run.py bench continuum vicsek:3 --tol 4e-4 [--norm l1] [--grid 1024]
+    python3 run.py bench continuum vicsek:3 --tol 4e-4 [--norm l1] [--grid 1024] [--no-align]
 
 Every error is the L-infinity error of the distance against ``continuum.exact_distance``,
 measured at the method's own sample points inside the base: nodes, edge midpoints and
@@ -12,7 +12,8 @@ without it (it is not a project dependency) its curve is skipped with a message.
 Timings: medians of ``--repeat`` runs; meshing is excluded, as for the grid the set-up.
 
 ``--tol T`` times instead, in one run, ``continuum.solve(base, tol=T)`` (the whole wall time:
-Gmsh from scratch, every level, every solve; JIT compilation excluded by a warm-up solve)
+parsing the spec, the kink lines, Gmsh from scratch, every level, every solve; JIT compilation
+excluded by a warm-up solve)
 against scikit-fmm order 2 on a ``--grid`` N x N grid given the exact signed distance (for l1
 as a time reference only: scikit-fmm is Euclidean), and prints both errors, wall and CPU
 times and their ratios, and the load average. It also fits the cost growth CPU time ~ nodes^p
@@ -98,12 +99,18 @@ def _tol_run(args) -> int:
     from continuum.solve import solve
 
     warnings.filterwarnings("ignore", message="Named boundaries")
+    from continuum.warmup import warm_up
+
     base = meshes.parse_base(args.spec)
-    solve(base, args.norm, tol=1e-2, cache=False)  # JIT warm-up (numba caches, scikit-fem imports)
+    warm_up("hopf-lax", args.norm)  # numba kernels compiled or loaded, scikit-fem imported
+    solve(base, args.norm, tol=1e-2, cache=False)
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
-    wall, cpu, sol = _timed(lambda: solve(base, args.norm, tol=args.tol, cache=False), args.repeat)
+    # A fresh base per run: the exact ridge networks the first mesh embeds are kept per base
+    # object, and a user's first solve computes them.
+    wall, cpu, sol = _timed(lambda: solve(meshes.parse_base(args.spec), args.norm, tol=args.tol, cache=False, align=args.align),
+                            args.repeat)
     err = fem_errors(sol, base)["linf"]
-    print(f"tolerance FEM {args.spec} {args.norm} T={args.tol:g}: estimate {sol.info['estimate']:.3e}, "
+    print(f"tolerance FEM {args.spec} {args.norm} T={args.tol:g}{'' if args.align else ' (unaligned)'}: estimate {sol.info['estimate']:.3e}, "
           f"true {err:.3e}, {sol.nodes} nodes, {len(sol.info['levels'])} levels: {wall:.3f} s wall, "
           f"{cpu:.3f} s CPU (meshing from scratch included; last run's meshing {sol.info['seconds_mesh']:.3f} s)")
     fine = [x["fine_nodes"] for x in sol.info["levels"]]
@@ -120,10 +127,15 @@ def _tol_run(args) -> int:
     if len(tols) >= 4:
         rows = []
         for tol in tols:
-            _, c, s = _timed(lambda: solve(base, args.norm, tol=tol, cache=False), 1)
+            _, c, s = _timed(lambda: solve(meshes.parse_base(args.spec), args.norm, tol=tol, cache=False, align=args.align), 1)
             rows.append((s.nodes, c, s.seconds - s.info["seconds_mesh"]))
             print(f"  T={tol:g}: {s.nodes} nodes, {c:.3f} s CPU, {rows[-1][2]:.3f} s wall after meshing", flush=True)
         nodes, cpus, walls = np.array(rows, dtype=float).T
+        if np.ptp(np.log(nodes)) < np.log(2):
+            print(f"cost growth: the nodes vary less than 2x over {args.fit_tols} (every tolerance met on about "
+                  f"the same mesh): no exponent to fit (--no-align fits the refinement loop's)")
+            print(f"load average after: {os.getloadavg()[0]:.2f}")
+            return 0
         p = np.polyfit(np.log(nodes), np.log(cpus), 1)[0]
         q = np.polyfit(np.log(nodes), np.log(walls), 1)[0]
         print(f"cost growth over {len(tols)} tolerances {args.fit_tols}: CPU time ~ nodes^{p:.2f} "
@@ -143,6 +155,8 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", default=None, help="folder for bench_continuum.md / .png (default: print only)")
     ap.add_argument("--tol", type=float, default=None, help="time the tolerance-driven FEM against scikit-fmm")
+    ap.add_argument("--no-align", dest="align", action="store_false",
+                    help="with --tol: the first mesh without the kinks known from the polygon (continuum.kink_lines)")
     ap.add_argument("--grid", type=int, default=1024, help="scikit-fmm grid N for --tol (default 1024)")
     ap.add_argument("--fit-tols", default="4e-3,2e-3,1e-3,4e-4,2e-4",
                     help="with --tol: tolerances whose CPU time against nodes gives the cost growth ('' skips)")

@@ -7,6 +7,7 @@ from continuum.fem_error import fem_errors
 from continuum.fem_ridges import FemRidges, fem_ridges
 from continuum.geojson import ridges_to_geojson, write_geojson
 from continuum.io import read_solution_vtu, write_pvd, write_ridges_geojson, write_solution_vtu
+from continuum.kink_lines import kink_lines
 from continuum.l1_kinks import ValleyLine, axis_crests, l1_valleys
 from continuum.p1 import P1Mesh
 from continuum.polylines import hausdorff, sample_polylines, strong_parts
@@ -30,6 +31,7 @@ __all__ = [
     "fem_errors",
     "fem_ridges",
     "hausdorff",
+    "kink_lines",
     "l1_valleys",
     "nearest_segment",
     "read_solution_vtu",

@@ -48,7 +48,7 @@ def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", tol:
         (:func:`continuum.tolerance.solve_to_tolerance`, hopf-lax only); ``info["estimate"]``
         is the estimated error (times k gives heights) and ``seconds`` the whole wall time.
     **options
-        Passed to the route (``rtol``, ``max_sweeps``, ``c_eps``, ...; with ``tol``: ``h0``,
+        Passed to the route (``rtol``, ``max_sweeps``, ``c_eps``, ...; with ``tol``: ``h0``, ``align``,
         ``max_nodes``, ``cache``, ``progress``).
 
     Returns

@@ -1,80 +1,77 @@
-r"""The Hopf-Lax pile to a requested L-infinity accuracy: two-level estimate, local refinement.
+r"""The Hopf-Lax pile to a requested L-infinity accuracy: aligned first mesh, two-level estimate, local refinement.
 
-Start from a coarse Gmsh mesh :math:`M_0` and repeat:
+Start from a coarse Gmsh mesh :math:`M_0` whose edges follow the kinks of :math:`d` known from
+the polygon (``align=True``, :mod:`continuum.kink_lines`: the straight l2 ridges; the l1
+ridges, valleys and crests) and repeat:
 
 1. solve the scheme on :math:`M_j` (:math:`u_M`) and on its uniform refinement :math:`F_j`
    (:math:`u_F`, every element split in four; :func:`continuum.bisection.uniform`);
-2. estimate the error of :math:`u_M` by the two-level difference at its sample points
-   (nodes, edge midpoints and centroids, where ``fem_errors`` measures the true error),
+2. estimate the error of :math:`u_F` per element of :math:`M_j` from the two-level difference
+   :math:`\delta = \max_x |u_M(x) - u_F(x)|` over the element's nodes, edge midpoints and
+   centroid (where ``fem_errors`` measures the true error),
 
    .. math::
 
-       \eta = C \max_{x} |u_M(x) - u_F(x)|, \qquad C = 2 \ (l2), \ 2.5 \ (l1);
+       \eta_F = \max\big(C_F\,\delta,\ \rho_F\big), \qquad
+       C_F = 1.5,\ 1.2 \text{ or } 0.6 \text{ (below)},
 
-   safeguarded by the slope deficit of :math:`u_M` (below);
-3. stop if the estimate is :math:`\le T`, returning it with the solution it is of: for l2
-   the fine :math:`u_F` with :math:`\eta_F = C_F \max_x |u_M - u_F|`, :math:`C_F = 1.5`
-   (below), for l1 :math:`u_M` with :math:`\eta`;
-4. otherwise refine the marked elements of :math:`M_j` (red-green-blue, no re-meshing;
-   :func:`continuum.bisection.refine_marked`) into :math:`M_{j+1}`.
+   with :math:`\rho_F` the slope deficit of :math:`u_F` (below); the estimate of the pile is
+   the largest :math:`\eta_F`, never below :data:`ROUNDING` nor twice the distance the kink
+   lines were moved;
+3. stop if the estimate is :math:`\le T`, returning :math:`u_F`;
+4. otherwise refine the elements with :math:`\eta_F > T` or :math:`\rho_F > T/2`
+   (red-green-blue, no re-meshing; :func:`continuum.bisection.refine_marked`) into
+   :math:`M_{j+1}`.
 
 The loop works on bare node and element arrays (edges and boundary from linear numba kernels);
 a :class:`skfem.MeshTri` is built once, for the result.
 
-*Why C = 2 (l2), 2.5 (l1).* The scheme converges with order p in h, so :math:`e_F \approx 2^{-p} e_M` and
-:math:`e_M \le |u_M - u_F| + e_F` gives :math:`e_M \lesssim |u_M - u_F| / (1 - 2^{-p})`:
-2 for p = 1 (l2: ridges, where the error is the O(h) kink of the interpolant, and the cones of
-reflex corners), 2.5 for p = 0.75. The lower side, :math:`e_M \ge |u_M - u_F| - e_F`, gives
-:math:`e_M \ge |u_M - u_F| / (1 + 2^{-p})`, so :math:`\eta / e_M \le 2 (1 + 2^{-p}) = 3`
-for p = 1. The l1 pile converges with order ~0.6 on plain meshes (its valleys are
-characteristics that carry the error, see docs/continuum.md); here the l1 valleys and axis
-crests (:mod:`continuum.l1_kinks`, computed from the polygon) are mesh edges, which
-brings it back to order ~0.9, and C = 2.5 (p = 0.75) for l1. Measured :math:`\eta / e_M`:
-tests/test_tolerance.py.
+*Aligned meshes.* On a polygon the l1 distance is piecewise affine and so is the l2 distance
+away from the reflex corners' cones and the parabolic ridges. Where the mesh edges follow its
+kinks the P1 pile is then exact: with the lines embedded, every l1 base of the table of
+tests/test_tolerance.py is solved at level 0 to round-off (and to the lines' rounding, below),
+and in l2 what is left is the cones (a smooth :math:`\|x - c\|`, O(h^2)) and the parabolas (a
+kink the mesh cuts, O(h)), which the refinement resolves: vicsek:3 at T = 4e-4 takes 23k nodes
+instead of 256k. The lines come from the exact constructions (Boost.Polygon on an integer grid,
+bisection for the l1 ridge ends), so their ends are merged within 1e-6
+(:data:`continuum.kink_lines.JUNCTION_MERGE`); a kink moved by m adds at most 2m of error (d is
+1-Lipschitz on both sides), which no two-level difference sees, so the estimate never falls
+below it (disk:64: 3.7e-7; its 64 spokes embedded, the error is round-off). ``align=False``
+embeds only what the previous design did (the l1 valleys and axis crests, nothing for l2):
+the scheme alone, e.g. to study its own ridges.
 
-*Returning u_F (l2), C_F = 1.5.* The same expansion bounds the fine error,
-:math:`e_F \approx 2^{-p} e_M \lesssim |u_M - u_F|\, 2^{-p} / (1 - 2^{-p}) = C_F |u_M - u_F|`:
-1 for p = 1, 1.5 for p = 0.74. The loop then stops when :math:`C_F |u_M - u_F| \le T`
-instead of :math:`C |u_M - u_F| \le T` and returns the more accurate of the two solutions it
-has computed anyway. The spread of :math:`\eta_F / e_F` is wider than that of
-:math:`\eta / e_M` (:math:`|u_M - u_F| / e_F = 2^p - 1` against
-:math:`|u_M - u_F| / e_M = 1 - 2^{-p}`), and measured on the table of tests/test_tolerance.py:
-with :math:`C_F = 1` (p = 1) convex:9:3 and minkowski:2 at T = 4e-4 ended at 0.89-0.95 x
-the true error (a ridge junction, where p < 1), with 1.25 (p = 0.85) convex:9:3 still at
-0.91; with 1.5 every l2 row lies in 1.05-2.8. (1.25 with the children's slope deficit
-weighted 3x, which covers the missed kink at convex:9:3, also passes, 1.11-2.95, but the
-deficit then drives the marking: at T = 4e-4 vicsek:3 171k nodes against 256k, lshape 113k
-against 101k, vicsek:2 214k against 172k; and 2.95 leaves no margin.) For l1 no single constant fits: with 1.5 the
-ratio spans exactly 1.00 (convex:9:3, T = 4e-4) to 3.00 (vicsek:3, where the kinks give
-:math:`|u_M - u_F| = 2 e_F`), so l1 keeps returning :math:`u_M`. The returned mesh is the
-refinement, ``nodes`` its nodes; ``levels`` lists both. It also made disk:64 at T = 1e-2
-honest (1.3 x the true error, where :math:`u_M`'s estimate ended at 0.91 x).
+*Why three constants.* The scheme converges with a local order p, so :math:`e_F \approx 2^{-p}
+e_M`, and the difference at a sample point x is :math:`\delta(x) = e_M(x) - e_F(x)`, between
+:math:`e_M - e_F` and :math:`e_M` depending on how much of :math:`u_F`'s error sits at x.
+Hence :math:`e_F / \delta` lies in :math:`[2^{-p},\ 2^{-p}/(1 - 2^{-p})]`:
 
-*Focusing characteristics (disk:64, l2, T <= 1e-3: not reached within 1e6 nodes).* The
-spokes of a 64-gon converge at its centre, and where they are closer than the mesh size
-the level sets look curved: every element then puts the chord under the concave front,
-:math:`\sim h^2/(8r)`, and the scheme carries it inwards along the characteristics, so the
-error at the centre is :math:`\approx \int h(r)/(8r)\,dr`, the sum of what every radius
-contributed. The two-level difference sees that sum, not where it was made: at T = 1e-3
-(marking by :math:`\eta`) it is above T on 77 % of the elements at level 5, nearly all
-within r < 0.3 (refined every level, the nodes tripling per level), while the outer ring
-0.4 < r < 0.6, whose elements of size up to 0.05 made about half of it, stays just below T
-and unrefined; the error at the centre falls at order 0.3-0.5 per level (measured: the
-uniform refinement :math:`u_F` of level 5, 346k nodes, has 1.03e-3, the marked level 6
-:math:`u_M` 1.53e-3 with 288k nodes). Marking also where the variation of
-:math:`u_M - u_F` across an element exceeds T/4 or T/8 (where the error is made), or
-everything above T/2, did not reach T = 1e-3 within 1e6 nodes either: a mesh graded
-:math:`h \propto T r` over the whole disk is what the sum asks for, ~3.5e5 nodes by that
-model. The loop raises SolverError there rather than return a wrong estimate.
+- **carried** errors (u_M and u_F differ at the element's nodes: an error made upstream along
+  the characteristics, or a kink the mesh cuts): both ends are possible, and with
+  :math:`C_F = 1.5` the ratio :math:`\eta_F / e_F` lies in [1, 3] for p from 0.74 to 1
+  (:data:`FINE_FACTOR`; with 1 or 1.25 convex:9:3 and minkowski:2 at T = 4e-4 ended below the
+  true error on unaligned meshes);
+- **local** errors (u_M and u_F agree at the nodes to :data:`ROUNDING`, as on aligned meshes
+  where the nodes are exact): u_F is exact at M's edge midpoints, its own nodes, so
+  :math:`\delta = e_M` and :math:`e_F = 2^{-p}\,\delta`; p lies in [0, 1] (a kink cutting the
+  element, or the pre-asymptotic sliver at a corner: the dumbbell's mouth has p = 0.02), so
+  :math:`C_F = 1.2` (:data:`LOCAL_FACTOR`) gives ratios in [1.2, 2.4]; with 1.5 the p = 1
+  elements of vicsek:2-3 and koch:2 gave exactly 3.0, with 0.6 the dumbbell's mouth 0.61;
+- **cones**: local, the six fine nodes all at their reflex corner's distance (the sources,
+  below) and at least :data:`CONE_REACH` longest edges from every corner. There the pile is the
+  smooth :math:`\|x - c\|` and p lies in [1, 2] (2 asymptotically: the interpolation error
+  :math:`h^2/(8r)`), so :math:`C_F = 0.6` (:data:`CONE_FACTOR`) gives [1.2, 2.4]; with 1.5 there
+  lshape's ratio reached 3.07.
+
+Measured over the table (l2, aligned): 1.22-2.62, every true error below T.
 
 *Safeguard.* Where the pile's structure sits inside an element whose edges all lie on single
 planes of :math:`d` (e.g. the apex of the l1 pyramid at the tip of an arm, inside the middle
 child of a triangle spanning the tip), :math:`u_M` and :math:`u_F` agree on the whole element
 and the difference sees nothing. The slope does: :math:`|\nabla d| = 1` almost everywhere, and
 the interpolant of a kinked :math:`d` has a shorter gradient (an average of unit vectors), so
-each element also contributes :math:`\rho_T = \tfrac12 h_T (1 - |\nabla u_T|)_+`, which is below
-the kink error :math:`\sim h_T [\nabla d] / 4` at ordinary ridges. For :math:`u_F` the same
-bound is taken on each of the four children (half the size).
+each element also contributes :math:`\rho_F = \tfrac14 h_T (1 - |\nabla u|)_+`, the largest
+over its four children, which is below the kink error :math:`\sim h_T [\nabla d] / 8` of the
+children at ordinary ridges.
 
 *Reflex corners as sources.* In the cone of a reflex corner c the pile is
 :math:`\|x - c\|`; the plain scheme overestimates it on every element (the chord above a
@@ -83,19 +80,25 @@ so its error there is :math:`\approx (h/8)\ln(R/h)` and a tolerance of 4e-4 on l
 ~1e6 nodes. Every node may therefore also take its distance to the nearest reflex corner
 directly (``sources`` of :func:`continuum.hopf_lax.hopf_lax_ordered`). This never goes below
 the exact pile (:math:`d(x) \le \|x - c\|` for every boundary point c) and is exact in the
-cones; what is left is the O(h) kink at the ridges, which is not carried (characteristics
-end there).
+cones; what is left is the interpolation between exact nodes, a local error.
 
-*Marking.* Element T is refined where its own estimate (:math:`\eta_F` for l2) exceeds T
-or its slope deficit exceeds T/2 (never nothing while the estimate, their maximum, is above
-T). Marking also where the injection, the second difference of :math:`u_F` along an edge,
-exceeds T/4 (refining ridges ahead of need) cost 13-66 % more nodes for the same tolerance
-(vicsek:3 87k against 77k, lshape 58k against 35k at T = 4e-4, l2). Refining twice per level
-where the estimate exceeds 3T (it halves per red refinement at order 1) cost more too:
-vicsek:3 at T = 4e-4 223k fine nodes and 0.89 s CPU against 157k and 0.54 s for l2, 69k
-and 2.1 s against 61k and 1.06 s for l1 (measured with :math:`C_F = 1.25`; the estimates
-of the coarse levels are not yet asymptotic, as for bisection in
-:mod:`continuum.bisection`).
+*Focusing characteristics (disk:64, l2, unaligned: T <= 1e-3 not reached within 1e6 nodes).*
+The spokes of a 64-gon converge at its centre, and where they are closer than the mesh size
+every element puts the chord under the concave front, :math:`\sim h^2/(8r)`, carried inwards,
+so the error at the centre is :math:`\approx \int h(r)/(8r)\,dr`, the sum of what every radius
+contributed; the two-level difference sees that sum, not where it was made, and the coarse
+outer ring that made half of it stays unrefined. With the spokes embedded (aligned) the pile is
+exact at level 0.
+
+*Marking.* Elements with :math:`\eta_F > T` (or :math:`\rho_F > T/2`) are refined. Where an
+error is carried along the characteristics from elements below T (the unaligned l1 slit and
+frame at T = 4e-4), refining the element that shows it does not lower it: the estimate then
+stalled at T for 90 levels (102 levels, 30 s on the slit). A level whose estimate fell by less
+than :data:`STALL` also refines everything above T/2 (slit: 10 levels, 1.5 s). Marking also
+where the injection, the second difference of :math:`u_F` along an edge, exceeds T/4
+(refining ridges ahead of need) cost 13-66 % more nodes on unaligned meshes; refining twice per
+level where the estimate exceeds 3T cost more too (the estimates of the coarse levels are not
+yet asymptotic, as for bisection in :mod:`continuum.bisection`).
 
 *Warm start.* The previous level's solution is not used as the initial guess: interpolated
 onto the refined mesh it lies *below* the new solution across every ridge (the coarse chord
@@ -116,32 +119,46 @@ from continuum._estimate_kernels import two_level_estimate as estimate_kernel
 from continuum._fem_kernels import NORM_L1, NORM_L2, nearest_distance
 from continuum.errors import SolverError
 from continuum.hopf_lax import hopf_lax_ordered
+from continuum.kink_lines import kink_lines
 from continuum.p1 import check_norm
 from meshes.errors import InputError
 
-__all__ = ["ESTIMATE_FACTOR", "FINE_FACTOR", "solve_to_tolerance", "two_level"]
+__all__ = ["CONE_FACTOR", "CONE_REACH", "FINE_FACTOR", "LOCAL_FACTOR", "MIN_TOL", "ROUNDING", "STALL",
+           "solve_to_tolerance", "two_level"]
 
-#: :math:`C = 1/(1 - 2^{-p})` of the two-level estimate per norm (module docstring): p = 1 for
-#: l2; p = 0.75 for l1, whose order stays below 1 even with its kinks embedded (measured
-#: 0.84-0.97; with C = 2 the dumbbell's l1 estimate fell to 0.78 x the true error at T = 4e-4).
-ESTIMATE_FACTOR = {"l2": 2.0, "l1": 2.5}
 #: The smallest tolerance accepted, relative to the base's size 1 (below it the node count
 #: explodes: every halving of T doubles the nodes along the ridges).
 MIN_TOL = 1e-5
-#: :math:`C_F = 2^{-p} / (1 - 2^{-p})` of the estimate of the fine solution :math:`u_F`, for
-#: the norms whose result is :math:`u_F` (module docstring): p = 0.74 for l2.
-FINE_FACTOR = {"l2": 1.5}
+#: :math:`C_F` of carried errors, p from 0.74 to 1 (module docstring, *Why three constants*).
+FINE_FACTOR = {"l2": 1.5, "l1": 1.5}
+#: :math:`C_F` of local errors, p from 0 to 1.
+LOCAL_FACTOR = {"l2": 1.2, "l1": 1.2}
+#: :math:`C_F` inside a reflex corner's cone, p from 1 to 2 (l1 has no cones: its distance to a
+#: corner is affine).
+CONE_FACTOR = {"l2": 0.6}
+#: Elements nearer a reflex corner than this many longest edges are not cone elements: there
+#: the apex keeps p below 1.
+CONE_REACH = 2.0
+#: A level whose estimate fell by less than this factor stalled: its largest error was carried
+#: from elements below T (module docstring, *Marking*).
+STALL = 0.9
+#: Round-off bound of a computed pile (base size 1): the scheme adds a few rounded terms per
+#: element crossed, at most ~1e3 along a characteristic below 1e6 nodes. An estimate never
+#: falls below it, and a node whose height is within it of a corner's distance took that
+#: distance.
+ROUNDING = 1e-12
 
 
 def two_level(p, t, norm: str, sources=None) -> dict:
     """Solve on the mesh ``(p, t)`` and on its uniform refinement; the per-element estimates.
 
     Returns a dict with ``u`` (on the mesh), ``pf``, ``tf``, ``uf`` (the refinement and its
-    solution), ``delta`` (per element: the largest :math:`|u_M - u_F|` at its nodes, edge
-    midpoints and centroid), ``eta`` (the estimate of ``u``'s error: ``delta`` times
-    :data:`ESTIMATE_FACTOR`, or the slope deficit ``rho`` if larger), ``eta_fine`` (of ``uf``'s
-    error on the element's four children: ``delta`` times :data:`FINE_FACTOR`, or their slope
-    deficit ``rho_fine`` if larger), ``rho``, ``rho_fine``, ``corrections``.
+    solution), ``b`` (the mesh's edges and boundary), and per element of the mesh: ``delta``
+    (the largest :math:`|u_M - u_F|` at its nodes, edge midpoints and centroid), ``local``
+    (u_M and u_F agree at its nodes), ``cone`` (local, in a reflex corner's cone), ``eta_fine``
+    (the estimate of ``uf``'s error on its four children: ``delta`` times
+    :data:`CONE_FACTOR`, :data:`LOCAL_FACTOR` or :data:`FINE_FACTOR`, or their slope deficit
+    ``rho_fine`` if larger), ``rho`` (u_M's slope deficit), ``rho_fine``; and ``corrections``.
     """
     b = bisection.boundary(p, t)
     pf, tf, fixed_f = bisection.uniform(p, t, b)  # new node n + j is the midpoint of edge j
@@ -153,29 +170,38 @@ def two_level(p, t, norm: str, sources=None) -> dict:
     u, info = hopf_lax_ordered(p, t, b["boundary_nodes"], norm, source_heights=None if sd is None else sd[:n])
     uf, info_f = hopf_lax_ordered(pf, tf, fixed_f, norm, source_heights=sd)
     delta, rho, rho_f = estimate_kernel(p, pf, t, b["edges"], t2e, u, uf, code)
-    return {"u": u, "pf": pf, "tf": tf, "uf": uf, "delta": delta, "rho": rho, "rho_fine": rho_f,
-            "eta": np.maximum(ESTIMATE_FACTOR[norm] * delta, rho),
-            "eta_fine": np.maximum(FINE_FACTOR.get(norm, np.nan) * delta, rho_f),
+    local = np.abs(u - uf[:n])[t].max(axis=0) <= ROUNDING
+    cone = local & _in_cones(p, t, b, uf, sd) if sd is not None and norm in CONE_FACTOR else np.zeros_like(local)
+    factor = np.where(cone, CONE_FACTOR.get(norm, np.nan), np.where(local, LOCAL_FACTOR[norm], FINE_FACTOR[norm]))
+    return {"u": u, "pf": pf, "tf": tf, "uf": uf, "b": b, "delta": delta, "rho": rho, "rho_fine": rho_f,
+            "local": local, "cone": cone, "eta_fine": np.maximum(factor * delta, rho_f),
             "corrections": (info["corrections"], info_f["corrections"])}
 
 
-def _first_mesh(base, norm: str, h0, cache: bool):
-    """The coarse Gmsh mesh the refinement starts from (l1: its valleys and axis crests embedded
-    as edges), as bare node and element arrays."""
+def _in_cones(p, t, b, uf, sd) -> np.ndarray:
+    """Elements whose six fine nodes (corners and edge midpoints) all took a reflex corner's
+    distance, at least :data:`CONE_REACH` longest edges from every corner (module docstring,
+    *Cones*)."""
+    on = uf >= sd - ROUNDING
+    e = b["edges"]
+    length = np.hypot(*(p[:, e[0]] - p[:, e[1]]))
+    far = sd[t].min(axis=0) >= CONE_REACH * length[b["t2e"]].max(axis=0)
+    return on[np.vstack([t, p.shape[1] + b["t2e"]])].all(axis=0) & far
+
+
+def _first_mesh(base, norm: str, h0, cache: bool, align: bool = True):
+    """The coarse Gmsh mesh the refinement starts from, with the kinks known from the polygon
+    embedded as edges (:func:`continuum.kink_lines.kink_lines`), as bare node and element
+    arrays, and how far those lines were moved."""
     import meshes
 
-    lines = None
-    if norm == "l1":
-        from continuum.l1_kinks import axis_crests, l1_valleys
-
-        vs = l1_valleys(base)
-        lines = [v.points for v in vs] + axis_crests(base, valleys=vs)
+    lines, moved = kink_lines(base, norm, align)
     mesh = meshes.mesh(base, 0.05 if h0 is None else h0, embed=lines or None, cache=cache)
-    return bisection.start(mesh.p, mesh.t)
+    return (*bisection.start(mesh.p, mesh.t), moved)
 
 
 def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: float | None = None,
-                       max_nodes: int = 1_000_000, cache: bool = True, progress=None):
+                       max_nodes: int = 1_000_000, cache: bool = True, progress=None, align: bool = True):
     r"""The Hopf-Lax pile on ``base`` with estimated L-infinity error :math:`\le` ``tol``.
 
     Parameters
@@ -193,15 +219,19 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
         Passed to :func:`meshes.mesh` (``False``: mesh from scratch, as the benchmark does).
     progress : callable, optional
         Called with one line per level.
+    align : bool
+        Embed the kinks known from the polygon in the first mesh (module docstring, *Aligned
+        meshes*); ``False``: only the l1 valleys and axis crests.
 
     Returns
     -------
     FemSolution
-        On the last level's uniform refinement (l2) or on its mesh (l1; module docstring).
-        ``method="hopf-lax"``; ``seconds`` is the whole wall time (meshing, every level, every
-        solve); ``info`` holds ``estimate`` (of the L-infinity error of the returned pile, in
-        units of k), ``tol``, ``levels`` (per level: nodes of the solution it would return,
-        fine nodes, estimate, seconds so far), ``seconds_mesh``.
+        On the last level's uniform refinement. ``method="hopf-lax"``; ``seconds`` is the whole
+        wall time (meshing, every level, every solve); ``info`` holds ``estimate`` (of the
+        L-infinity error of the returned pile, in units of k), ``tol``, ``align``,
+        ``lines_moved`` (how far the embedded lines were moved), ``levels`` (per level: nodes
+        of the solution it would return, fine nodes, estimate, seconds so far),
+        ``seconds_mesh``.
 
     Raises
     ------
@@ -222,7 +252,7 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
     if not (np.isfinite(k) and k > 0):
         raise InputError(f"slope k must be finite and > 0, got {k}")
     t0 = time.perf_counter()
-    p, t = _first_mesh(base, norm, h0, cache)
+    p, t, moved = _first_mesh(base, norm, h0, cache, align)
     t_mesh = time.perf_counter() - t0
     sources = np.asarray(base.reflex_vertices, dtype=float).reshape(-1, 2)
     levels = []
@@ -232,23 +262,26 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
             raise SolverError(f"tolerance {tol:g} not reached within {max_nodes:,} nodes "
                               f"(estimate {best:.3g} at {p.shape[1]:,} nodes)")
         lev = two_level(p, t, norm, sources)
-        fine = norm in FINE_FACTOR
-        eta, rho = (lev["eta_fine"], lev["rho_fine"]) if fine else (lev["eta"], lev["rho"])
-        est = float(eta.max())
-        levels.append({"nodes": int(lev["uf"].size if fine else p.shape[1]), "fine_nodes": int(lev["uf"].size),
-                       "estimate": est, "corrections": list(lev["corrections"]),
-                       "seconds": time.perf_counter() - t0})
+        eta = lev["eta_fine"]
+        # A line moved by m shifts the kink it embeds: at most 2 m of error (d is 1-Lipschitz on
+        # both sides), which no two-level difference sees.
+        est = max(float(eta.max()), ROUNDING, 2.0 * moved)
+        levels.append({"nodes": int(lev["uf"].size), "fine_nodes": int(lev["uf"].size), "estimate": est,
+                       "corrections": list(lev["corrections"]), "seconds": time.perf_counter() - t0})
         if progress is not None:
             progress(f"level {len(levels) - 1}: {levels[-1]['nodes']} nodes, estimate {est:.3g} (target {tol:g})")
         if est <= tol:
             break
-        # Refine where the estimate is above T or the slope deficit above T/2 (not empty: est > T).
-        p, t = bisection.refine_marked(p, t, (eta > tol) | (rho > 0.5 * tol))
+        # Refine where the estimate is above T or the slope deficit above T/2 (not empty: est > T);
+        # where the estimate stalls, also what is above T/2 (module docstring, *Marking*).
+        stalled = len(levels) > 1 and est > STALL * levels[-2]["estimate"]
+        bar = 0.5 * tol if stalled else tol
+        p, t = bisection.refine_marked(p, t, (eta > bar) | (lev["rho_fine"] > 0.5 * tol), lev["b"])
     seconds = time.perf_counter() - t0
-    mesh = skfem.MeshTri(lev["pf"], lev["tf"]) if fine else skfem.MeshTri(p, t)
+    mesh = skfem.MeshTri(lev["pf"], lev["tf"])
     p1 = P1Mesh.from_mesh(mesh)
-    h = k * (lev["uf"] if fine else lev["u"])
-    info = {"solver": "hopf-lax", "start": "ordered", "estimate": est, "tol": tol, "levels": levels,
-            "seconds_mesh": t_mesh}
+    h = k * lev["uf"]
+    info = {"solver": "hopf-lax", "start": "ordered", "estimate": est, "tol": tol, "align": bool(align),
+            "lines_moved": moved, "levels": levels, "seconds_mesh": t_mesh}
     return FemSolution(mesh=mesh, h=h, grad=p1.element_gradients(h), norm=norm, k=k, method="hopf-lax",
                        seconds=seconds, info=info, geometry=p1)

@@ -32,5 +32,5 @@ def warm_up(method: str, norm: str = "l2") -> None:
 
         p, t = bisection.start(mesh.p, mesh.t)
         lev = two_level(p, t, norm, np.array([[0.5, 0.5]]))
-        bisection.refine_marked(p, t, lev["eta"] > np.median(lev["eta"]))
+        bisection.refine_marked(p, t, lev["eta_fine"] > np.median(lev["eta_fine"]), lev["b"])
     _DONE.add((method, norm))

@@ -19,6 +19,7 @@ from continuum import _fem_kernels as K
 from continuum.exact_distance import exact_distance
 from continuum.fem_error import fem_errors
 from continuum.hopf_lax import hopf_lax_ordered
+from continuum.kink_lines import JUNCTION_MERGE
 from continuum.p1 import P1Mesh
 from continuum.solve import solve
 from meshes.errors import InputError
@@ -54,35 +55,47 @@ def base_of(name):
     return HARD[name]() if name in HARD else meshes.parse_base(name)
 
 
-def check(name, norm, tol):
+#: An estimate at or below this bounds round-off and the rounding of the embedded lines
+#: (twice the merge radius, continuum.kink_lines), not a discretisation error: the pile is
+#: exact to it (every aligned l1 row; square, disk:64 and convex:9:3 in l2), and the claim is
+#: then true <= estimate, not a ratio.
+EXACT_ESTIMATE = 2 * JUNCTION_MERGE
+
+
+def check(name, norm, tol, align=True):
     """Solve ``name`` to ``tol``; assert the claim; return the table row."""
     base = base_of(name)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        sol = solve(base, norm, tol=tol)
+        sol = solve(base, norm, tol=tol, align=align)
     true = fem_errors(sol, base)["linf"]
     est = sol.info["estimate"]
-    row = {"base": name, "norm": norm, "tol": tol, "estimate": est, "linf": true, "nodes": sol.nodes,
-           "seconds": sol.seconds}
+    row = {"base": name, "norm": norm, "tol": tol, "align": align, "estimate": est, "linf": true,
+           "nodes": sol.nodes, "seconds": sol.seconds}
     assert true <= tol, row
-    assert 1 / ESTIMATE_RATIO <= est / true <= ESTIMATE_RATIO, row
+    if est <= EXACT_ESTIMATE:
+        assert true <= est, row
+    else:
+        assert 1 / ESTIMATE_RATIO <= est / true <= ESTIMATE_RATIO, row
     return row
 
 
-@pytest.mark.parametrize("name,norm,tol", [("square", "l2", 1e-3), ("lshape", "l2", 1e-3), ("lshape", "l1", 1e-2),
-                                           ("vicsek:2", "l2", 1e-2), ("frame", "l2", 1e-2), ("star", "l1", 1e-2),
-                                           ("vicsek:3", "l1", 1e-2), ("dumbbell", "l2", 1e-2)])
-def test_true_error_below_tolerance_and_estimate_within_3(name, norm, tol):
-    check(name, norm, tol)
+@pytest.mark.parametrize("name,norm,tol,align", [
+    ("square", "l2", 1e-3, True), ("lshape", "l2", 1e-3, True), ("lshape", "l1", 1e-2, True),
+    ("vicsek:2", "l2", 1e-2, True), ("frame", "l2", 1e-2, True), ("star", "l1", 1e-2, True),
+    ("vicsek:3", "l1", 1e-2, True), ("dumbbell", "l2", 1e-2, True), ("koch:2", "l2", 1e-3, True),
+    ("lshape", "l2", 1e-3, False), ("vicsek:2", "l1", 1e-2, False), ("frame", "l1", 1e-2, False)])
+def test_true_error_below_tolerance_and_estimate_within_3(name, norm, tol, align):
+    check(name, norm, tol, align)
 
 
-#: Rows of the full table where the claim fails today (measured; strict xfail, so a fix shows).
-KNOWN_FAILURES = {
-    # The 64 spokes of the polygonal disk focus at its centre: where they are closer than the
-    # mesh size every element adds a chord error, carried inwards, and the marking refines
-    # where the sum shows, not where it is made (continuum/tolerance.py, "Focusing
-    # characteristics"): the estimate stays above T at 1e6 fine nodes, an honest SolverError.
-    # (T = 1e-2 holds since the l2 loop returns u_F: estimate / true 1.3.)
+#: Rows of the unaligned table (align=False) where the claim fails today (measured; strict
+#: xfail, so a fix shows). The 64 spokes of the polygonal disk focus at its centre: where they
+#: are closer than the mesh size every element adds a chord error, carried inwards, and the
+#: marking refines where the sum shows, not where it is made (continuum/tolerance.py,
+#: "Focusing characteristics"): the estimate stays above T at 1e6 fine nodes, an honest
+#: SolverError. Aligned, the spokes are mesh edges and the pile is exact.
+UNALIGNED_FAILURES = {
     ("disk:64", "l2", 1e-3): "focusing centre: not reached within max_nodes",
     ("disk:64", "l2", 4e-4): "focusing centre: not reached within max_nodes",
 }
@@ -92,13 +105,21 @@ KNOWN_FAILURES = {
 @pytest.mark.parametrize("tol", [1e-2, 1e-3, 4e-4])
 @pytest.mark.parametrize("norm", ["l2", "l1"])
 @pytest.mark.parametrize("name", list(HARD) + list(FAMILIES))
-def test_reliability_table(request, name, norm, tol):
+def test_reliability_table(name, norm, tol):
+    check(name, norm, tol)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tol", [1e-2, 1e-3, 4e-4])
+@pytest.mark.parametrize("norm", ["l2", "l1"])
+@pytest.mark.parametrize("name", list(HARD) + list(FAMILIES))
+def test_reliability_table_unaligned(request, name, norm, tol):
     from continuum.errors import SolverError
 
-    reason = KNOWN_FAILURES.get((name, norm, tol))
+    reason = UNALIGNED_FAILURES.get((name, norm, tol))
     if reason:
         request.applymarker(pytest.mark.xfail(strict=True, reason=reason, raises=(AssertionError, SolverError)))
-    check(name, norm, tol)
+    check(name, norm, tol, align=False)
 
 
 def test_k_scales_heights_and_estimate(lshape):
@@ -209,6 +230,19 @@ def test_cli_tol_writes_estimate_true_error_nodes_seconds(tmp_path):
     # estimate and linf are both in height units (k = 2); the claim holds for them too.
     assert m["linf"] <= 2 * 1e-2 and 1 / ESTIMATE_RATIO <= m["estimate"] / m["linf"] <= ESTIMATE_RATIO
     assert m["nodes"] > 0 and m["seconds"] >= m["mesh_seconds"] > 0 and m["solver"]["levels"]
+    assert m["align"] is True and m["solver"]["lines_moved"] <= JUNCTION_MERGE
+
+
+def test_cli_no_align_gives_the_scheme_alone(tmp_path):
+    # lshape l1: aligned, its kinks are mesh edges and the pile is exact at level 0; unaligned
+    # (valleys and axis crests only) the ridge from the reflex corner cuts elements.
+    runs = {}
+    for flag in ([], ["--no-align"]):
+        out = tmp_path / ("a" if not flag else "b")
+        assert main(["continuum", "solve", "lshape", "--norm", "l1", "--tol", "1e-2", *flag, "--out", str(out)]) == 0
+        runs[bool(flag)] = json.loads((out / "metrics.json").read_text())
+    assert runs[False]["align"] and not runs[True]["align"]
+    assert runs[False]["linf"] <= runs[False]["estimate"] <= EXACT_ESTIMATE < 1e-2 / ESTIMATE_RATIO <= runs[True]["linf"]
 
 
 @pytest.mark.parametrize("argv,msg", [
@@ -218,6 +252,7 @@ def test_cli_tol_writes_estimate_true_error_nodes_seconds(tmp_path):
     (["--tol", "1e-2", "--method", "lp"], "takes no --method"),
     (["--tol", "1e-2", "--adapt", "2"], "takes no --method"),
     ([], "one of the arguments --h --tol is required"),
+    (["--h", "0.1", "--no-align"], "applies to --tol only"),
 ])
 def test_cli_tol_bad_input_exit_2_one_line(tmp_path, capsys, argv, msg):
     out = tmp_path / "o"

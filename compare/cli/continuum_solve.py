@@ -39,6 +39,10 @@ def register(subparsers) -> None:
     size.add_argument("--tol", type=tolerance, metavar="T",
                       help="target L-infinity error of h/k: mesh coarsely, refine where the two-level estimate "
                       "says, stop when the estimate is below T (hopf-lax only)")
+    p.add_argument("--no-align", dest="align", action="store_false",
+                   help="with --tol: do not embed the kinks known from the polygon (the exact straight ridges; "
+                   "for l1 its ridges, keeping the valleys and axis crests) in the first mesh, so the scheme "
+                   "finds them itself")
     p.add_argument("--k", type=positive_float, default=1.0, metavar="K", help="slope k = tan(theta) (default 1)")
     p.add_argument("--method", type=method_name, default="hopf-lax", metavar="METHOD",
                    help="hopf-lax (default, fastest) | lp (exact maximal pile) | viscosity | heat (l2 only)")
@@ -96,13 +100,15 @@ def run(args) -> int:
     if args.tol is not None and (args.method != "hopf-lax" or args.adapt or args.refine):
         raise meshes.InputError("--tol refines by itself with hopf-lax: it takes no --method other than hopf-lax, "
                                 "--adapt or --refine")
+    if args.tol is None and not args.align:
+        raise meshes.InputError("--no-align applies to --tol only (a --h mesh embeds nothing)")
     t_command = time.perf_counter()
     base = meshes.parse_base(args.spec)
     steps = None
     if args.tol is not None:
         warm_up("hopf-lax", args.norm)  # the tolerance run's seconds exclude numba compilation
         print(f"continuum solve: {base.name} to L-infinity tolerance {args.tol:g}", file=sys.stderr, flush=True)
-        sol = solve(base, args.norm, args.k, tol=args.tol,
+        sol = solve(base, args.norm, args.k, tol=args.tol, align=args.align,
                     progress=lambda line: print(f"continuum solve: {line}", file=sys.stderr, flush=True))
         t_mesh = sol.info["seconds_mesh"]
     else:
@@ -139,6 +145,7 @@ def run(args) -> int:
                "solve_seconds": sol.seconds - (t_mesh if args.tol is not None else 0.0)}
     if args.tol is not None:
         metrics["estimate"] = sol.info["estimate"] * args.k  # in height units, like linf
+        metrics["align"] = bool(args.align)
     metrics["seconds"] = time.perf_counter() - t_command
     with atomic_dir(args.out, args.command_name, args.overwrite) as tmp:
         write_solution_vtu(tmp / "solution.vtu", sol, error=nodal_error)

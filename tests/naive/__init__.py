@@ -1,7 +1,7 @@
 """Slow, obviously correct twins of the library, one per API function, and hand-built test bases."""
 
 from .compare import ridge_sites
-from .continuum import (edge_min, exact_distance, hopf_lax, nearest_distance, node_pairs, p1_geometry,
+from .continuum import (cluster_1d, edge_min, exact_distance, hopf_lax, nearest_distance, node_pairs, p1_geometry,
                         p1_gradients, seg_dist, sorted_finite, two_level_estimate)
 from .lattice import ORDER, SplitMix64, full_pile, passable, perimeter_sinks, rasterise, run
 from .meshes import (
@@ -28,6 +28,7 @@ __all__ = [
     "annulus",
     "area",
     "bow",
+    "cluster_1d",
     "diamond",
     "dumbbell",
     "edge_min",

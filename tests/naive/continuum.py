@@ -178,3 +178,24 @@ def on_segment(x, seg, snap):
     a, b = np.asarray(seg, dtype=float)
     s = min(max(float((x - a) @ (b - a)) / float((b - a) @ (b - a)), 0.0), 1.0)
     return float(np.abs(a + s * (b - a) - x).max()) <= snap
+
+
+def cluster_1d(vals, radius, n_given):
+    """Twin of ``continuum.kink_lines._cluster_1d``: chains of sorted values with gaps <= radius;
+    each value becomes its chain's smallest given value (index < n_given), else the chain's mean."""
+    vals = [float(v) for v in vals]
+    order = sorted(range(len(vals)), key=lambda i: (vals[i], i))
+    chains, cur = [], [order[0]]
+    for a, b in zip(order[:-1], order[1:]):
+        if vals[b] - vals[a] > radius:
+            chains.append(cur)
+            cur = []
+        cur.append(b)
+    chains.append(cur)
+    out = [0.0] * len(vals)
+    for ch in chains:
+        given = sorted((i for i in ch if i < n_given), key=lambda i: (vals[i], i))
+        rep = vals[given[0]] if given else math.fsum(vals[i] for i in ch) / len(ch)
+        for i in ch:
+            out[i] = rep
+    return np.array(out)
