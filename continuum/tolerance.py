@@ -133,6 +133,9 @@ MIN_TOL = 1e-5
 FINE_FACTOR = {"l2": 1.5, "l1": 1.5}
 #: :math:`C_F` of local errors, p from 0 to 1.
 LOCAL_FACTOR = {"l2": 1.2, "l1": 1.2}
+#: An element's error is local when u_M and u_F differ at its nodes by at most this share of
+#: its ``delta`` (and round-off).
+LOCAL_SHARE = 0.25
 #: :math:`C_F` inside a reflex corner's cone, p from 1 to 2 (l1 has no cones: its distance to a
 #: corner is affine).
 CONE_FACTOR = {"l2": 0.6}
@@ -170,7 +173,7 @@ def two_level(p, t, norm: str, sources=None) -> dict:
     u, info = hopf_lax_ordered(p, t, b["boundary_nodes"], norm, source_heights=None if sd is None else sd[:n])
     uf, info_f = hopf_lax_ordered(pf, tf, fixed_f, norm, source_heights=sd)
     delta, rho, rho_f = estimate_kernel(p, pf, t, b["edges"], t2e, u, uf, code)
-    local = np.abs(u - uf[:n])[t].max(axis=0) <= ROUNDING
+    local = np.abs(u - uf[:n])[t].max(axis=0) <= ROUNDING + LOCAL_SHARE * delta
     cone = local & _in_cones(p, t, b, uf, sd) if sd is not None and norm in CONE_FACTOR else np.zeros_like(local)
     factor = np.where(cone, CONE_FACTOR.get(norm, np.nan), np.where(local, LOCAL_FACTOR[norm], FINE_FACTOR[norm]))
     return {"u": u, "pf": pf, "tf": tf, "uf": uf, "b": b, "delta": delta, "rho": rho, "rho_fine": rho_f,

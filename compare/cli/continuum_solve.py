@@ -157,7 +157,7 @@ def run(args) -> int:
         write_ridges_geojson(tmp / "ridges.geojson", ridges, {"spec": args.spec, "norm": args.norm, "k": args.k})
         write_json(tmp / "metrics.json", metrics)
         plot_pile(tmp / "pile.png", sol, base, ridges, f"{args.spec}: {sol.method}, {args.norm}, "
-                  + (f"h = {args.h:g}: " if args.h else f"tol = {args.tol:g}: ") +
+                  + (f"h = {args.h:g}: " if args.h else f"tol = {args.tol:g}{', aligned' if args.align else ''}: ") +
                   f"heights, FEM ridges (> {args.angle:g} deg), mesh; linf {err['linf']:.2e}")
     print(f"continuum solve: linf {err['linf']:.3e} (nodes only: linf_nodes {err['linf_nodes']:.3e}), "
           f"l2 {err['l2']:.3e}, ridge Hausdorff {rh:.3e}; element slope / k: max {metrics['max_slope_over_k']:.3g}, 99th percentile "
