@@ -1,8 +1,8 @@
 """Slow, obviously correct twins of the library, one per API function, and hand-built test bases."""
 
 from .compare import ridge_sites
-from .continuum import (cluster_1d, edge_min, exact_distance, hopf_lax, nearest_distance, node_pairs, p1_geometry,
-                        p1_gradients, seg_dist, sorted_finite, two_level_estimate)
+from .continuum import (cluster_1d, edge_min, exact_distance, hopf_lax, merge_close_junctions, nearest_distance,
+                        node_pairs, p1_geometry, p1_gradients, seg_dist, sorted_finite, two_level_estimate)
 from .lattice import ORDER, SplitMix64, full_pile, passable, perimeter_sinks, rasterise, run
 from .meshes import (
     annulus,
@@ -37,6 +37,7 @@ __all__ = [
     "hopf_lax",
     "integer_base",
     "lshape",
+    "merge_close_junctions",
     "minkowski",
     "nearest_distance",
     "node_pairs",

@@ -199,3 +199,38 @@ def cluster_1d(vals, radius, n_given):
         for i in ch:
             out[i] = rep
     return np.array(out)
+
+
+def merge_close_junctions(g, p, heights, spur_length):
+    """Twin of ``continuum.fem_ridges._merge_close_junctions``: after every merge, walk the whole
+    graph again from its first junction (``g.nodes`` order, then ``g.neighbors`` order) and
+    contract the first junction-to-junction chain shorter than ``spur_length`` into its highest
+    node. Quadratic in the number of junctions. Returns the merged chains, in merge order."""
+
+    def chains():
+        for j in [n for n in g.nodes if g.degree(n) >= 3]:
+            for nb in g.neighbors(j):
+                path, prev, cur = [j], j, nb
+                while g.degree(cur) == 2:
+                    path.append(cur)
+                    prev, cur = cur, next(m for m in g.neighbors(cur) if m != prev)
+                path.append(cur)
+                if g.degree(cur) >= 3:
+                    yield path
+
+    merged = []
+    while True:
+        chain = next((c for c in chains() if c[-1] != c[0] and sum(
+            g.edges[u, v]["length"] for u, v in zip(c[:-1], c[1:])) < spur_length), None)
+        if chain is None:
+            return merged
+        merged.append(chain)
+        keep = max(chain, key=lambda n: heights[n])
+        for drop in chain:
+            if drop == keep:
+                continue
+            for nb in list(g.neighbors(drop)):
+                if nb != keep and nb not in chain and not g.has_edge(keep, nb):
+                    length = float(np.hypot(*(p[:, keep] - p[:, nb])))
+                    g.add_edge(keep, nb, turn=g.edges[drop, nb]["turn"], length=length)
+            g.remove_node(drop)
