@@ -200,7 +200,8 @@ def _terminal_branches(g):
 
 def _chain(g, j, nb) -> list:
     """The walk from ``j`` through its neighbour ``nb`` and on along nodes of degree 2, to the first
-    node of another degree (or back to ``j``), both ends included."""
+    node of another degree, both ends included; or back to ``j``, where :func:`_readers` starts at
+    a node of degree 2 on a cycle without junctions."""
     path, prev, cur = [j], j, nb
     while g.degree(cur) == 2 and cur != j:
         path.append(cur)
@@ -222,8 +223,8 @@ def _short_chain(g, j, spur_length: float):
 
 def _readers(g, nodes) -> set:
     """The junctions whose chains (:func:`_chain`) visit one of ``nodes``: those among ``nodes``
-    and the junctions at the ends of the walks from each of ``nodes`` through each neighbour
-    (a chain visits ``m`` iff it starts at ``m`` or its reverse is such a walk's first part)."""
+    and the junctions at the ends of the walks from each of ``nodes`` through each neighbour (a
+    chain from ``j`` that visits ``m != j``, followed back from ``m``, is such a walk, to ``j``)."""
     out = {m for m in nodes if g.degree(m) >= 3}
     for m in nodes:
         out.update(e for e in (_chain(g, m, nb)[-1] for nb in g.neighbors(m)) if g.degree(e) >= 3)
