@@ -14,6 +14,7 @@ from continuum.solve import solve
 from naive import merge_close_junctions as naive_merge
 
 fr = importlib.import_module("continuum.fem_ridges")  # the module, not the function continuum exports
+jm = importlib.import_module("continuum.junction_merge")
 
 
 def _same_graph(a, b) -> bool:
@@ -51,7 +52,7 @@ def _short_chains(g, spur_length):
     out = set()
     for j in [n for n in g.nodes if g.degree(n) >= 3]:
         for nb in g.neighbors(j):
-            c = fr._chain(g, j, nb)
+            c = jm._chain(g, j, nb)
             if c[-1] != j and g.degree(c[-1]) >= 3 and sum(
                     g.edges[u, v]["length"] for u, v in zip(c[:-1], c[1:])) < spur_length:
                 out |= {tuple(c), tuple(c[::-1])}
@@ -66,7 +67,7 @@ def test_random_graphs_merge_as_the_full_restart(rng):
         initial = _short_chains(g, spur_length)
         a, b = copy.deepcopy(g), copy.deepcopy(g)  # Graph.copy reorders neighbours
         want = naive_merge(a, p, heights, spur_length)
-        got = fr._merge_close_junctions(b, p, heights, spur_length)
+        got = jm.merge_close_junctions(b, p, heights, spur_length)
         assert got == want
         assert _same_graph(a, b)
         merges += len(want)
@@ -97,10 +98,10 @@ def test_fem_ridge_graphs_merge_as_the_full_restart(spec, h, norm, monkeypatch):
         seen["output"] = copy.deepcopy(g)
 
     with monkeypatch.context() as m:
-        m.setattr(fr, "_merge_close_junctions", twin)
+        m.setattr(fr, "merge_close_junctions", twin)
         want = fr.fem_ridges(sol)
     g = seen["input"]
-    assert fr._merge_close_junctions(g, *seen["args"]) == seen["merges"]
+    assert jm.merge_close_junctions(g, *seen["args"]) == seen["merges"]
     assert _same_graph(g, seen["output"])
     got = fr.fem_ridges(sol)
     assert _same_graph(got.graph, want.graph)

@@ -202,7 +202,7 @@ def cluster_1d(vals, radius, n_given):
 
 
 def merge_close_junctions(g, p, heights, spur_length):
-    """Twin of ``continuum.fem_ridges._merge_close_junctions``: after every merge, walk the whole
+    """Twin of ``continuum.junction_merge.merge_close_junctions``: after every merge, walk the whole
     graph again from its first junction (``g.nodes`` order, then ``g.neighbors`` order) and
     contract the first junction-to-junction chain shorter than ``spur_length`` into its highest
     node. Quadratic in the number of junctions. Returns the merged chains, in merge order."""
