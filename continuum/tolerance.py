@@ -50,19 +50,23 @@ Hence :math:`e_F / \delta` lies in :math:`[2^{-p},\ 2^{-p}/(1 - 2^{-p})]`:
   :math:`C_F = 1.5` the ratio :math:`\eta_F / e_F` lies in [1, 3] for p from 0.74 to 1
   (:data:`FINE_FACTOR`; with 1 or 1.25 convex:9:3 and minkowski:2 at T = 4e-4 ended below the
   true error on unaligned meshes);
-- **local** errors (u_M and u_F agree at the nodes to :data:`ROUNDING`, as on aligned meshes
-  where the nodes are exact): u_F is exact at M's edge midpoints, its own nodes, so
-  :math:`\delta = e_M` and :math:`e_F = 2^{-p}\,\delta`; p lies in [0, 1] (a kink cutting the
-  element, or the pre-asymptotic sliver at a corner: the dumbbell's mouth has p = 0.02), so
-  :math:`C_F = 1.2` (:data:`LOCAL_FACTOR`) gives ratios in [1.2, 2.4]; with 1.5 the p = 1
-  elements of vicsek:2-3 and koch:2 gave exactly 3.0, with 0.6 the dumbbell's mouth 0.61;
+- **local** errors (u_M and u_F differ at the element's nodes by at most
+  :data:`LOCAL_SHARE` of its :math:`\delta`, e.g. 0 on aligned meshes, where the nodes are
+  exact): u_F is then (nearly) exact at M's edge midpoints, its own nodes, so
+  :math:`\delta \approx e_M` and :math:`e_F \approx 2^{-p}\,\delta`; p lies in [0, 1] (a kink
+  cutting the element, or the pre-asymptotic sliver at a corner: the dumbbell's mouth has
+  p = 0.02), so :math:`C_F = 1.2` (:data:`LOCAL_FACTOR`) gives ratios in [1.2, 2.4]; with 1.5
+  the p = 1 elements of vicsek:2-3 and koch:2 gave exactly 3.0, with 0.6 the dumbbell's mouth
+  0.61; with agreement to round-off only (no share), unaligned vicsek:3 l1 at T = 1e-2 gave
+  3.00 (a node off by a seventh of :math:`\delta`, the element counted as carried);
 - **cones**: local, the six fine nodes all at their reflex corner's distance (the sources,
   below) and at least :data:`CONE_REACH` longest edges from every corner. There the pile is the
   smooth :math:`\|x - c\|` and p lies in [1, 2] (2 asymptotically: the interpolation error
   :math:`h^2/(8r)`), so :math:`C_F = 0.6` (:data:`CONE_FACTOR`) gives [1.2, 2.4]; with 1.5 there
   lshape's ratio reached 3.07.
 
-Measured over the table (l2, aligned): 1.22-2.62, every true error below T.
+Measured over the tables of tests/test_tolerance.py, every true error below T: l2 aligned
+1.22-2.40 (l1 aligned is exact), unaligned l2 1.25-2.40, unaligned l1 1.06-2.40.
 
 *Safeguard.* Where the pile's structure sits inside an element whose edges all lie on single
 planes of :math:`d` (e.g. the apex of the l1 pyramid at the tip of an arm, inside the middle
@@ -123,7 +127,7 @@ from continuum.kink_lines import kink_lines
 from continuum.p1 import check_norm
 from meshes.errors import InputError
 
-__all__ = ["CONE_FACTOR", "CONE_REACH", "FINE_FACTOR", "LOCAL_FACTOR", "MIN_TOL", "ROUNDING", "STALL",
+__all__ = ["CONE_FACTOR", "CONE_REACH", "FINE_FACTOR", "LOCAL_FACTOR", "LOCAL_SHARE", "MIN_TOL", "ROUNDING", "STALL",
            "solve_to_tolerance", "two_level"]
 
 #: The smallest tolerance accepted, relative to the base's size 1 (below it the node count

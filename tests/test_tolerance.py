@@ -242,7 +242,8 @@ def test_cli_no_align_gives_the_scheme_alone(tmp_path):
         assert main(["continuum", "solve", "lshape", "--norm", "l1", "--tol", "1e-2", *flag, "--out", str(out)]) == 0
         runs[bool(flag)] = json.loads((out / "metrics.json").read_text())
     assert runs[False]["align"] and not runs[True]["align"]
-    assert runs[False]["linf"] <= runs[False]["estimate"] <= EXACT_ESTIMATE < 1e-2 / ESTIMATE_RATIO <= runs[True]["linf"]
+    exact, plain = runs[False], runs[True]
+    assert exact["linf"] <= exact["estimate"] <= EXACT_ESTIMATE < 1e-2 / ESTIMATE_RATIO <= plain["linf"]
 
 
 @pytest.mark.parametrize("argv,msg", [
