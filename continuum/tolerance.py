@@ -31,7 +31,7 @@ away from the reflex corners' cones and the parabolic ridges. Where the mesh edg
 kinks the P1 pile is then exact: with the lines embedded, every l1 base of the table of
 tests/test_tolerance.py is solved at level 0 to round-off (and to the lines' rounding, below),
 and in l2 what is left is the cones (a smooth :math:`\|x - c\|`, O(h^2)) and the parabolas (a
-kink the mesh cuts, O(h)), which the refinement resolves: vicsek:3 at T = 4e-4 takes 23k nodes
+kink the mesh cuts, O(h)), which the refinement resolves: vicsek:3 at T = 4e-4 takes 22k nodes
 instead of 256k. The lines come from the exact constructions (Boost.Polygon on an integer grid,
 bisection for the l1 ridge ends), so their ends are merged within 1e-6
 (:data:`continuum.kink_lines.JUNCTION_MERGE`); a kink moved by m adds at most 2m of error (d is
@@ -45,8 +45,8 @@ e_M`, and the difference at a sample point x is :math:`\delta(x) = e_M(x) - e_F(
 :math:`e_M - e_F` and :math:`e_M` depending on how much of :math:`u_F`'s error sits at x.
 Hence :math:`e_F / \delta` lies in :math:`[2^{-p},\ 2^{-p}/(1 - 2^{-p})]`:
 
-- **carried** errors (u_M and u_F differ at the element's nodes: an error made upstream along
-  the characteristics, or a kink the mesh cuts): both ends are possible, and with
+- **carried** errors (u_M and u_F differ at the element's nodes by more than
+  :data:`LOCAL_SHARE` of its :math:`\delta`: an error made upstream along the characteristics): both ends are possible, and with
   :math:`C_F = 1.5` the ratio :math:`\eta_F / e_F` lies in [1, 3] for p from 0.74 to 1
   (:data:`FINE_FACTOR`; with 1 or 1.25 convex:9:3 and minkowski:2 at T = 4e-4 ended below the
   true error on unaligned meshes);
