@@ -46,10 +46,10 @@ e_M`, and the difference at a sample point x is :math:`\delta(x) = e_M(x) - e_F(
 Hence :math:`e_F / \delta` lies in :math:`[2^{-p},\ 2^{-p}/(1 - 2^{-p})]`:
 
 - **carried** errors (u_M and u_F differ at the element's nodes by more than
-  :data:`LOCAL_SHARE` of its :math:`\delta`: an error made upstream along the characteristics): both ends are possible, and with
-  :math:`C_F = 1.5` the ratio :math:`\eta_F / e_F` lies in [1, 3] for p from 0.74 to 1
-  (:data:`FINE_FACTOR`; with 1 or 1.25 convex:9:3 and minkowski:2 at T = 4e-4 ended below the
-  true error on unaligned meshes);
+  :data:`LOCAL_SHARE` of its :math:`\delta`: an error made upstream along the
+  characteristics): both ends are possible, and with :math:`C_F = 1.5` the ratio
+  :math:`\eta_F / e_F` lies in [1, 3] for p from 0.74 to 1 (:data:`FINE_FACTOR`; with 1 or
+  1.25 convex:9:3 and minkowski:2 at T = 4e-4 ended below the true error on unaligned meshes);
 - **local** errors (u_M and u_F differ at the element's nodes by at most
   :data:`LOCAL_SHARE` of its :math:`\delta`, e.g. 0 on aligned meshes, where the nodes are
   exact): u_F is then (nearly) exact at M's edge midpoints, its own nodes, so
