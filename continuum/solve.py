@@ -44,7 +44,8 @@ def solve(mesh, norm: str = "l2", k: float = 1.0, method: str = "hopf-lax", tol:
         Target mesh edge length when ``mesh`` is a base.
     tol : float, optional
         Target L-infinity error divided by k: ``mesh`` must then be a base, which is meshed
-        coarsely and refined where the two-level estimate says
+        coarsely, with the kinks known from the polygon as mesh edges (``align=False`` leaves
+        them to the refinement), and refined where the two-level estimate says
         (:func:`continuum.tolerance.solve_to_tolerance`, hopf-lax only); ``info["estimate"]``
         is the estimated error (times k gives heights) and ``seconds`` the whole wall time.
     **options
