@@ -371,11 +371,17 @@ def query_lists(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, far, 
     """Like ``query``, but a point in a cell of the n x n grid of candidate lists (cells of
     side h from (gx0, gy0), see ``refine_lists``) only tests that cell's list.
 
-    Points go by batches: first the list bounds of every point of the batch, then the lists.
-    The bounds' loads are then independent of one another and their cache misses overlap
-    (scattered points look the table up at random; one point at a time, a mispredicted end
-    of a list discards the next point's loads). Measured against one point at a time, in CPU
-    seconds: faster on scattered points by more than any other change, and on a grid too.
+    Points go by batches: first the list bounds of every point of the batch, then the first
+    candidate of every list, then the rest of the lists. The loads of each pass are then
+    independent of one another and their cache misses overlap (scattered points look the
+    table up at random; one point at a time, a mispredicted end of a list discards the next
+    point's loads). The candidates are compared in list order as in one loop, so the answer is
+    the same. Measured against one point at a time, in CPU seconds: faster on scattered
+    points by more than any other change, and on a grid too; the pass of first candidates
+    took a few per cent more off scattered points (minkowski:3 l1 and linf), none off a grid.
+    Sorting the points by cell first (a counting sort; the lists then stay in L1) measured
+    slower in all but l1: the sort and the scattered reads and writes of points and results
+    cost more than the locality gains.
     """
     batch = 32
     for b in numba.prange((pts.shape[0] + batch - 1) // batch):
@@ -383,6 +389,8 @@ def query_lists(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, far, 
         p1 = min(p0 + batch, pts.shape[0])
         lo = np.empty(batch, dtype=np.int64)
         hi = np.empty(batch, dtype=np.int64)
+        bk = np.empty(batch)
+        ba = np.empty(batch, dtype=np.int64)
         for p in range(p0, p1):
             gi = int(np.floor((pts[p, 0] - gx0) / h))
             gj = int(np.floor((pts[p, 1] - gy0) / h))
@@ -392,12 +400,24 @@ def query_lists(norm, pts, segs, x0, y0, cell, nx, ny, start, items, skip, far, 
             else:
                 lo[p - p0] = -1  # off the grid: the ring search
         for p in range(p0, p1):
+            best = np.inf
+            a = -1
+            q = lo[p - p0]
+            if q >= 0 and q < hi[p - p0]:
+                s = litems[q]
+                d = seg_key(norm, pts[p, 0], pts[p, 1], segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
+                if d < best:
+                    best = d
+                    a = s
+            bk[p - p0] = best
+            ba[p - p0] = a
+        for p in range(p0, p1):
             px = pts[p, 0]
             py = pts[p, 1]
             if lo[p - p0] >= 0:
-                best = np.inf
-                a = -1
-                for q in range(lo[p - p0], hi[p - p0]):
+                best = bk[p - p0]
+                a = ba[p - p0]
+                for q in range(lo[p - p0] + 1, hi[p - p0]):
                     s = litems[q]
                     d = seg_key(norm, px, py, segs[s, 0], segs[s, 1], segs[s, 2], segs[s, 3])
                     if d < best:

@@ -6,6 +6,7 @@ import pytest
 import shapely
 from numpy.testing import assert_allclose, assert_array_equal
 
+import meshes
 import naive
 from continuum import _kernels
 from continuum.exact_distance import SegmentIndex, exact_distance, nearest_segment
@@ -93,6 +94,24 @@ def test_candidate_lists_equal_brute_force(rng, norm, make):
     d1, arg1 = idx.query(pts[perm], norm)
     assert_array_equal(d1, d[perm])
     assert_array_equal(arg1, arg[perm])
+
+
+@pytest.mark.parametrize("norm", NORMS)
+@pytest.mark.parametrize("spec", ["minkowski:3", "vicsek:3"])
+def test_candidate_lists_on_level_3_fractals(rng, norm, spec):
+    # The bases of benchmarks/bench_exact.py (their lists hold several candidates a cell, the
+    # first one tested in a pass of its own): a padded grid of cell centres, in order, and
+    # scattered points, bit-identical to brute force and close to the naive twin.
+    base = meshes.parse_base(spec)
+    c = (np.arange(-4, 132) + 0.5) / 128
+    grid = np.stack(np.meshgrid(c, c, indexing="ij"), axis=-1).reshape(-1, 2)
+    pts = np.concatenate([grid, rng.uniform(c[0], c[-1], size=(20000, 2))])
+    d, arg = SegmentIndex(base.segments).query(pts, norm)
+    d0, arg0 = _brute(base, pts, norm)
+    assert_array_equal(d, d0)
+    assert_array_equal(arg, arg0)
+    some = rng.choice(len(pts), 20, replace=False)
+    assert_allclose(d[some], naive.exact_distance(base, pts[some], norm), rtol=0, atol=ROUNDOFF)
 
 
 def test_merge_lists_keeps_what_a_child_lists(rng):
