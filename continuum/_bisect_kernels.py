@@ -10,16 +10,23 @@ import numpy as np
 from meshes._jit import njit
 
 
+@njit(inline="always")
+def csr_pointers(tri, n_nodes):
+    """Row pointers of the CSR node -> elements of a (3, n_elements) connectivity, by counting."""
+    ptr = np.zeros(n_nodes + 1, dtype=np.int64)
+    for r in range(3):
+        for e in range(tri.shape[1]):
+            ptr[tri[r, e] + 1] += 1
+    for i in range(n_nodes):
+        ptr[i + 1] += ptr[i]
+    return ptr
+
+
 @njit
 def node_element_csr(tri, n_nodes):
     """CSR node -> (element, local index) of a (3, n_elements) connectivity, by counting."""
     ne = tri.shape[1]
-    ptr = np.zeros(n_nodes + 1, dtype=np.int64)
-    for r in range(3):
-        for e in range(ne):
-            ptr[tri[r, e] + 1] += 1
-    for i in range(n_nodes):
-        ptr[i + 1] += ptr[i]
+    ptr = csr_pointers(tri, n_nodes)
     fill = ptr[:-1].copy()
     elem = np.empty(3 * ne, dtype=np.int64)
     local = np.empty(3 * ne, dtype=np.int64)

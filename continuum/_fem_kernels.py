@@ -6,6 +6,7 @@ and of the correction in ``continuum/_queue_kernels.py``.
 
 import numpy as np
 
+from continuum._bisect_kernels import csr_pointers
 from continuum._queue_kernels import heap_pop, heap_push, sorted_finite
 from meshes._jit import njit
 
@@ -115,12 +116,7 @@ def node_pair_csr(tri, n_nodes):
     measured 5-15 % less CPU in the CSR, the pass and the correction (vicsek:3, both norms).
     """
     ne = tri.shape[1]
-    ptr = np.zeros(n_nodes + 1, dtype=np.int64)
-    for r in range(3):
-        for e in range(ne):
-            ptr[tri[r, e] + 1] += 1
-    for i in range(n_nodes):
-        ptr[i + 1] += ptr[i]
+    ptr = csr_pointers(tri, n_nodes)
     fill = ptr[:-1].copy()
     pair = np.empty((3 * ne, 2), dtype=np.int32)
     for e in range(ne):
