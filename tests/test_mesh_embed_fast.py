@@ -2,6 +2,8 @@
 noding of the lines, the snapping of nodes onto them, the mesh taken from the Gmsh API rather
 than read back from its ``.msh`` file, the cache's exact copy, and ridge ends near a vertex."""
 
+import shutil
+
 import numpy as np
 import pytest
 import shapely
@@ -63,7 +65,10 @@ def test_api_mesh_equals_the_msh_file_read_back(case):
     base, lines = _cases()[case]
     m = meshes.mesh(base, 0.05, embed=lines, cache=False)
     path = gmsh_mesh.mesh_file(base, 0.05, embed=lines, cache=False)
-    f = meshes.read_msh(path)
+    try:
+        f = meshes.read_msh(path)
+    finally:  # an uncached mesh_file's folder is the caller's
+        shutil.rmtree(path.parent)
     segs = embedded_segments(base, lines)
     # What the old route did to the file's 16 digits: corners and segment nodes snapped.
     pf = naive.snap_to_segments(gmsh_mesh._snap_vertices(base, f.p.T), segs)
