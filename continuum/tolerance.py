@@ -267,7 +267,8 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
         if 4 * p.shape[1] > max_nodes:
             best = levels[-1]["estimate"] if levels else float("nan")
             raise SolverError(f"tolerance {tol:g} not reached within {max_nodes:,} nodes "
-                              f"(estimate {best:.3g} at {p.shape[1]:,} nodes)")
+                              f"(estimate {best:.3g} at {p.shape[1]:,} nodes): ask for a tolerance above "
+                              "that estimate")
         lev = two_level(p, t, norm, sources)
         eta = lev["eta_fine"]
         # A line moved by m shifts the kink it embeds: at most 2 m of error (d is 1-Lipschitz on

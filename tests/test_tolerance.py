@@ -246,6 +246,19 @@ def test_cli_no_align_gives_the_scheme_alone(tmp_path):
     assert exact["linf"] <= exact["estimate"] <= EXACT_ESTIMATE < 1e-2 / ESTIMATE_RATIO <= plain["linf"]
 
 
+def test_cli_tolerance_not_reached_is_one_line_not_a_bug(tmp_path, capsys, monkeypatch):
+    from continuum import tolerance
+
+    # The node limit of a real run is 1e6; a small one gives the same refusal in a second.
+    real = tolerance.solve_to_tolerance
+    monkeypatch.setattr(tolerance, "solve_to_tolerance", lambda *a, **kw: real(*a, **kw, max_nodes=5000))
+    out = tmp_path / "o"
+    rc = main(["continuum", "solve", "lshape", "--tol", "1e-4", "--no-align", "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 1 and "not reached within 5,000 nodes" in err[-1] and "a bug?" not in err[-1], err
+    assert not out.exists()
+
+
 @pytest.mark.parametrize("argv,msg", [
     (["--tol", "0"], "expected a tolerance"),
     (["--tol", "abc"], "expected a tolerance"),

@@ -162,6 +162,12 @@ def main(argv: list[str] | None = None) -> int:
         if os.environ.get("SANDPILE_TRACEBACK"):
             raise
         msg = " ".join(str(exc).split()) or "(no message)"
+        # A solver that says why it stopped (a tolerance not reached within the node limit) is an
+        # answer, not a bug. Its module is loaded if it raised: no import of continuum here.
+        solver = sys.modules.get("continuum.errors")
+        if solver is not None and isinstance(exc, solver.SolverError):
+            print(f"{name}: error: {msg}", file=sys.stderr)
+            return 1
         print(f"{name}: error: {type(exc).__name__}: {msg} (a bug? SANDPILE_TRACEBACK=1 shows where)",
               file=sys.stderr)
         return 1
