@@ -12,6 +12,7 @@ test extra into it; later calls reinstall only when ``pyproject.toml`` changed.
 
 import hashlib
 import os
+import signal
 import subprocess
 import sys
 import venv
@@ -64,7 +65,20 @@ def main(argv: list[str]) -> int:
         args = [str(BIN / "sandpile"), *rest]
     # The tests run from the project folder; CLI commands from the caller's, so that relative
     # paths (--out DIR, file:PATH) mean what they say.
-    return subprocess.run(args, cwd=ROOT if cmd == "test" else None).returncode
+    return _run(args, cwd=ROOT if cmd == "test" else None)
+
+
+def _run(args, cwd) -> int:
+    """The child's exit code. Ctrl-C reaches the child too (one process group), which stops
+    cleanly and says so; here an interrupt only passes on to the child if it was sent to this
+    process alone, and waits for it: no traceback of the wrapper over the child's message."""
+    child = subprocess.Popen(args, cwd=cwd)
+    while True:
+        try:
+            return child.wait()
+        except KeyboardInterrupt:
+            if child.poll() is None:
+                child.send_signal(signal.SIGINT)
 
 
 if __name__ == "__main__":
