@@ -113,7 +113,7 @@ def _tol_run(args) -> int:
     print(f"tolerance FEM {args.spec} {args.norm} T={args.tol:g}{'' if args.align else ' (unaligned)'}: estimate {sol.info['estimate']:.3e}, "
           f"true {err:.3e}, {sol.nodes} nodes, {len(sol.info['levels'])} levels: {wall:.3f} s wall, "
           f"{cpu:.3f} s CPU (meshing from scratch included; last run's meshing {sol.info['seconds_mesh']:.3f} s)")
-    fine = [x["fine_nodes"] for x in sol.info["levels"]]
+    fine = [x["nodes"] for x in sol.info["levels"]]
     print(f"fine nodes summed over the levels: {sum(fine) / fine[-1]:.1f} x the last level's {fine[-1]}")
     if importlib.util.find_spec("skfmm") is None:
         print("scikit-fmm is not installed (pip install '.[bench]'): no grid comparison")

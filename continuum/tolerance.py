@@ -237,7 +237,7 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
         wall time (meshing, every level, every solve); ``info`` holds ``estimate`` (of the
         L-infinity error of the returned pile, in units of k), ``tol``, ``align``,
         ``lines_moved`` (how far the embedded lines were moved), ``levels`` (per level: nodes
-        of the solution it would return, fine nodes, estimate, seconds so far),
+        of the solution it would return, estimate, seconds so far),
         ``seconds_mesh``.
 
     Raises
@@ -274,7 +274,7 @@ def solve_to_tolerance(base, tol: float, norm: str = "l2", k: float = 1.0, h0: f
         # A line moved by m shifts the kink it embeds: at most 2 m of error (d is 1-Lipschitz on
         # both sides), which no two-level difference sees.
         est = max(float(eta.max()), ROUNDING, 2.0 * moved)
-        levels.append({"nodes": int(lev["uf"].size), "fine_nodes": int(lev["uf"].size), "estimate": est,
+        levels.append({"nodes": int(lev["uf"].size), "estimate": est,
                        "corrections": list(lev["corrections"]), "seconds": time.perf_counter() - t0})
         if progress is not None:
             progress(f"level {len(levels) - 1}: {levels[-1]['nodes']} nodes, estimate {est:.3g} (target {tol:g})")
