@@ -17,7 +17,7 @@ The lines are computed on an integer grid (l2: Boost.Polygon) or by bisection (l
 so ends that should be one junction miss each other by up to 4e-7 (the 64 spokes of disk:64)
 and axis-parallel lines that should be one line by an ulp (a valley and a crest overlapping on
 minkowski:2); Gmsh then makes zero-area slivers. So ends closer than :data:`JUNCTION_MERGE`
-become one point (a polygon vertex if one is among them), and then the points of
+become one point (a polygon vertex if one is that near, :func:`meshes.embed.merge_points`), and then the points of
 axis-parallel lines within it of one coordinate share it. The largest distance a
 point moved is returned: a kink moved by m adds at most 2 m of error (d is 1-Lipschitz on
 both sides), which :mod:`continuum.tolerance` adds to its estimate.
@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from meshes.base import Base
+from meshes.embed import merge_points
 
 __all__ = ["JUNCTION_MERGE", "kink_lines"]
 
@@ -69,25 +70,13 @@ def _parallel_sides(ridge, sides) -> bool:
 
 
 def _merged(base: Base, segs: np.ndarray) -> tuple[list[np.ndarray], float]:
-    from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
-
     if not len(segs):
         return [], 0.0
     shortest = min(float(np.hypot(*(r - np.roll(r, -1, axis=0)).T).min()) for r in base.rings)
     radius = min(JUNCTION_MERGE, 0.25 * shortest)
-    verts = np.vstack(base.rings)
     ends = segs.reshape(-1, 2)
-    pts = np.vstack([verts, ends])
-    tree = cKDTree(pts)
-    _, label = connected_components(tree.sparse_distance_matrix(tree, radius), directed=False)
-    point = np.zeros((label.max() + 1, 2))
-    np.add.at(point, label, pts)
-    point /= np.bincount(label)[:, None]
-    is_vertex = np.zeros(len(point), bool)
-    is_vertex[label[: len(verts)]] = True
-    point[label[: len(verts)]] = verts  # a vertex among them is kept exactly
-    ij = label[len(verts):].reshape(-1, 2)
+    label, point, is_vertex = merge_points(ends, np.vstack(base.rings), radius)
+    ij = label.reshape(-1, 2)
     # Axis-parallel lines: the points on them share one coordinate per chain of close values (a
     # vertex's if one is among them), so that overlapping lines are exactly collinear and get
     # noded; the points are shared, so every line through one sees the same change.

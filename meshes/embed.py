@@ -15,7 +15,7 @@ import numpy as np
 from meshes.base import Base
 from meshes.errors import GeometryError, InputError
 
-__all__ = ["MERGE", "SNAP", "VERTEX_SNAP", "embedded_segments", "snap_to_segments"]
+__all__ = ["MERGE", "SNAP", "VERTEX_SNAP", "embedded_segments", "merge_points", "snap_to_segments"]
 
 #: Segment endpoints closer than this are one point (crossings computed in floats miss the
 #: given points by ulps); far below any mesh size the size guard lets through.
@@ -135,25 +135,33 @@ def _split_at_vertices(verts: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.nd
     return np.concatenate([*out, pieces[start:]]).reshape(-1, 2, 2)
 
 
-def _merge(segs: np.ndarray, given) -> np.ndarray:
-    # Crossings computed in floats can miss a given point (or each other) by an ulp: merge
-    # endpoints within MERGE, keeping a given point (input vertex or polygon vertex) if any.
+def merge_points(pts: np.ndarray, given: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points closer than ``radius`` (in chains) as one: ``(label, rep, is_given)``.
+
+    ``label[k]`` is point k's cluster; ``rep[c]`` the cluster's point, a ``given`` point within
+    ``radius`` of one of its members if any (``is_given[c]``), else its first member.
+    """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
 
-    pts = segs.reshape(-1, 2)
-    given = np.vstack(given)
-    pairs = cKDTree(pts).query_pairs(MERGE, output_type="ndarray")
+    pairs = cKDTree(pts).query_pairs(radius, output_type="ndarray")
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(pts), len(pts)))
     n, label = connected_components(graph, directed=False)
     rep = np.full((n, 2), np.nan)
-    d, i = cKDTree(given).query(pts, distance_upper_bound=MERGE)
+    d, i = cKDTree(given).query(pts, distance_upper_bound=radius)
     hit = np.isfinite(d)
     rep[label[hit]] = given[i[hit]]
-    free = np.isnan(rep[:, 0])
+    is_given = ~np.isnan(rep[:, 0])
     first = np.unique(label, return_index=True)[1]
-    rep[free] = pts[first[free]]
+    rep[~is_given] = pts[first[~is_given]]
+    return label, rep, is_given
+
+
+def _merge(segs: np.ndarray, given) -> np.ndarray:
+    # Crossings computed in floats can miss a given point (or each other) by an ulp: merge
+    # endpoints within MERGE, keeping a given point (input vertex or polygon vertex) if any.
+    label, rep, _ = merge_points(segs.reshape(-1, 2), np.vstack(given), MERGE)
     q = rep[label].reshape(-1, 2, 2)
     q = q[(q[:, 0] != q[:, 1]).any(axis=1)]
     swap = _lex_greater(q[:, 0], q[:, 1])
