@@ -256,16 +256,11 @@ def _api_arrays(ring_lines, embedded):
     for k, lines in enumerate(ring_lines):
         ends = [gmsh.model.mesh.getElementsByType(1, c)[1] for c in lines]
         groups["shell" if k == 0 else f"hole{k - 1}"] = index[np.concatenate(ends)].reshape(-1, 2)
-    # Nodes inside curves (few: about length / h) and the embedded curve each is classified on.
-    curve_of = {int(c): i for i, c in enumerate(embedded)}
-    on_curve, curve = [], []
-    if curve_of:
-        for tag in gmsh.model.mesh.getNodes(1, -1, includeBoundary=False)[0]:
-            c = curve_of.get(int(gmsh.model.mesh.getNode(tag)[3]))
-            if c is not None:
-                on_curve.append(index[tag])
-                curve.append(c)
-    return p, t, groups, np.array(on_curve, dtype=np.int64), np.array(curve, dtype=np.int64)
+    # The nodes inside each embedded curve (its ends are geometry points, exact already).
+    inside = [gmsh.model.mesh.getNodes(1, c, includeBoundary=False)[0] for c in embedded]
+    on_curve = index[np.concatenate([np.asarray(x, dtype=np.int64) for x in inside] + [np.empty(0, np.int64)])]
+    curve = np.repeat(np.arange(len(inside), dtype=np.int64), [len(x) for x in inside])
+    return p, t, groups, on_curve, curve
 
 
 def _check(base: Base, mt, path: Path | None) -> None:
